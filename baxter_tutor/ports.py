@@ -58,7 +58,7 @@ class Arm(Protocol):
     def joint_names(self) -> list[str]: ...
 
     def get_positions(self) -> np.ndarray:
-        """Current joint angles, shape ``(7,)``, in :data:`baxter_tutor.joints.SHORT_NAMES` order."""
+        """Current joint angles, shape ``(7,)``, in ``joints.SHORT_NAMES`` order."""
         ...
 
     def set_positions(self, q: np.ndarray) -> None:

@@ -166,7 +166,7 @@ class Trajectory:
 
     # ------------------------------------------------------------------ time operations
     def at(self, t: float | np.ndarray) -> np.ndarray:
-        """Linearly interpolated angles at time(s) ``t``: shape ``(n_joints,)`` or ``(k, n_joints)``.
+        """Angles at time(s) ``t`` by linear interpolation: ``(n_joints,)`` or ``(k, n_joints)``.
 
         Times outside the trajectory hold the first or last sample.
         """

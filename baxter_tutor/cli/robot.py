@@ -1,0 +1,132 @@
+"""Robot commands: ``play``, ``convert``, ``simulate-demos``."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import click
+
+from baxter_tutor.cli import main
+from baxter_tutor.errors import CollisionError, InputFileError
+
+
+def load_motion(path: Path | None, arm: str):
+    """A Trajectory of ``arm`` from a Baxter SDK CSV or a control script (None: the gold motion)."""
+    from baxter_tutor.control_script import load_control_script, run_control_script
+    from baxter_tutor.sdk_csv import read_sdk_csv
+
+    if path is None:
+        from baxter_tutor.data import gold_trajectory
+
+        return gold_trajectory().arm(arm) if arm == "left" else None, "the gold standard"
+    if path.suffix.lower() in (".ctl", ".txt"):
+        script = load_control_script(path)
+        traj, _ = run_control_script(script)
+        return traj.arm(arm), str(path)
+    try:
+        return read_sdk_csv(path).arm(arm), str(path)
+    except KeyError as err:
+        raise InputFileError(path, f"no {arm} arm joints in the file") from err
+
+
+@main.command()
+@click.argument("file", required=False, type=click.Path(path_type=Path))
+@click.option("--arm", type=click.Choice(["left", "right"]), default="left", show_default=True)
+@click.option("--speed", type=float, default=1.0, show_default=True, help="Playback speed factor.")
+@click.option(
+    "--frames",
+    "frames_out",
+    type=click.Path(path_type=Path, dir_okay=False),
+    help="Write a strip of rendered frames to this PNG.",
+)
+@click.option("--n-frames", type=int, default=6, show_default=True, help="Frames in the strip.")
+def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_frames: int) -> None:
+    """Play a Baxter SDK recording (or a control script) on the simulated Baxter, headless.
+
+    With no FILE, plays the bundled gold standard "Hello, please".
+    """
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from baxter_tutor.sim import PyBulletArm, save_strip
+
+    if speed <= 0:
+        raise click.BadParameter("must be positive", param_hint="--speed")
+    if arm == "right" and file is None:
+        raise click.BadParameter("the gold standard is a left-arm motion", param_hint="--arm")
+    traj, name = load_motion(file, arm)
+    console = Console(stderr=True)
+    robot = PyBulletArm(arm)
+    picks: list = []
+    try:
+        n_total = int(traj.duration / speed / robot.control_dt) + 1
+        wanted = {round(i * (n_total - 1) / max(n_frames - 1, 1)) for i in range(n_frames)}
+        stopped = None
+        wall0 = time.perf_counter()
+        last = None
+        with Progress(
+            TextColumn("[bold]playing[/] {task.description}"),
+            BarColumn(),
+            TextColumn("{task.fields[t]:>6.2f} s"),
+            TimeRemainingColumn(),
+            console=console,
+            transient=True,
+        ) as progress:
+            task = progress.add_task(name, total=n_total, t=0.0)
+            for k, frame in enumerate(robot.play(traj, speed=speed)):
+                last = frame
+                if frames_out is not None and (k in wanted or frame.stopped):
+                    picks.append(robot.render(320, 240))
+                progress.update(task, advance=1, t=frame.traj_time - traj.start)
+                if frame.stopped:
+                    stopped = frame.stopped
+        wall = time.perf_counter() - wall0
+        sim = last.sim_time if last is not None else 0.0
+        if frames_out is not None and picks:
+            save_strip(frames_out, picks, columns=min(len(picks), 3))
+        click.echo(
+            f"played {name} ({arm} arm, speed {speed:g}): {sim:.2f} s simulated in {wall:.2f} s"
+            f" ({sim / max(wall, 1e-9):.0f}x real time)"
+            + (f"; frames -> {frames_out}" if frames_out is not None and picks else "")
+        )
+        if stopped:
+            raise CollisionError(f"playback stopped at t = {last.traj_time:.2f} s: {stopped}")
+    finally:
+        robot.close()
+
+
+@main.command()
+@click.argument("script", type=click.Path(path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), required=True)
+def convert(script: Path, output: Path) -> None:
+    """Turn a control script into a Baxter SDK joint_recorder CSV."""
+    from baxter_tutor.control_script import load_control_script, run_control_script
+    from baxter_tutor.sdk_csv import write_sdk_csv
+
+    parsed = load_control_script(script)
+    traj, spans = run_control_script(parsed)
+    write_sdk_csv(output, traj)
+    click.echo(
+        f"{script} -> {output}: {len(spans)} control inputs, {traj.n_steps} rows, "
+        f"{traj.duration:.2f} s"
+    )
+
+
+@main.command("simulate-demos")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--experts", "n_experts", type=int, default=1, show_default=True)
+@click.option("--demos", "n_demos", type=int, default=4, show_default=True)
+@click.option("--script", type=click.Path(path_type=Path), help="Control script (default: gold).")
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True)
+def simulate_demos(seed: int, n_experts: int, n_demos: int, script: Path | None, out: Path) -> None:
+    """Write simulated expert demonstrations (CSV) and the truth of their boundaries (JSON)."""
+    from baxter_tutor.control_script import load_control_script
+    from baxter_tutor.data import load_gold_script
+    from baxter_tutor.experts import write_bundle
+
+    if n_experts < 1 or n_demos < 1:
+        raise click.BadParameter("need at least one expert and one demonstration")
+    parsed = load_control_script(script) if script else load_gold_script()
+    written = write_bundle(out, script=parsed, seed=seed, experts=n_experts, demos=n_demos)
+    click.echo(f"wrote {len(written)} files under {out}")
