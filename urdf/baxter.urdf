@@ -81,17 +81,17 @@
     </visual>
     <visual>
       <origin xyz="0 0 -0.44" rpy="0 0 0"/>
-      <geometry><cylinder length="0.80" radius="0.09"/></geometry>
+      <geometry><cylinder length="0.80" radius="0.11"/></geometry>
       <material name="pedestal_dark"/>
     </visual>
     <visual>
       <origin xyz="0 0 -0.885" rpy="0 0 0"/>
-      <geometry><box size="0.70 0.12 0.05"/></geometry>
+      <geometry><box size="0.76 0.10 0.05"/></geometry>
       <material name="pedestal_dark"/>
     </visual>
     <visual>
       <origin xyz="0 0 -0.885" rpy="0 0 0"/>
-      <geometry><box size="0.12 0.70 0.05"/></geometry>
+      <geometry><box size="0.10 0.76 0.05"/></geometry>
       <material name="pedestal_dark"/>
     </visual>
     <collision>

@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 import click
+import numpy as np
 
 from baxter_tutor.cli import main
 from baxter_tutor.errors import CollisionError, InputFileError
@@ -60,7 +61,7 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
     robot = PyBulletArm(arm)
     picks: list = []
     try:
-        n_total = int(traj.duration / speed / robot.control_dt) + 1
+        n_total = int(np.ceil(traj.duration / (speed * robot.control_dt) - 1e-9)) + 1
         wanted = {round(i * (n_total - 1) / max(n_frames - 1, 1)) for i in range(n_frames)}
         stopped = None
         wall0 = time.perf_counter()
