@@ -106,7 +106,9 @@ def convert(script: Path, output: Path) -> None:
     from baxter_tutor.sdk_csv import write_sdk_csv
 
     parsed = load_control_script(script)
-    traj, spans = run_control_script(parsed)
+    # Start one control period after 0: the SDK trajectory playback adds the arm's current
+    # pose as a point at t = 0, so a file starting at 0 would give it two points there.
+    traj, spans = run_control_script(parsed, t0=0.01)
     write_sdk_csv(output, traj)
     click.echo(
         f"{script} -> {output}: {len(spans)} control inputs, {traj.n_steps} rows, "

@@ -1,0 +1,631 @@
+"""Control scripts: gamepad input over time as text, one control input per line.
+
+A control script says what a person does with the gamepad: which joints they push, in which
+direction, for how long, with pauses between (``docs/control-scripts.md``). The gold standard
+"Hello, please" and the simulated experts are written in it. :func:`run_control_script` turns a
+script into a :class:`~baxter_tutor.trajectory.Trajectory` through the same jog integration
+the gamepad uses (:func:`baxter_tutor.teleop.jog_step`, or an :class:`~baxter_tutor.ports.Arm`
+so that a collision stops it), so a scripted motion obeys exactly the limits a human's does.
+
+Example::
+
+    # Hello, please: the gold standard
+    arm left
+    start untuck
+    rate 0.5
+    part Hello
+    s1- e1+ 1.2s   # raise the arm
+    wait 0.5s
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from baxter_tutor.errors import CollisionError, ControlScriptError, ExitCode
+from baxter_tutor.joints import (
+    CONTROL_HZ,
+    LOWER,
+    POSES,
+    SHORT_NAMES,
+    UPPER,
+    VELOCITY,
+    Side,
+    joint_names,
+)
+from baxter_tutor.teleop import jog_step
+from baxter_tutor.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from baxter_tutor import ports
+
+#: Speed (rad/s) of a joint token without a rate, before any ``rate`` line.
+DEFAULT_RATE = 0.5
+#: Longest duration (s) one line may ask for; longer is almost surely a typo (ms vs s).
+MAX_DURATION = 3600.0
+DIRECTIVES: tuple[str, ...] = ("arm", "start", "rate", "part", "wait")
+
+_UNSIGNED = r"(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+_NUMBER_RE = re.compile(rf"[+-]?{_UNSIGNED}", re.ASCII)
+_UNSIGNED_RE = re.compile(_UNSIGNED, re.ASCII)
+_DURATION_RE = re.compile(rf"({_UNSIGNED})(s|ms)?", re.ASCII)
+_JOINT_RE = re.compile(r"([A-Za-z_][A-Za-z0-9_]*?)([+-])(.*)", re.ASCII | re.DOTALL)
+_IDENT_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*", re.ASCII)
+_JOINT_LIST = " ".join(SHORT_NAMES)
+
+
+@dataclass(frozen=True)
+class ControlInput:
+    """One line that moves joints: ``rates`` maps short joint names to signed rad/s."""
+
+    line: int = field(compare=False)
+    rates: dict[str, float]
+    duration: float
+    label: str | None
+    part: str | None
+
+
+@dataclass(frozen=True)
+class Wait:
+    """Nothing pressed for ``duration`` s."""
+
+    line: int = field(compare=False)
+    duration: float
+
+
+@dataclass(frozen=True, eq=False)
+class ControlScript:
+    """A parsed script. ``start`` shape ``(7,)`` (rad, s0..w2) is read-only.
+
+    Equality compares the content (arm, start, steps, parts), not where it came from
+    (``path`` and line numbers), so ``parse(format(s)) == s``.
+    """
+
+    arm: Side
+    start: np.ndarray
+    steps: tuple[ControlInput | Wait, ...]
+    parts: tuple[str, ...]
+    path: str | None = None
+
+    def __post_init__(self) -> None:
+        start = np.array(self.start, dtype=float, copy=True).reshape(-1)
+        if start.shape != (7,):
+            raise ValueError(f"start must have 7 angles, got shape {start.shape}")
+        start.setflags(write=False)
+        object.__setattr__(self, "start", start)
+        object.__setattr__(self, "steps", tuple(self.steps))
+        object.__setattr__(self, "parts", tuple(self.parts))
+
+    @property
+    def inputs(self) -> tuple[ControlInput, ...]:
+        """The control inputs alone, in order (waits left out)."""
+        return tuple(s for s in self.steps if isinstance(s, ControlInput))
+
+    @property
+    def duration(self) -> float:
+        """Total scripted time (s), before rounding to control periods."""
+        return float(sum(s.duration for s in self.steps))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ControlScript):
+            return NotImplemented
+        return (
+            self.arm == other.arm
+            and np.array_equal(self.start, other.start)
+            and self.steps == other.steps
+            and self.parts == other.parts
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+@dataclass(frozen=True)
+class InputSpan:
+    """Where one control input sits in the produced trajectory (times in s)."""
+
+    index: int
+    label: str | None
+    part: str | None
+    joints: tuple[str, ...]
+    start: float
+    end: float
+
+
+# ------------------------------------------------------------------------------ parsing
+class _Parser:
+    def __init__(self, path: str | Path | None) -> None:
+        self.path = None if path is None else str(path)
+        self.arm: Side | None = None
+        self.arm_line = 0
+        self.start: np.ndarray | str | None = None
+        self.start_line = 0
+        self.rate = DEFAULT_RATE
+        self.rate_line: int | None = None
+        self.part: str | None = None
+        self.steps: list[ControlInput | Wait] = []
+        self.saw_code = False
+
+    def fail(self, line: int | None, problem: str, hint: str) -> ControlScriptError:
+        return ControlScriptError(self.path, problem, line=line, hint=hint)
+
+    # -------------------------------------------------------------- helpers
+    def duration(self, token: str, line: int) -> float:
+        m = _DURATION_RE.fullmatch(token)
+        if not m:
+            raise self.fail(
+                line,
+                f"bad duration {_show(token)}",
+                "a duration is a positive time like 1.2s, 800ms or 1.5 (seconds), and ends "
+                "the line",
+            )
+        value = float(m.group(1)) / (1000.0 if m.group(2) == "ms" else 1.0)
+        if not value > 0:
+            raise self.fail(
+                line,
+                f"bad duration {_show(token)}: it must be more than 0",
+                "remove the line, or give a positive time like 0.5s",
+            )
+        if value > MAX_DURATION:
+            raise self.fail(
+                line,
+                f"bad duration {_show(token)}: {value:g} s is longer than {MAX_DURATION:g} s",
+                "did you mean milliseconds (800ms)?",
+            )
+        return value
+
+    def need_start(self, line: int) -> None:
+        if self.start is None:
+            raise self.fail(
+                line,
+                "missing start: a control input comes before any 'start' line",
+                "begin the script with 'start untuck' (a pose name) or 'start' and 7 angles",
+            )
+
+    # -------------------------------------------------------------- directives
+    def directive(self, word: str, args: list[str], rest: str, line: int) -> None:
+        if word in ("arm", "start") and self.steps:
+            raise self.fail(
+                line,
+                f"'{word}' must come before the first control input",
+                f"move the '{word}' line to the top of the script",
+            )
+        if word == "arm":
+            if self.arm is not None:
+                raise self.fail(
+                    line,
+                    f"'arm' given twice (first on line {self.arm_line})",
+                    "a script drives one arm; keep one 'arm' line",
+                )
+            if len(args) != 1 or args[0] not in ("left", "right"):
+                raise self.fail(
+                    line,
+                    f"bad arm {_show(rest)}: expected 'left' or 'right'",
+                    "write 'arm left' or 'arm right'",
+                )
+            self.arm = "left" if args[0] == "left" else "right"
+            self.arm_line = line
+        elif word == "start":
+            if self.start is not None:
+                raise self.fail(
+                    line,
+                    f"'start' given twice (first on line {self.start_line})",
+                    "keep one 'start' line",
+                )
+            self.start = self.start_value(args, line)
+            self.start_line = line
+        elif word == "rate":
+            if len(args) != 1 or not _UNSIGNED_RE.fullmatch(args[0]):
+                raise self.fail(
+                    line,
+                    f"bad rate {_show(rest)}: expected one speed in rad/s",
+                    "write e.g. 'rate 0.5' (a positive speed; the sign goes on each joint)",
+                )
+            value = float(args[0])
+            if not 0 < value <= float(VELOCITY.max()):
+                raise self.fail(
+                    line,
+                    f"bad rate {args[0]}: it must be more than 0 and at most "
+                    f"{VELOCITY.max():g} rad/s",
+                    "shoulder and elbow joints allow 1.5 rad/s, wrist joints 4.0 rad/s",
+                )
+            self.rate = value
+            self.rate_line = line
+        elif word == "part":
+            if not rest:
+                raise self.fail(line, "'part' needs a name", "write e.g. 'part Hello'")
+            self.part = rest
+        elif word == "wait":
+            if len(args) == 2 and args[1] in ("s", "ms"):
+                args = [args[0] + args[1]]
+            if len(args) != 1:
+                raise self.fail(
+                    line,
+                    f"bad wait {_show(rest)}: expected one duration",
+                    "write e.g. 'wait 0.5s'",
+                )
+            self.need_start(line)
+            self.steps.append(Wait(line=line, duration=self.duration(args[0], line)))
+
+    def start_value(self, args: list[str], line: int) -> np.ndarray | str:
+        if len(args) == 1 and _IDENT_RE.fullmatch(args[0]):
+            if args[0] not in POSES:
+                raise self.fail(
+                    line,
+                    f"unknown pose name {_show(args[0])}",
+                    f"use one of {', '.join(POSES)}, or 7 angles in rad",
+                )
+            return args[0]
+        tokens = " ".join(args).replace(",", " ").split()
+        bad = next((t for t in tokens if not _NUMBER_RE.fullmatch(t)), None)
+        if bad is not None:
+            raise self.fail(
+                line,
+                f"bad start value {_show(bad)}: not a number",
+                f"give a pose name ({', '.join(POSES)}) or 7 angles in rad",
+            )
+        if len(tokens) != 7:
+            raise self.fail(
+                line,
+                f"wrong number of start values: {len(tokens)}, expected 7 (s0 s1 e0 e1 w0 w1 w2)",
+                "give all 7 joint angles in rad, or a pose name such as untuck",
+            )
+        q = np.array([float(t) for t in tokens])
+        for k, name in enumerate(SHORT_NAMES):
+            if not LOWER[k] <= q[k] <= UPPER[k]:
+                raise self.fail(
+                    line,
+                    f"start outside limits: {name} = {float(q[k])!r} rad is outside "
+                    f"[{LOWER[k]:.4f}, {UPPER[k]:.4f}]",
+                    "Baxter cannot reach that angle; angles are in radians, not degrees",
+                )
+        return q
+
+    # -------------------------------------------------------------- control input
+    def control_input(self, tokens: list[str], label: str | None, line: int) -> None:
+        if len(tokens) >= 3 and tokens[-1] in ("s", "ms") and _UNSIGNED_RE.fullmatch(tokens[-2]):
+            tokens = [*tokens[:-2], tokens[-2] + tokens[-1]]
+        if len(tokens) < 2:
+            raise self.fail(
+                line,
+                f"missing duration after {_show(tokens[0])}",
+                "end the line with how long the input is held, e.g. 's1- 1.2s'",
+            )
+        *joint_tokens, dur_token = tokens
+        if not _DURATION_RE.fullmatch(dur_token) and _JOINT_RE.fullmatch(dur_token):
+            raise self.fail(
+                line,
+                f"missing duration: the line ends with {_show(dur_token)}",
+                "end the line with how long the input is held, e.g. 's1- e1+ 1.2s'",
+            )
+        if not _DURATION_RE.fullmatch(dur_token) and joint_tokens:
+            if _UNSIGNED_RE.fullmatch(joint_tokens[-1]):
+                dur_token = f"{joint_tokens[-1]} {dur_token}"
+            self.duration(dur_token, line)  # raises "bad duration"
+        rates: dict[str, float] = {}
+        for tok in joint_tokens:
+            if _DURATION_RE.fullmatch(tok):
+                raise self.fail(
+                    line,
+                    f"duration {_show(tok)} in the middle of the line",
+                    "one duration per line, after the joints: 's1- e1+ 1.2s'",
+                )
+            name, signed = self.joint_token(tok, line)
+            if name in rates:
+                raise self.fail(
+                    line,
+                    f"joint {name} appears twice on one line",
+                    "name each joint once per control input",
+                )
+            rates[name] = signed
+        duration = self.duration(dur_token, line)
+        self.need_start(line)
+        self.steps.append(
+            ControlInput(line=line, rates=rates, duration=duration, label=label, part=self.part)
+        )
+
+    def joint_token(self, tok: str, line: int) -> tuple[str, float]:
+        m = _JOINT_RE.fullmatch(tok)
+        if m is None:
+            ident = _IDENT_RE.match(tok)
+            name = ident.group(0) if ident else ""
+            if name in SHORT_NAMES:
+                raise self.fail(
+                    line,
+                    f"bad direction in {_show(tok)}: {name} needs '+' or '-'",
+                    f"write {name}+ or {name}- (optionally with a speed, e.g. {name}-0.4)",
+                )
+            raise self.fail(
+                line,
+                f"unknown joint {_show(tok)}",
+                f"joints are {_JOINT_LIST}, each with + or -, e.g. 's1-'",
+            )
+        name, sign, mag = m.groups()
+        if name not in SHORT_NAMES:
+            hint = f"joints are {_JOINT_LIST}, each with + or -, e.g. 's1-'"
+            if "_" in name:
+                hint += "; the arm is chosen by the 'arm' line, not in the joint name"
+            raise self.fail(line, f"unknown joint {_show(name)}", hint)
+        k = SHORT_NAMES.index(name)
+        if mag:
+            if not _UNSIGNED_RE.fullmatch(mag):
+                raise self.fail(
+                    line,
+                    f"bad direction or rate in {_show(tok)}",
+                    f"write {name}+ or {name}-, optionally followed by a speed: {name}-0.4",
+                )
+            value = float(mag)
+            if not value > 0:
+                raise self.fail(
+                    line,
+                    f"bad rate in {_show(tok)}: it must be more than 0",
+                    "leave the joint out of the line, or give a positive speed",
+                )
+            source = ""
+        else:
+            value = self.rate
+            source = (
+                f" (the rate set on line {self.rate_line})"
+                if self.rate_line is not None
+                else " (the default rate)"
+            )
+        if value > VELOCITY[k]:
+            raise self.fail(
+                line,
+                f"rate above the velocity limit: {name} at {value:g} rad/s{source}; "
+                f"{name} allows at most {VELOCITY[k]:g} rad/s",
+                f"use a speed up to {VELOCITY[k]:g} rad/s for {name}",
+            )
+        return name, value if sign == "+" else -value
+
+    # -------------------------------------------------------------- whole script
+    def parse(self, text: str) -> ControlScript:
+        lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
+        for n, raw in enumerate(lines, start=1):
+            code, hashmark, comment = raw.partition("#")
+            code = code.strip()
+            if not code:
+                continue
+            self.saw_code = True
+            label = comment.strip() if hashmark and comment.strip() else None
+            tokens = code.split()
+            word = tokens[0]
+            if word in DIRECTIVES:
+                rest = code[len(word) :].strip()
+                self.directive(word, tokens[1:], rest, n)
+            elif _JOINT_RE.fullmatch(word) or word in SHORT_NAMES:
+                self.control_input(tokens, label, n)
+            elif _DURATION_RE.fullmatch(word) or _NUMBER_RE.fullmatch(word):
+                raise self.fail(
+                    n,
+                    f"no joint before the duration {_show(word)}",
+                    "name the joints first ('s1- 1.2s'), or write 'wait 1.2s' for a pause",
+                )
+            else:
+                raise self.fail(
+                    n,
+                    f"unknown directive {_show(word)}",
+                    f"lines are a directive ({', '.join(DIRECTIVES)}), a control input like "
+                    "'s1- e1+ 1.2s', or a # comment",
+                )
+        if not self.saw_code:
+            raise self.fail(
+                None,
+                "empty script: no directives and no control inputs",
+                "start with 'start untuck', then control inputs like 's1- 1.2s'",
+            )
+        if not any(isinstance(s, ControlInput) for s in self.steps):
+            raise self.fail(
+                None,
+                "no control inputs: the script never moves a joint",
+                "add lines like 's1- e1+ 1.2s' after the 'start' line",
+            )
+        arm: Side = self.arm or "left"
+        start = self.start
+        q = POSES[start][arm] if isinstance(start, str) else start
+        parts: list[str] = []
+        for s in self.steps:
+            if isinstance(s, ControlInput) and s.part is not None and s.part not in parts:
+                parts.append(s.part)
+        return ControlScript(
+            arm=arm, start=np.array(q), steps=tuple(self.steps), parts=tuple(parts), path=self.path
+        )
+
+
+def _show(token: str, limit: int = 40) -> str:
+    return repr(token if len(token) <= limit else token[:limit] + "...")
+
+
+def parse_control_script(text: str, path: str | Path | None = None) -> ControlScript:
+    """Parse a control script's text; ``path`` only names it in errors.
+
+    Raises :class:`~baxter_tutor.errors.ControlScriptError` with the 1-based line of the
+    first problem (``docs/control-scripts.md`` lists them).
+    """
+    if "\x00" in text:
+        raise ControlScriptError(
+            path,
+            "is a binary file, not a control script (it holds a NUL character)",
+            line=text.count("\n", 0, text.index("\x00")) + 1,
+            hint="a control script is plain text, e.g. the bundled hello_please script",
+        )
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    return _Parser(path).parse(text)
+
+
+def load_control_script(path: str | Path) -> ControlScript:
+    """Read and parse a control script file (UTF-8 text)."""
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError:
+        err = ControlScriptError(p, "no such file", hint="check the path of the control script")
+        err.exit_code = ExitCode.NOT_FOUND
+        raise err from None
+    except IsADirectoryError:
+        raise ControlScriptError(
+            p, "is a directory, not a control script", hint="give the path of one script file"
+        ) from None
+    except OSError as exc:
+        raise ControlScriptError(
+            p, f"cannot be read ({exc.strerror or exc})", hint="check the file's permissions"
+        ) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ControlScriptError(
+            p,
+            f"is not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})",
+            line=raw.count(b"\n", 0, exc.start) + 1,
+            hint="save the script as UTF-8 plain text",
+        ) from None
+    return parse_control_script(text, p)
+
+
+# ------------------------------------------------------------------------------ running
+def _step_periods(script: ControlScript, hz: int) -> list[int]:
+    """Control periods per step: cumulative rounding (keeps the total), at least 1 each."""
+    bounds: list[int] = []
+    prev = 0
+    elapsed = 0.0
+    for step in script.steps:
+        elapsed += step.duration
+        b = max(prev + 1, int(round(elapsed * hz)))
+        bounds.append(b - prev)
+        prev = b
+    return bounds
+
+
+def run_control_script(
+    script: ControlScript,
+    *,
+    arm: ports.Arm | None = None,
+    hz: int = CONTROL_HZ,
+    t0: float = 0.0,
+) -> tuple[Trajectory, list[InputSpan]]:
+    """Integrate the script at ``hz`` into a trajectory of the script's arm.
+
+    Each control period applies the line's joint velocities through
+    :func:`~baxter_tutor.teleop.jog_step` (clipped at the position and velocity limits), or
+    through ``arm.jog`` when an :class:`~baxter_tutor.ports.Arm` is given (which is first put
+    at ``script.start`` and whose collision check then applies). Durations are rounded to whole
+    periods cumulatively, every step lasting at least one period.
+
+    Returns
+    -------
+    trajectory : Trajectory
+        ``n_steps = 1 + total periods`` samples at ``t0 + k / hz``; positions shape
+        ``(n_steps, 7)`` for ``<arm>_s0`` .. ``<arm>_w2``; gripper ``{arm: 100}`` (open).
+    spans : list of InputSpan
+        One per control input, in order: its trajectory start and end time.
+
+    Raises :class:`~baxter_tutor.errors.CollisionError` naming the script line when the arm
+    refuses a step because it would collide.
+    """
+    if hz <= 0:
+        raise ValueError("hz must be positive")
+    dt = 1.0 / hz
+    if arm is not None:
+        if arm.side != script.arm:
+            raise ValueError(f"the script drives the {script.arm} arm, not the {arm.side} arm")
+        if abs(arm.control_dt - dt) > 1e-9:
+            raise ValueError(f"arm control period {arm.control_dt} s does not match hz={hz}")
+        arm.set_positions(np.array(script.start))
+        q = np.array(arm.get_positions(), dtype=float)
+    else:
+        q = np.clip(np.array(script.start, dtype=float), LOWER, UPPER)
+    periods = _step_periods(script, hz)
+    total = int(sum(periods))
+    positions = np.empty((total + 1, 7))
+    positions[0] = q
+    spans: list[InputSpan] = []
+    k = 0
+    n_input = 0
+    where = script.path or "<control script>"
+    for step, count in zip(script.steps, periods, strict=True):
+        v = np.zeros(7)
+        if isinstance(step, ControlInput):
+            for name, rate in step.rates.items():
+                v[SHORT_NAMES.index(name)] = rate
+        begin = k
+        for _ in range(count):
+            if arm is None:
+                q, _, _ = jog_step(q, v, dt)
+            else:
+                result = arm.jog(v)
+                if result.blocked:
+                    raise CollisionError(
+                        f"{where}, line {step.line}: {result.blocked}",
+                        hint="change that control input (direction or duration) so the arm "
+                        "stays clear of the head and torso",
+                    )
+                q = np.array(result.positions, dtype=float)
+            k += 1
+            positions[k] = q
+        if isinstance(step, ControlInput):
+            spans.append(
+                InputSpan(
+                    index=n_input,
+                    label=step.label,
+                    part=step.part,
+                    joints=tuple(step.rates),
+                    start=t0 + begin * dt,
+                    end=t0 + k * dt,
+                )
+            )
+            n_input += 1
+    times = t0 + np.arange(total + 1) * dt
+    traj = Trajectory(
+        times=times,
+        positions=positions,
+        joint_names=tuple(joint_names(script.arm)),
+        grippers={script.arm: np.full(total + 1, 100.0)},
+    )
+    return traj, spans
+
+
+# ------------------------------------------------------------------------------ writing
+def format_control_script(script: ControlScript) -> str:
+    """The text of ``script``; ``parse_control_script(format_control_script(s)) == s``.
+
+    Comments other than labels are not kept. The most common speed becomes the ``rate`` line
+    and joints at that speed are written bare (``s1-``); others carry their speed (``e1+0.3``).
+    """
+    out = [f"arm {script.arm}"]
+    pose = next(
+        (name for name, p in POSES.items() if np.array_equal(p[script.arm], script.start)), None
+    )
+    out.append(
+        f"start {pose}" if pose else "start " + " ".join(repr(float(x)) for x in script.start)
+    )
+    mags = Counter(abs(r) for s in script.inputs for r in s.rates.values())
+    rate = mags.most_common(1)[0][0] if mags else DEFAULT_RATE
+    out.append(f"rate {rate!r}")
+    part: str | None = None
+    for step in script.steps:
+        if isinstance(step, Wait):
+            out.append(f"wait {float(step.duration)!r}s")
+            continue
+        if step.part != part:
+            if step.part is None or not step.part.strip() or "#" in step.part or "\n" in step.part:
+                raise ValueError(f"part {step.part!r} cannot be written in a control script")
+            out.append(f"part {step.part}")
+            part = step.part
+        toks = []
+        for name, r in step.rates.items():
+            sign = "+" if r > 0 else "-"
+            toks.append(f"{name}{sign}" if abs(r) == rate else f"{name}{sign}{abs(float(r))!r}")
+        text = " ".join(toks) + f" {float(step.duration)!r}s"
+        if step.label:
+            if "\n" in step.label or "\r" in step.label:
+                raise ValueError(f"label {step.label!r} spans lines")
+            text += f"  # {step.label}"
+        out.append(text)
+    out.append("")
+    return "\n".join(out)

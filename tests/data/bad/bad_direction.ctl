@@ -1,0 +1,2 @@
+start untuck
+s1 1s

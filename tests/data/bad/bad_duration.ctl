@@ -1,0 +1,2 @@
+start untuck
+s1- e1+ 1.2 sec

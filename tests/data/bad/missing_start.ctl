@@ -1,0 +1,2 @@
+arm left
+s1- 1s

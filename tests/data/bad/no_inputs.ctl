@@ -1,0 +1,3 @@
+arm left
+start untuck
+wait 1s

@@ -1,0 +1,2 @@
+start home
+s1- 1s
