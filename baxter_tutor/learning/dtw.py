@@ -52,45 +52,41 @@ def band_limits(n: int, m: int, r: int | None) -> tuple[np.ndarray, np.ndarray]:
 
 @njit(fastmath=False)
 def _dtw_back(a, b, lo, hi, width):  # pragma: no cover - compiled
+    # Rolling rows padded by one: buf[j + 1] holds column j, buf[0] is column -1 (= inf, except
+    # the virtual start cell before row 0 so that cell (0, 0) costs just its distance).
     n = a.shape[0]
     m = b.shape[0]
     d = a.shape[1]
     inf = np.inf
-    prev = np.full(m, inf)
-    cur = np.full(m, inf)
+    prev = np.full(m + 1, inf)
+    cur = np.full(m + 1, inf)
+    prev[0] = 0.0
     dirs = np.empty((n, width), dtype=np.uint8)
     for i in range(n):
         l0 = lo[i]
         h0 = hi[i]
-        if l0 > 0:
-            cur[l0 - 1] = inf
+        cur[l0] = inf
         for j in range(l0, h0 + 1):
             s = 0.0
             for k in range(d):
                 t = a[i, k] - b[j, k]
                 s += t * t
-            if i == 0 and j == 0:
-                cur[j] = s
-                dirs[i, 0] = 0
-                continue
-            diag = prev[j - 1] if (i > 0 and j > 0) else inf
-            up = prev[j] if i > 0 else inf
-            left = cur[j - 1] if j > 0 else inf
-            if diag <= up and diag <= left:
-                best = diag
-                dd = 0
-            elif up <= left:
+            best = prev[j]
+            dd = 0
+            up = prev[j + 1]
+            left = cur[j]
+            if up < best:
                 best = up
                 dd = 1
-            else:
+            if left < best:
                 best = left
                 dd = 2
-            cur[j] = s + best
+            cur[j + 1] = s + best
             dirs[i, j - l0] = dd
         tmp = prev
         prev = cur
         cur = tmp
-    cost = prev[m - 1]
+    cost = prev[m]
     # back-track from (n-1, m-1)
     path = np.empty((n + m - 1, 2), dtype=np.int64)
     i = n - 1
@@ -119,34 +115,30 @@ def _dtw_cost(a, b, lo, hi):  # pragma: no cover - compiled
     m = b.shape[0]
     d = a.shape[1]
     inf = np.inf
-    prev = np.full(m, inf)
-    cur = np.full(m, inf)
+    prev = np.full(m + 1, inf)
+    cur = np.full(m + 1, inf)
+    prev[0] = 0.0
     for i in range(n):
         l0 = lo[i]
         h0 = hi[i]
-        if l0 > 0:
-            cur[l0 - 1] = inf
+        cur[l0] = inf
         for j in range(l0, h0 + 1):
             s = 0.0
             for k in range(d):
                 t = a[i, k] - b[j, k]
                 s += t * t
-            if i == 0 and j == 0:
-                cur[j] = s
-                continue
-            diag = prev[j - 1] if (i > 0 and j > 0) else inf
-            up = prev[j] if i > 0 else inf
-            left = cur[j - 1] if j > 0 else inf
-            best = diag
+            best = prev[j]
+            up = prev[j + 1]
+            left = cur[j]
             if up < best:
                 best = up
             if left < best:
                 best = left
-            cur[j] = s + best
+            cur[j + 1] = s + best
         tmp = prev
         prev = cur
         cur = tmp
-    return prev[m - 1]
+    return prev[m]
 
 
 def _as_2d(x: np.ndarray, name: str) -> np.ndarray:

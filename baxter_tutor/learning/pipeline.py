@@ -1,0 +1,315 @@
+"""Demonstrations -> learned motion L, its spread, outliers and segments; scoring against gold.
+
+:func:`learn_motion` is what ``baxter-tutor learn`` runs: check the demonstrations, put each
+on a uniform 100 Hz grid from t = 0, average them with DBA (``dba.py``), flag demonstrations
+far from the average, and segment L into subtasks (``segmentation.py``). :func:`score` is
+``baxter-tutor score``: both RMSE definitions of ``docs/metrics.md``, overall and per joint.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from baxter_tutor.errors import LearningError
+from baxter_tutor.joints import CONTROL_HZ
+from baxter_tutor.learning.dba import DBA
+from baxter_tutor.learning.primitives import ActionPrimitives
+from baxter_tutor.learning.segmentation import MIN_DURATION, Segment, segment_trajectory, uniform
+from baxter_tutor.trajectory import Trajectory
+
+#: A joint whose range over a recording is below this (rad) has not moved (encoder noise is
+#: about 1e-3 rad).
+MOVE_THRESHOLD = 0.02
+#: Shortest demonstration accepted (s).
+MIN_DEMO_DURATION = 1.0
+#: A demonstration whose DTW distance to L exceeds this multiple of the median of the
+#: others' is reported as an outlier.
+OUTLIER_RATIO = 2.5
+
+
+@dataclass(frozen=True)
+class OutlierReport:
+    """One demonstration much further from L than the others."""
+
+    index: int
+    name: str
+    distance: float  #: DTW RMSE to L (rad)
+    ratio: float  #: ``distance`` / median distance of the other demonstrations
+    message: str
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "index": self.index,
+            "name": self.name,
+            "distance": self.distance,
+            "ratio": self.ratio,
+            "message": self.message,
+        }
+
+
+@dataclass(frozen=True)
+class LearnedMotion:
+    """The result of :func:`learn_motion`.
+
+    ``trajectory``: L at 100 Hz from t = 0 over the arm's joints (full names); ``spread``
+    shape ``(n_steps, n_joints)``: standard deviation (rad) of the demonstration samples
+    aligned to each sample of L; ``distances``: DTW RMSE (rad) of every *used* demonstration
+    to L, in the order of ``used``; ``outliers``: reports for the flagged demonstrations
+    (among all given); ``excluded``: names dropped by ``exclude_outliers``.
+    """
+
+    trajectory: Trajectory
+    spread: np.ndarray
+    distances: np.ndarray
+    names: tuple[str, ...]
+    used: tuple[int, ...]
+    outliers: list[OutlierReport]
+    segments: list[Segment]
+    excluded: list[str] = field(default_factory=list)
+    medoid: int = 0
+    n_iter: int = 0
+
+    def segments_json(self) -> list[dict[str, object]]:
+        """The list ``learn --segments SEG.json`` writes (docs/cli.md)."""
+        return [s.to_json() for s in self.segments]
+
+    def summary_json(self) -> dict[str, object]:
+        return {
+            "joints": list(self.trajectory.joint_names),
+            "duration": round(self.trajectory.duration, 4),
+            "n_samples": self.trajectory.n_steps,
+            "demonstrations": [
+                {"name": self.names[i], "distance": float(d)}
+                for i, d in zip(self.used, self.distances, strict=True)
+            ],
+            "medoid": self.names[self.medoid],
+            "outliers": [o.to_json() for o in self.outliers],
+            "excluded": list(self.excluded),
+            "n_segments": len(self.segments),
+            "segments": self.segments_json(),
+        }
+
+
+def _moving_sides(traj: Trajectory) -> list[str]:
+    sides = []
+    for side in traj.sides:
+        sel = traj.arm(side)
+        if np.any(np.ptp(sel.positions, axis=0) > MOVE_THRESHOLD):
+            sides.append(side)
+    return sides
+
+
+def check_demonstrations(
+    demos: Sequence[Trajectory], names: Sequence[str], arm: str, joints: Sequence[str] | None
+) -> list[Trajectory]:
+    """The demonstrations restricted to the learned joints, or a :class:`LearningError`."""
+    if len(demos) < 2:
+        raise LearningError(
+            f"learning needs at least two demonstrations, got {len(demos)}",
+            hint="record the motion again and pass every recording",
+        )
+    out = []
+    ref_joints: tuple[str, ...] | None = None
+    for traj, name in zip(demos, names, strict=True):
+        if not any(n.startswith(f"{arm}_") for n in traj.joint_names):
+            raise LearningError(
+                f"{name} has no {arm} arm joints (it has {', '.join(traj.joint_names)}); "
+                "the demonstrations are of different arms",
+                hint=f"pass demonstrations of the {arm} arm, or choose the arm with --arm",
+            )
+        moving = _moving_sides(traj)
+        if moving and arm not in moving:
+            raise LearningError(
+                f"{name} moves the {' and '.join(moving)} arm, not the {arm} arm; "
+                "the demonstrations are of different arms",
+                hint=f"pass demonstrations of the {arm} arm, or choose the arm with --arm",
+            )
+        sel_names = (
+            [n if "_" in n else f"{arm}_{n}" for n in joints]
+            if joints is not None
+            else [n for n in traj.joint_names if n.startswith(f"{arm}_")]
+        )
+        missing = [n for n in sel_names if n not in traj.joint_names]
+        if missing:
+            raise LearningError(
+                f"{name} lacks the joints {', '.join(missing)}; "
+                "the demonstrations have different joint sets",
+                hint="record every demonstration with the same joints",
+            )
+        sel = traj.select(sel_names)
+        if ref_joints is None:
+            ref_joints = sel.joint_names
+        elif sel.joint_names != ref_joints:
+            raise LearningError(
+                f"{name} has the joints {', '.join(sel.joint_names)} but the first has "
+                f"{', '.join(ref_joints)}; the demonstrations have different joint sets",
+                hint="record every demonstration with the same joints",
+            )
+        if sel.n_steps < 2 or sel.duration < MIN_DEMO_DURATION:
+            raise LearningError(
+                f"{name} is too short ({sel.duration:.2f} s, {sel.n_steps} samples); "
+                f"a demonstration must last at least {MIN_DEMO_DURATION:.0f} s",
+                hint="record the whole motion",
+            )
+        if not np.any(np.ptp(sel.positions, axis=0) > MOVE_THRESHOLD):
+            raise LearningError(
+                f"{name} is a constant recording: no {arm} arm joint moves by more than "
+                f"{MOVE_THRESHOLD} rad",
+                hint="check that the recording was made while the arm was moving",
+            )
+        out.append(uniform(sel.relative()))
+    return out
+
+
+def _outliers(
+    dists: np.ndarray, names: Sequence[str], index: Sequence[int], ratio: float
+) -> list[OutlierReport]:
+    reports = []
+    if len(dists) < 3:
+        return reports  # with two, "the others" is one demonstration: no basis to judge
+    for k, d in enumerate(dists):
+        others = np.delete(dists, k)
+        med = float(np.median(others))
+        r = float(d / med) if med > 0 else float("inf")
+        if r > ratio:
+            nm = names[index[k]]
+            reports.append(
+                OutlierReport(
+                    index=int(index[k]),
+                    name=nm,
+                    distance=float(d),
+                    ratio=r,
+                    message=(
+                        f"{nm} is {r:.1f}x further from the learned motion than the others' "
+                        f"median ({d:.3f} vs {med:.3f} rad)"
+                    ),
+                )
+            )
+    return reports
+
+
+def learn_motion(
+    demos: Sequence[Trajectory],
+    *,
+    arm: str = "left",
+    joints: Sequence[str] | None = None,
+    names: Sequence[str] | None = None,
+    exclude_outliers: bool = False,
+    radius: float | None = 0.1,
+    downsample_hz: float | None = 25.0,
+    n_iter: int = 30,
+    refine_iter: int = 1,
+    outlier_ratio: float = OUTLIER_RATIO,
+    min_duration: float = MIN_DURATION,
+    eta: float | None = None,
+) -> LearnedMotion:
+    """Learn L from ``demos`` (two or more recordings of one arm) and segment it.
+
+    ``joints`` (short or full names) defaults to the arm's joints in the first demonstration;
+    ``names`` label the demonstrations in messages (default ``demo 1``, ...). With
+    ``exclude_outliers`` the flagged demonstrations are dropped and L is learned again from
+    the rest (at least two must remain). ``radius``, ``downsample_hz``, ``n_iter`` and
+    ``refine_iter`` go to :class:`DBA`, ``eta`` to :class:`ActionPrimitives`,
+    ``min_duration`` to segmentation. Raises :class:`LearningError` for unusable input.
+    """
+    if arm not in ("left", "right"):
+        raise LearningError(f"unknown arm {arm!r}", hint="use left or right")
+    labels = list(names) if names is not None else [f"demo {i + 1}" for i in range(len(demos))]
+    if len(labels) != len(demos):
+        raise ValueError("names must have one entry per demonstration")
+    prepared = check_demonstrations(demos, labels, arm, joints)
+    used = list(range(len(prepared)))
+
+    def fit(idx: list[int]) -> DBA:
+        return DBA(
+            n_iter=n_iter, radius=radius, downsample_hz=downsample_hz, refine_iter=refine_iter
+        ).fit([prepared[i].positions for i in idx], sample_hz=CONTROL_HZ)
+
+    model = fit(used)
+    outliers = _outliers(model.distances_, labels, used, outlier_ratio)
+    excluded: list[str] = []
+    if exclude_outliers and outliers:
+        drop = {o.index for o in outliers}
+        keep = [i for i in used if i not in drop]
+        if len(keep) < 2:
+            raise LearningError(
+                "excluding the outliers would leave fewer than two demonstrations",
+                hint="record more demonstrations or learn without --exclude-outliers",
+            )
+        excluded = [labels[i] for i in sorted(drop)]
+        used = keep
+        model = fit(used)
+    jn = prepared[0].joint_names
+    bary = model.barycenter_
+    times = np.arange(bary.shape[0]) / CONTROL_HZ
+    learned = Trajectory(times, bary, jn)
+    segments = segment_trajectory(
+        learned, primitives=ActionPrimitives(eta=eta), min_duration=min_duration
+    )
+    return LearnedMotion(
+        trajectory=learned,
+        spread=model.spread_,
+        distances=model.distances_,
+        names=tuple(labels),
+        used=tuple(used),
+        outliers=outliers,
+        segments=segments,
+        excluded=excluded,
+        medoid=used[model.medoid_index_],
+        n_iter=model.n_iter_,
+    )
+
+
+def score(
+    attempt: Trajectory,
+    gold: Trajectory,
+    *,
+    arm: str | None = None,
+    joints: Sequence[str] | None = None,
+    radius: float | None = None,
+) -> dict[str, object]:
+    """Both RMSE definitions (rad) of ``attempt`` against ``gold``, overall and per joint.
+
+    Over ``joints`` if given, else the joints of ``arm`` if given, else every joint both
+    share. ``radius`` bounds the DTW of the aligned RMSE (``None``: exact, unconstrained).
+    The dict is JSON-ready (docs/cli.md, ``score --json``).
+    """
+    if joints is not None:
+        names = [n if "_" in n else f"{arm or 'left'}_{n}" for n in joints]
+    else:
+        names = [n for n in gold.joint_names if n in attempt.joint_names]
+        if arm is not None:
+            names = [n for n in names if n.startswith(f"{arm}_")]
+    missing = [n for n in names if n not in attempt.joint_names or n not in gold.joint_names]
+    if not names or missing:
+        raise LearningError(
+            "the attempt and the gold standard share no joint to compare"
+            if not names
+            else f"joints {', '.join(missing)} are missing from the attempt or the gold",
+            hint="score recordings of the same arm",
+        )
+    a = attempt.select(names).relative()
+    g = gold.select(names).relative()
+    if a.n_steps < 2 or g.n_steps < 2:
+        raise LearningError("cannot score a recording of fewer than two samples")
+    a = uniform(a)
+    g = uniform(g)
+    t_pj = np.asarray(a.rmse(g, per_joint=True))
+    d_pj = np.asarray(a.dtw_rmse(g, per_joint=True, radius=radius))
+    return {
+        "joints": list(names),
+        "time_normalised_rmse": {
+            "overall": float(np.sqrt(np.mean(t_pj**2))),
+            "per_joint": {n: float(v) for n, v in zip(names, t_pj, strict=True)},
+        },
+        "dtw_rmse": {
+            "overall": float(np.sqrt(np.mean(d_pj**2))),
+            "per_joint": {n: float(v) for n, v in zip(names, d_pj, strict=True)},
+        },
+        "unit": "rad",
+        "attempt_duration": round(a.duration, 4),
+        "gold_duration": round(g.duration, 4),
+    }

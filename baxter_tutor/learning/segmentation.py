@@ -1,0 +1,235 @@
+"""Segmentation of a motion into subtasks at the changes of its action-primitive class vector.
+
+Per sample the class vector over the joints (``primitives.py``); neighbouring samples with
+equal vectors form a segment; *chatter* (a segment shorter than ``min_duration``, default
+0.2 s) is merged into a neighbour; the boundaries left are the change points, where the robot
+asks its questions.
+
+Chatter rule (docs/learning.md): repeatedly take the shortest segment under ``min_duration``
+(earliest on ties) and merge it into the neighbour whose class vector differs from it in the
+fewest joints; on a tie, into the longer neighbour (the earlier one if equally long). When
+that makes two neighbours equal, they merge too. A segment at either end has one neighbour.
+
+Velocity estimate: recordings are first put on a uniform 100 Hz grid (linear interpolation),
+then differentiated with a Savitzky-Golay first-derivative filter (a least-squares line over
+``velocity_window`` s, 11 samples at 100 Hz; for the first derivative orders 1 and 2 give the
+same filter). It divides the encoder noise in the velocity by about 7 relative to central
+differences while a step in velocity still shows within half a window (0.05 s).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from baxter_tutor.joints import CONTROL_HZ
+from baxter_tutor.learning.describe import describe
+from baxter_tutor.learning.primitives import ActionPrimitives
+from baxter_tutor.trajectory import Trajectory
+
+#: Default minimum segment duration (s).
+MIN_DURATION = 0.2
+#: Default velocity window (s).
+VELOCITY_WINDOW = 0.11
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One subtask of a motion.
+
+    ``start``/``end`` are times (s) on the segmented trajectory's clock (for a learned motion,
+    learned-motion time, starting at 0); ``classes`` one of 1/2/3 per joint in
+    ``joint_names``; ``displacement`` the net change (rad) of each joint over the segment.
+    """
+
+    index: int
+    start: float
+    end: float
+    classes: tuple[int, ...]
+    joint_names: tuple[str, ...]
+    displacement: tuple[float, ...]
+    description: str
+
+    @property
+    def duration(self) -> float:
+        return self.end - self.start
+
+    @property
+    def moving(self) -> tuple[str, ...]:
+        """Names of the joints that move (class 1 or 3) in this segment."""
+        return tuple(n for n, c in zip(self.joint_names, self.classes, strict=True) if c != 2)
+
+    def to_json(self) -> dict[str, object]:
+        """The object ``segment --json`` prints and ``learn --segments`` writes (docs/cli.md)."""
+        return {
+            "index": self.index,
+            "start": round(self.start, 4),
+            "end": round(self.end, 4),
+            "joints": list(self.joint_names),
+            "classes": list(self.classes),
+            "displacement": [round(d, 5) for d in self.displacement],
+            "description": self.description,
+        }
+
+
+def uniform(traj: Trajectory, hz: float = CONTROL_HZ) -> Trajectory:
+    """``traj`` on a uniform ``hz`` grid from its first sample (unchanged if it already is)."""
+    dt = np.diff(traj.times)
+    if traj.n_steps >= 2 and np.allclose(dt, 1.0 / hz, rtol=0, atol=1e-9):
+        return traj
+    return traj.resample(hz)
+
+
+def estimate_velocity(
+    positions: np.ndarray, hz: float = CONTROL_HZ, window: float = VELOCITY_WINDOW
+) -> np.ndarray:
+    """Savitzky-Golay first derivative of uniformly sampled ``positions`` (n, J), shape (n, J).
+
+    The ends, where the window does not fit, use the window truncated to the available side
+    (still a least-squares slope). ``window`` in seconds; at least 3 samples.
+    """
+    x = np.asarray(positions, dtype=float)
+    if x.ndim == 1:
+        x = x.reshape(-1, 1)
+    n = x.shape[0]
+    h = max(1, int(round(window * hz / 2)))
+    if n < 2:
+        return np.zeros_like(x)
+    if n < 2 * h + 1:
+        return np.gradient(x, 1.0 / hz, axis=0)
+    k = np.arange(-h, h + 1, dtype=float)
+    w = k / (k @ k) * hz
+    out = np.empty_like(x)
+    # interior: correlation with the slope kernel
+    for j in range(x.shape[1]):
+        out[h : n - h, j] = np.correlate(x[:, j], w, mode="valid")
+    # ends: least-squares slope over the truncated window
+    for i in list(range(h)) + list(range(n - h, n)):
+        lo, hi = max(0, i - h), min(n, i + h + 1)
+        t = np.arange(lo, hi, dtype=float)
+        t -= t.mean()
+        out[i] = (t @ (x[lo:hi] - x[lo:hi].mean(axis=0))) / (t @ t) * hz
+    return out
+
+
+def _runs(classes: np.ndarray) -> tuple[list[int], list[tuple[int, ...]]]:
+    """Start indices and class vectors of maximal runs of equal rows of ``classes`` (n, J)."""
+    change = np.any(classes[1:] != classes[:-1], axis=1)
+    starts = [0, *(np.flatnonzero(change) + 1).tolist()]
+    return starts, [tuple(int(c) for c in classes[s]) for s in starts]
+
+
+def merge_chatter(
+    starts: list[int], vectors: list[tuple[int, ...]], n: int, min_len: int
+) -> tuple[list[int], list[tuple[int, ...]]]:
+    """Apply the chatter rule to runs given by ``starts`` (sample indices) over ``n`` samples.
+
+    Returns the new ``starts`` and ``vectors``; no run is shorter than ``min_len`` samples
+    unless it is the only one.
+    """
+    starts = list(starts)
+    vecs = list(vectors)
+
+    def lengths() -> np.ndarray:
+        return np.diff(np.asarray([*starts, n]))
+
+    while len(starts) > 1:
+        lens = lengths()
+        k = int(np.argmin(lens))
+        if lens[k] >= min_len:
+            break
+        cands = [c for c in (k - 1, k + 1) if 0 <= c < len(starts)]
+
+        def key(c: int, k: int = k, lens: np.ndarray = lens) -> tuple[int, int, int]:
+            diff = sum(a != b for a, b in zip(vecs[c], vecs[k], strict=True))
+            return (diff, -int(lens[c]), c)
+
+        target = min(cands, key=key)
+        # merge run k into target (target keeps its vector)
+        if target == k - 1:
+            del starts[k], vecs[k]
+            k = target
+        else:
+            starts[target] = starts[k]
+            del starts[k], vecs[k]
+            k = target - 1
+        # neighbours that became equal merge as well
+        if k + 1 < len(starts) and vecs[k + 1] == vecs[k]:
+            del starts[k + 1], vecs[k + 1]
+        if k - 1 >= 0 and vecs[k - 1] == vecs[k]:
+            del starts[k], vecs[k]
+    return starts, vecs
+
+
+def classify(
+    traj: Trajectory,
+    *,
+    primitives: ActionPrimitives | None = None,
+    velocity_window: float = VELOCITY_WINDOW,
+) -> tuple[Trajectory, np.ndarray, ActionPrimitives]:
+    """Per-sample classes of ``traj`` (all its joints) on a uniform 100 Hz grid.
+
+    Returns ``(uniform trajectory, classes (n, J), fitted primitives)``. ``primitives`` is
+    fitted on this motion's velocities unless it is already fitted.
+    """
+    u = uniform(traj)
+    V = estimate_velocity(u.positions, CONTROL_HZ, velocity_window)
+    prim = primitives if primitives is not None else ActionPrimitives()
+    if not hasattr(prim, "means_"):
+        prim.fit(V)
+    return u, prim.predict(V), prim
+
+
+def segment_trajectory(
+    traj: Trajectory,
+    *,
+    primitives: ActionPrimitives | None = None,
+    min_duration: float = MIN_DURATION,
+    joints: Sequence[str] | None = None,
+    velocity_window: float = VELOCITY_WINDOW,
+) -> list[Segment]:
+    """Segments of ``traj`` over ``joints`` (default: all of its joints), in time order.
+
+    ``primitives``: an :class:`ActionPrimitives` (fitted or not) to use instead of one fitted
+    on this motion. Times are ``traj``'s own; the last segment ends at ``traj.end``.
+    """
+    sel = traj.select(list(joints)) if joints is not None else traj
+    if sel.n_steps < 2:
+        raise ValueError("cannot segment a trajectory of fewer than 2 samples")
+    u, classes, _ = classify(sel, primitives=primitives, velocity_window=velocity_window)
+    n = u.n_steps
+    starts, vecs = _runs(classes)
+    min_len = max(1, int(round(min_duration * CONTROL_HZ)))
+    starts, vecs = merge_chatter(starts, vecs, n, min_len)
+    segs = []
+    ends = [*starts[1:], n - 1]
+    for idx, (s, e, v) in enumerate(zip(starts, ends, vecs, strict=True)):
+        disp = u.positions[e] - u.positions[s]
+        t_end = float(u.times[e]) if idx < len(starts) - 1 else sel.end
+        segs.append(
+            Segment(
+                index=idx,
+                start=float(u.times[s]),
+                end=t_end,
+                classes=v,
+                joint_names=u.joint_names,
+                displacement=tuple(float(d) for d in disp),
+                description=describe(v, u.joint_names),
+            )
+        )
+    return segs
+
+
+def change_points(segments: Sequence[Segment]) -> np.ndarray:
+    """Boundary times between consecutive segments, shape ``(len(segments) - 1,)``."""
+    return np.asarray([s.start for s in segments[1:]], dtype=float)
+
+
+def unique_classes(segments: Sequence[Segment]) -> list[tuple[int, ...]]:
+    """The distinct class vectors among ``segments``, in order of first appearance."""
+    seen: dict[tuple[int, ...], None] = {}
+    for s in segments:
+        seen.setdefault(s.classes, None)
+    return list(seen)

@@ -1,0 +1,127 @@
+"""Seeded joystick-like demonstrations with known control inputs, for tests and benchmarks.
+
+A stand-in for the simulated experts when a test needs a motion whose every change point is
+known by construction: a sequence of inputs (which joints, which direction, how fast, for how
+long) separated by pauses; the arm follows each commanded velocity through a first-order lag
+(as a position-controlled arm following a held stick does) and the encoder adds white noise.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from baxter_tutor.joints import CONTROL_HZ, LOWER, POSES, UPPER, joint_names
+from baxter_tutor.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class SynthInput:
+    """One held stick: ``rates`` (rad/s) per joint index from ``start`` to ``end`` (s)."""
+
+    start: float
+    end: float
+    rates: tuple[float, ...]  # length = number of arm joints (7)
+
+    @property
+    def classes(self) -> tuple[int, ...]:
+        return tuple(1 if r > 0 else 3 if r < 0 else 2 for r in self.rates)
+
+
+def random_script(
+    rng: np.random.Generator, n_inputs: int = 12, joints: Sequence[int] = (0, 1, 2, 3, 4, 5)
+) -> list[tuple[tuple[int, ...], tuple[int, ...], float]]:
+    """``n_inputs`` random (joint indices, signs, duration s) steps, one or two joints each."""
+    steps = []
+    for _ in range(n_inputs):
+        k = 1 if rng.random() < 0.7 else 2
+        js = tuple(int(j) for j in rng.choice(joints, size=k, replace=False))
+        signs = tuple(int(s) for s in rng.choice([-1, 1], size=k))
+        steps.append((js, signs, float(rng.uniform(0.6, 1.6))))
+    return steps
+
+
+def simulate(
+    script: Sequence[tuple[tuple[int, ...], tuple[int, ...], float]],
+    *,
+    seed: int = 0,
+    side: str = "left",
+    speed: float = 0.4,
+    speed_jitter: float = 0.15,
+    pause: tuple[float, float] = (0.4, 0.9),
+    time_constant: float = 0.04,
+    noise: float = 5e-4,
+    hz: float = CONTROL_HZ,
+) -> tuple[Trajectory, list[SynthInput]]:
+    """Play ``script`` (joint indices, signs, duration) as a noisy 100 Hz recording.
+
+    Returns the trajectory (the 7 joints of ``side``, starting at the untuck pose, times from
+    0) and the true inputs. Same ``seed``, same result.
+    """
+    rng = np.random.default_rng(seed)
+    inputs: list[SynthInput] = []
+    t = float(rng.uniform(*pause))
+    q = np.array(POSES["untuck"][side], dtype=float)  # type: ignore[index]
+    for js, signs, dur in script:
+        rates = [0.0] * 7
+        d = dur * float(rng.uniform(0.85, 1.15))
+        for j, s in zip(js, signs, strict=True):
+            r = s * speed * float(rng.uniform(1 - speed_jitter, 1 + speed_jitter))
+            if not LOWER[j] + 0.15 < q[j] + r * d < UPPER[j] - 0.15:
+                r = -r  # steer away from the joint limit
+            rates[j] = r
+            q[j] += r * d
+        inputs.append(SynthInput(t, t + d, tuple(rates)))
+        t += d + float(rng.uniform(*pause))
+    n = int(np.ceil(t * hz)) + 1
+    times = np.arange(n) / hz
+    cmd = np.zeros((n, 7))
+    for inp in inputs:
+        cmd[(times >= inp.start) & (times < inp.end)] = inp.rates
+    vel = np.zeros_like(cmd)
+    alpha = (1.0 / hz) / (time_constant + 1.0 / hz)
+    for i in range(1, n):
+        vel[i] = vel[i - 1] + alpha * (cmd[i] - vel[i - 1])
+    pos = POSES["untuck"][side] + np.cumsum(vel, axis=0) / hz  # type: ignore[index]
+    pos = pos + rng.normal(scale=noise, size=pos.shape)
+    return Trajectory(times, pos, tuple(joint_names(side))), inputs  # type: ignore[arg-type]
+
+
+def true_boundaries(inputs: Sequence[SynthInput]) -> np.ndarray:
+    """Times where the true class vector changes (every input's start and end), sorted."""
+    pts = sorted({round(p, 9) for inp in inputs for p in (inp.start, inp.end)})
+    return np.asarray(pts)
+
+
+def true_labels(times: np.ndarray, inputs: Sequence[SynthInput]) -> np.ndarray:
+    """Per-sample direction labels shape ``(n, 7)`` in {1, 2, 3} from the true inputs."""
+    lab = np.full((len(times), 7), 2, dtype=np.int8)
+    for inp in inputs:
+        m = (times >= inp.start) & (times < inp.end)
+        lab[m] = np.asarray(inp.classes, dtype=np.int8)
+    return lab
+
+
+def labelled_demonstration(seed: int = 7) -> tuple[Trajectory, np.ndarray]:
+    """The demonstration shipped as ``learning/data/labelled.csv`` and its labels (n, 7).
+
+    Sixteen inputs over the six task joints, both directions, some two joints at once,
+    w2 never moved; labels from the true inputs; times start at 0.5 s as recorder files do.
+    """
+    rng = np.random.default_rng(seed)
+    traj, inputs = simulate(random_script(rng, 16), seed=seed)
+    labels = true_labels(traj.times, inputs)
+    return traj.shifted(0.5), labels
+
+
+if __name__ == "__main__":  # regenerate the shipped file
+    from pathlib import Path
+
+    from baxter_tutor.learning.calibration import LABELLED_FILE, write_labelled
+
+    LABELLED_FILE.parent.mkdir(parents=True, exist_ok=True)
+    t, lab = labelled_demonstration()
+    write_labelled(LABELLED_FILE, t, lab)
+    print(f"wrote {Path(LABELLED_FILE)}: {t.n_steps} samples")

@@ -1,0 +1,106 @@
+"""DBA: equal to tslearn from the same start, medoid start, spread, distances, down-sampling."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from baxter_tutor.learning.dba import DBA, medoid_index
+from baxter_tutor.learning.dtw import dtw_distance, dtw_path
+
+#: Agreement with tslearn's dtw_barycenter_averaging given the same initial barycenter, band
+#: and number of iterations (float rounding only).
+TSLEARN_TOL = 1e-10
+
+
+def _tslearn_dba(X, init, n_iter, r=None):
+    from tslearn.barycenters import dtw_barycenter_averaging
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return dtw_barycenter_averaging(
+            X,
+            init_barycenter=init,
+            max_iter=n_iter,
+            tol=0.0,
+            metric_params=None if r is None else {"sakoe_chiba_radius": r},
+        )
+
+
+def _walks(rng, lengths, d=3):
+    return [np.cumsum(rng.normal(size=(n, d)), axis=0) for n in lengths]
+
+
+def test_equals_tslearn_on_different_lengths_full_dtw():
+    X = _walks(np.random.default_rng(1), (40, 52, 47, 45))
+    m = DBA(n_iter=5, radius=None, downsample_hz=None, tol=0.0).fit(X)
+    ref = _tslearn_dba(X, X[m.medoid_index_], 5)
+    assert m.n_iter_ == 5
+    np.testing.assert_allclose(m.barycenter_, ref, atol=TSLEARN_TOL, rtol=0)
+
+
+def test_equals_tslearn_with_a_band():
+    X = _walks(np.random.default_rng(2), (50, 50, 50, 50))
+    m = DBA(n_iter=4, radius=0.1, downsample_hz=None, tol=0.0).fit(X)
+    ref = _tslearn_dba(X, X[m.medoid_index_], 4, r=5)  # ceil(0.1 * 50)
+    np.testing.assert_allclose(m.barycenter_, ref, atol=TSLEARN_TOL, rtol=0)
+
+
+def test_medoid_minimises_the_summed_dtw_cost():
+    X = _walks(np.random.default_rng(3), (30, 34, 31, 33, 29))
+    sums = [sum(dtw_distance(a, b, 0.1) for b in X) for a in X]
+    assert medoid_index(X, 0.1) == int(np.argmin(sums))
+    assert DBA(downsample_hz=None).fit(X).medoid_index_ == int(np.argmin(sums))
+
+
+def test_identical_demos_give_themselves_zero_spread_and_distance():
+    x = np.cumsum(np.random.default_rng(4).normal(size=(60, 2)), axis=0)
+    m = DBA(downsample_hz=None).fit([x, x.copy(), x.copy()])
+    np.testing.assert_allclose(m.barycenter_, x, atol=1e-12)
+    assert m.spread_.shape == x.shape and np.all(m.spread_ < 1e-6)
+    assert np.all(m.distances_ < 1e-9)
+
+
+def test_spread_and_distances_measure_disagreement():
+    t = np.linspace(0, 2 * np.pi, 200)
+    base = np.column_stack([np.sin(t), np.cos(t)])
+    offsets = [0.0, 0.1, -0.1, 0.5]
+    X = [base + o for o in offsets]
+    m = DBA(downsample_hz=None).fit(X)
+    assert m.spread_.mean() > 0.05  # the offsets alone have a std of 0.23
+    assert int(np.argmax(m.distances_)) == 3
+    # distance = DTW RMSE of the demo to the barycenter
+    path, c = dtw_path(m.barycenter_, X[3], 0.1)
+    assert m.distances_[3] == pytest.approx(np.sqrt(c / (path.shape[0] * 2)))
+
+
+def test_downsampled_average_is_close_to_the_full_rate_one_and_keeps_the_rate():
+    rng = np.random.default_rng(5)
+    t = np.arange(0, 8, 0.01)
+    X = []
+    for k in range(4):
+        warp = t * (1 + 0.05 * (k - 1.5)) + 0.2 * np.sin(t / 3 + k)
+        X.append(
+            np.column_stack([np.sin(warp), np.clip(warp - 3, 0, 2)])
+            + rng.normal(0, 1e-3, (t.size, 2))
+        )
+    full = DBA(downsample_hz=None).fit(X, sample_hz=100)
+    low = DBA(downsample_hz=25).fit(X, sample_hz=100)
+    assert low.barycenter_.shape == full.barycenter_.shape == X[low.medoid_index_].shape
+    path, c = dtw_path(low.barycenter_, full.barycenter_)
+    assert np.sqrt(c / (path.shape[0] * 2)) < 0.01
+    assert low.cells_ < full.cells_ / 4  # 10 iterations at 1/16 the cells + 2 full passes
+
+
+def test_deterministic_and_validates_input():
+    X = _walks(np.random.default_rng(6), (40, 44, 41))
+    a = DBA().fit(X, sample_hz=100).barycenter_
+    b = DBA().fit(X, sample_hz=100).barycenter_
+    np.testing.assert_array_equal(a, b)
+    with pytest.raises(ValueError, match="fewer than 2"):
+        DBA().fit([np.zeros((1, 3)), np.zeros((5, 3))])
+    with pytest.raises(ValueError, match="shape"):
+        DBA().fit([np.zeros((5, 3)), np.zeros((5, 2))])
+    assert DBA(radius=0.2).get_params()["radius"] == 0.2

@@ -1,0 +1,92 @@
+"""DTW: exact against tslearn, band handling, cache fallback."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from tslearn.metrics import dtw_path as ts_dtw_path
+
+from baxter_tutor.learning import _jit
+from baxter_tutor.learning.dtw import band_cells, band_limits, dtw_distance, dtw_path
+from baxter_tutor.trajectory import Trajectory
+
+
+@pytest.mark.parametrize(
+    ("n", "m", "r"),
+    [(30, 40, None), (50, 37, 3), (20, 20, 0), (1, 5, None), (5, 1, 2), (64, 80, 7)],
+)
+def test_path_and_cost_equal_tslearn(n, m, r):
+    rng = np.random.default_rng(n * 100 + m)
+    a, b = rng.normal(size=(n, 3)), rng.normal(size=(m, 3))
+    path, cost = dtw_path(a, b, r_samples=r)
+    kw = {} if r is None else {"sakoe_chiba_radius": r}
+    ref_path, ref_dist = ts_dtw_path(a, b, **kw)
+    np.testing.assert_array_equal(path, np.asarray(ref_path))
+    assert cost == pytest.approx(ref_dist**2, rel=1e-12, abs=1e-12)
+    assert dtw_distance(a, b, r_samples=r) == pytest.approx(cost, rel=1e-12)
+
+
+@pytest.mark.parametrize(("n", "m"), [(10, 60), (60, 10), (33, 34)])
+def test_band_always_contains_a_path_even_with_zero_radius(n, m):
+    a = np.linspace(0, 1, n).reshape(-1, 1)
+    b = np.linspace(0, 1, m).reshape(-1, 1)
+    path, cost = dtw_path(a, b, radius=0.0)
+    assert np.isfinite(cost)
+    assert tuple(path[0]) == (0, 0) and tuple(path[-1]) == (n - 1, m - 1)
+    steps = np.diff(path, axis=0)
+    assert np.all((steps >= 0) & (steps <= 1)) and np.all(steps.sum(axis=1) >= 1)
+    lo, hi = band_limits(n, m, 0)
+    assert np.all(path[:, 1] >= lo[path[:, 0]]) and np.all(path[:, 1] <= hi[path[:, 0]])
+
+
+def test_time_warped_copy_costs_nothing():
+    a = np.sin(np.linspace(0, 6, 80)).reshape(-1, 1)
+    b = np.repeat(a, 2, axis=0)  # the same motion at half speed
+    path, cost = dtw_path(a, b)
+    assert cost == pytest.approx(0.0, abs=1e-20)
+    assert path.shape[0] == b.shape[0]
+
+
+def test_band_narrows_the_search_and_counts_cells():
+    assert band_cells(100, 100, None) == 100 * 100
+    assert band_cells(100, 100, 0.1) < 100 * 21 + 1
+    assert band_cells(100, 120, 0.0) == sum(min(119, i + 20) - i + 1 for i in range(100))
+
+
+def test_trajectory_dtw_rmse_uses_this_dtw():
+    t = np.arange(200) / 100
+    q = np.column_stack([np.sin(t), np.cos(t)])
+    a = Trajectory(t, q, ("left_s0", "left_s1"))
+    # the same motion with a 1 s pause in the middle: DTW sees no error, time-normalising does
+    paused = np.vstack([q[:100], np.repeat(q[100:101], 100, axis=0), q[100:]])
+    slow = Trajectory(np.arange(paused.shape[0]) / 100, paused, ("left_s0", "left_s1"))
+    assert a.dtw_rmse(slow) == pytest.approx(0.0, abs=1e-12)
+    assert a.rmse(slow) > 0.05
+
+
+def test_bad_shapes_raise():
+    with pytest.raises(ValueError):
+        dtw_path(np.zeros((3, 2)), np.zeros((3, 3)))
+    with pytest.raises(ValueError):
+        dtw_path(np.zeros((0, 2)), np.zeros((3, 2)))
+
+
+def test_unwritable_package_cache_falls_back_to_a_temp_dir(monkeypatch, tmp_path):
+    import numba
+
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setattr(_jit.tempfile, "gettempdir", lambda: str(tmp_path))
+    real = _jit._cache_dir_usable
+    monkeypatch.setattr(
+        _jit, "_cache_dir_usable", lambda p: False if p.name == "__pycache__" else real(p)
+    )
+    monkeypatch.setattr(numba.config, "CACHE_DIR", numba.config.CACHE_DIR)
+    assert _jit._configure_cache() is True
+    assert str(tmp_path) in numba.config.CACHE_DIR
+    # and with nowhere to write, compilation still works, uncached
+    monkeypatch.setattr(_jit, "_cache_dir_usable", lambda p: False)
+    monkeypatch.setattr(_jit, "_CACHE_OK", None)
+    assert _jit._configure_cache() is False
+    monkeypatch.setattr(_jit, "_CACHE_OK", False)
+    f = _jit.njit()(lambda x: x + 1)
+    assert f(1) == 2

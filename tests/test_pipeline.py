@@ -1,0 +1,122 @@
+"""learn_motion end to end on synthetic demonstrations, its errors, outliers and score()."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from baxter_tutor.errors import LearningError
+from baxter_tutor.learning.pipeline import learn_motion, score
+from baxter_tutor.learning.synthetic import random_script, simulate
+from baxter_tutor.trajectory import Trajectory
+
+SCRIPT = [
+    ((1,), (-1,), 1.2),
+    ((3,), (1,), 1.0),
+    ((0, 1), (1, -1), 0.8),
+    ((5,), (1,), 0.7),
+    ((3,), (-1,), 1.0),
+    ((1,), (1,), 0.9),
+]
+
+
+@pytest.fixture(scope="module")
+def demos():
+    return [simulate(SCRIPT, seed=s, speed_jitter=0.05)[0] for s in range(4)]
+
+
+def test_learned_motion_has_the_demonstrations_structure(demos):
+    lm = learn_motion(demos, names=[f"d{i}.csv" for i in range(4)])
+    L = lm.trajectory
+    assert L.joint_names == tuple(f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2"))
+    assert L.times[0] == 0 and np.allclose(np.diff(L.times), 0.01)
+    assert L.n_steps == demos[lm.medoid].n_steps
+    assert lm.spread.shape == L.positions.shape and np.all(lm.spread >= 0)
+    assert lm.distances.shape == (4,) and lm.outliers == []
+    moving = [s for s in lm.segments if s.moving]
+    assert [s.description for s in moving] == [
+        "s1 up",
+        "e1 bends",
+        "s0 out, s1 up",
+        "w1 pitches down",
+        "e1 straightens",
+        "s1 down",
+    ]
+    # as many subtasks as each demonstration shows
+    from baxter_tutor.learning.segmentation import segment_trajectory
+
+    assert len(lm.segments) == len(segment_trajectory(demos[lm.medoid])) == 13
+    js = json.loads(json.dumps(lm.summary_json()))
+    assert js["n_segments"] == len(lm.segments) and js["medoid"] == f"d{lm.medoid}.csv"
+
+
+def test_learned_motion_is_closer_to_the_truth_than_a_demo(demos):
+    clean, _ = simulate(SCRIPT, seed=0, speed_jitter=0.0, noise=0.0, pause=(0.65, 0.65))
+    lm = learn_motion(demos)
+    err_l = lm.trajectory.dtw_rmse(clean)
+    err_demo = np.mean([d.dtw_rmse(clean) for d in demos])
+    assert err_l < err_demo
+
+
+def test_outlier_demonstration_is_named_and_can_be_excluded(demos):
+    other = simulate(random_script(np.random.default_rng(9), 6), seed=9)[0]
+    names = ["a.csv", "b.csv", "c.csv", "other.csv"]
+    lm = learn_motion([*demos[:3], other], names=names)
+    assert [o.name for o in lm.outliers] == ["other.csv"]
+    rep = lm.outliers[0]
+    assert rep.ratio > 2.5 and rep.index == 3
+    assert (
+        rep.message.startswith("other.csv is ") and "further from the learned motion" in rep.message
+    )
+    cleaned = learn_motion([*demos[:3], other], names=names, exclude_outliers=True)
+    assert cleaned.excluded == ["other.csv"] and cleaned.used == (0, 1, 2)
+    assert cleaned.distances.max() < lm.distances[:3].max()
+
+
+def test_bad_inputs_give_clear_learning_errors(demos):
+    with pytest.raises(LearningError, match="at least two demonstrations, got 1"):
+        learn_motion(demos[:1])
+    right = Trajectory(
+        demos[1].times,
+        demos[1].positions,
+        tuple(n.replace("left", "right") for n in demos[1].joint_names),
+    )
+    with pytest.raises(LearningError, match="demo 2 has no left arm joints.*different arms"):
+        learn_motion([demos[0], right])
+    fewer = demos[1].select(["left_s0", "left_s1", "left_e0"])
+    with pytest.raises(LearningError, match="different joint sets"):
+        learn_motion([demos[0], fewer])
+    still = Trajectory(
+        demos[1].times, np.tile(demos[1].positions[0], (demos[1].n_steps, 1)), demos[1].joint_names
+    )
+    with pytest.raises(LearningError, match="demo 2 is a constant recording"):
+        learn_motion([demos[0], still])
+    short = demos[1].slice(0.0, 0.5)
+    with pytest.raises(LearningError, match="too short"):
+        learn_motion([demos[0], short])
+    # both arms in the file but the right one moves: different arms
+    both = Trajectory(
+        demos[1].times,
+        np.hstack([np.tile(demos[0].positions[0], (demos[1].n_steps, 1)), demos[1].positions]),
+        demos[0].joint_names + right.joint_names,
+    )
+    with pytest.raises(LearningError, match="moves the right arm"):
+        learn_motion([demos[0], both])
+
+
+def test_score_reports_both_rmse_definitions(demos):
+    a, g = demos[0], demos[1]
+    out = score(a, g)
+    js = json.loads(json.dumps(out))
+    for key in ("time_normalised_rmse", "dtw_rmse"):
+        assert set(js[key]) == {"overall", "per_joint"}
+        assert set(js[key]["per_joint"]) == set(a.joint_names)
+        per = np.array(list(js[key]["per_joint"].values()))
+        assert js[key]["overall"] == pytest.approx(np.sqrt(np.mean(per**2)))
+    assert js["dtw_rmse"]["overall"] <= js["time_normalised_rmse"]["overall"]
+    assert score(a, a)["dtw_rmse"]["overall"] == 0.0
+    assert out["time_normalised_rmse"]["overall"] == pytest.approx(a.rmse(g))
+    with pytest.raises(LearningError, match="share no joint"):
+        score(a.select(["left_s0"]), g.select(["left_s1"]))
