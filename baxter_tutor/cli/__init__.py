@@ -49,7 +49,7 @@ def _register() -> None:
     """Import the command modules; each adds its commands to :data:`main`."""
     import importlib
 
-    for name in ("robot", "learn", "dialogue", "app", "tutor"):
+    for name in ("robot", "learn", "dialogue", "app", "tutor", "experiment"):
         try:
             importlib.import_module(f"baxter_tutor.cli.{name}")
         except ModuleNotFoundError as err:  # an area not built yet

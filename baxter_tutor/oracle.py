@@ -1,0 +1,695 @@
+"""The simulated expert: answers the dialogue's questions from the intended motion.
+
+A careful human expert who knows what the motion should be (the gold standard's labelled
+control inputs) watches each segment the robot plays and says what it is. The oracle does the
+same, so the paper's learning experiment (its section 4, Figure 2) runs without a person.
+
+How it decides (docs/results.md, "The simulated expert"):
+
+1. **Where is the segment in the intended motion?** The learned motion is aligned to the gold
+   trajectory by DTW over the arm's joints. Learned sample ``i`` maps to the first gold sample
+   it is matched with, so consecutive segments map onto consecutive, non-overlapping gold
+   intervals. A segment the gold has no counterpart for (a nudge, an overshoot) collapses onto
+   a few gold samples.
+2. **Which gold input(s) does it carry?** A segment is *relevant* to a gold input when their
+   gold intervals overlap and the segment moves at least one of the input's joints
+   (displacement above ``min_move``) in the input's direction. Each gold input is *claimed*
+   by the relevant segment that covers the largest share of it.
+3. **Verdicts**, one per segment:
+
+   - claims no input: an artefact (a nudge, a correction, a hold, a tiny or wrong-joint
+     motion) -> ``unimportant``;
+   - claims one input and executes it well -> its label. *Well* means it covers at least
+     ``good_cover`` of the input's time span, every joint of the input moves in the right
+     direction, and the displacement error is at most ``tolerance`` on every joint (for the
+     input's joints ``|d - d_gold|``; for the other joints their range within the segment);
+   - otherwise (covers two inputs at least ``merge_cover`` each, moves wrong joints, wrong
+     directions, displacement error above ``tolerance``, or covers too little of its input)
+     -> ``no``; asked for a demonstration, it re-demonstrates the claimed gold input(s) from
+     the requested start pose with exactly the gold rates and durations (an inline control
+     script), then names it.
+
+Labels are given either directly at the first question (the protocol's shortcut) or as
+``yes`` then the label, alternating deterministically so both paths are exercised. When the
+gold input's part is not the dialogue's current part the label is written ``Part: label``.
+
+No UI imports: this is core code (the transcript runner and the experiment drive it).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from baxter_tutor.control_script import (
+    ControlInput,
+    ControlScript,
+    InputSpan,
+    Wait,
+    parse_control_script,
+    run_control_script,
+)
+from baxter_tutor.dialogue import (
+    DEFAULT_STILL_THRESHOLD,
+    Ask,
+    ExpertDialogue,
+    RequestDemonstration,
+    normalize_label,
+)
+from baxter_tutor.dialogue.answers import MAX_LABEL_LENGTH
+from baxter_tutor.dialogue.machine import SegmentLike
+from baxter_tutor.joints import (
+    CONTROL_HZ,
+    LOWER,
+    SHORT_NAMES,
+    UPPER,
+    VELOCITY,
+    Side,
+    joint_names,
+)
+from baxter_tutor.trajectory import Trajectory
+
+#: Largest displacement error (rad, any joint) of a segment that the expert still accepts.
+#: 0.1 rad is about 6 degrees: at the hand of an outstretched arm (about 1 m) some 10 cm,
+#: which a person watching the motion sees.
+DEFAULT_TOLERANCE = 0.1
+#: A joint moves in a segment when its net displacement exceeds this (rad).
+DEFAULT_MIN_MOVE = 0.05
+#: A good segment covers at least this fraction of its gold input's time span.
+DEFAULT_GOOD_COVER = 0.7
+#: A segment covering at least this fraction of two gold inputs merges them.
+DEFAULT_MERGE_COVER = 0.5
+#: A fragment making at least this fraction of a gold input's motion is a substantial part of
+#: it (one that may carry the input's re-demonstration); less is a lead-in or a tail.
+SUBSTANTIAL = 0.25
+#: Slowest joint rate (rad/s) a re-demonstration uses; a joint needing less is left alone.
+MIN_RATE = 1e-3
+
+Verdict = Literal["label", "unimportant", "redo"]
+
+
+@dataclass(frozen=True)
+class GoldInput:
+    """One labelled control input of the gold standard, where it lies in the gold motion.
+
+    ``displacement`` shape ``(7,)``: gold pose at ``end`` minus at ``start`` (rad), s0..w2.
+    """
+
+    index: int
+    label: str
+    part: str | None
+    rates: dict[str, float]
+    duration: float
+    start: float
+    end: float
+    displacement: np.ndarray
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        return tuple(self.rates)
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What the oracle says about one segment, and why.
+
+    ``inputs`` are the gold input indices the segment carries (empty for ``unimportant``);
+    ``direct`` says whether a label is given straight at the first question; ``error`` is
+    the displacement error (rad) against the claimed input(s), ``cover`` the fraction of each
+    claimed input's time span the segment covers.
+    """
+
+    segment_index: int
+    verdict: Verdict
+    inputs: tuple[int, ...]
+    reason: str
+    direct: bool = False
+    error: float | None = None
+    cover: tuple[float, ...] = ()
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "segment": self.segment_index,
+            "verdict": self.verdict,
+            "inputs": list(self.inputs),
+            "reason": self.reason,
+            "direct": self.direct,
+            "error": None if self.error is None else round(self.error, 5),
+            "cover": [round(c, 3) for c in self.cover],
+        }
+
+
+def _still_threshold(dialogue: ExpertDialogue) -> float:
+    """The dialogue's skip threshold (s): its segments still and shorter are not asked about."""
+    value = getattr(dialogue, "still_threshold", None)
+    if value is None:
+        value = getattr(dialogue, "_still_threshold", DEFAULT_STILL_THRESHOLD)
+    return float(value)
+
+
+def _seg_key(segments: Sequence[SegmentLike]) -> tuple[tuple[int, float, float], ...]:
+    return tuple((int(s.index), float(s.start), float(s.end)) for s in segments)
+
+
+def combined_label(labels: Sequence[str]) -> str:
+    """One label for a demonstration of several gold inputs: ``a + b``; when that is longer
+    than a label may be and all share a ``prefix:``, ``prefix: a + b``; else the first label
+    and ``+ ...``."""
+    label = " + ".join(labels)
+    if len(labels) < 2 or len(label) <= MAX_LABEL_LENGTH:
+        return label
+    heads = {lab.split(":", 1)[0] for lab in labels}
+    if len(heads) == 1 and all(":" in lab for lab in labels):
+        head = heads.pop()
+        short = f"{head}: " + " + ".join(lab.split(":", 1)[1].strip() for lab in labels)
+        if len(short) <= MAX_LABEL_LENGTH:
+            return short
+    return (labels[0] + " + ...")[:MAX_LABEL_LENGTH]
+
+
+def label_components(label: str) -> list[str]:
+    """The gold labels a :func:`combined_label` stands for (``["x"]`` for a plain label)."""
+    if label.endswith(" + ..."):
+        return [label[: -len(" + ...")]]
+    parts = label.split(" + ")
+    if len(parts) > 1 and ":" in parts[0] and not any(":" in p for p in parts[1:]):
+        head = parts[0].split(":", 1)[0]
+        full = [parts[0]] + [f"{head}: {p}" for p in parts[1:]]
+        return full
+    return parts
+
+
+def _fmt_rate(name: str, rate: float) -> str:
+    return f"{name}{'+' if rate > 0 else '-'}{abs(rate):g}"
+
+
+def _fmt_duration(d: float) -> str:
+    return f"{d:.6g}s"
+
+
+class OracleExpert:
+    """A careful expert who knows the intended motion and answers the dialogue from it.
+
+    Parameters
+    ----------
+    gold_script : ControlScript
+        The intended motion as labelled control inputs (the gold standard).
+    gold : Trajectory, shape ``(n_gold, >=7)``
+        The gold trajectory (``run_control_script(gold_script)``); its arm joints are used.
+    learned : Trajectory, shape ``(n_steps, 7)``
+        The learned motion the dialogue is about (aligned to ``gold`` once, here).
+    arm : "left" | "right"
+        The arm of both motions.
+    tolerance, min_move, good_cover, merge_cover : float
+        Decision thresholds (module constants document them).
+    correct_offsets : bool
+        Re-demonstrations bring the input's joints to the gold pose at the input's end (True,
+        a careful person watching the arm) or repeat the gold rates from wherever the arm is.
+    """
+
+    def __init__(
+        self,
+        gold_script: ControlScript,
+        gold: Trajectory,
+        *,
+        learned: Trajectory,
+        arm: Side = "left",
+        tolerance: float = DEFAULT_TOLERANCE,
+        min_move: float = DEFAULT_MIN_MOVE,
+        good_cover: float = DEFAULT_GOOD_COVER,
+        merge_cover: float = DEFAULT_MERGE_COVER,
+        correct_offsets: bool = True,
+    ) -> None:
+        if tolerance <= 0 or min_move <= 0:
+            raise ValueError("tolerance and min_move must be positive")
+        self.gold_script = gold_script
+        self.arm: Side = arm
+        self.tolerance = float(tolerance)
+        self.min_move = float(min_move)
+        self.good_cover = float(good_cover)
+        self.merge_cover = float(merge_cover)
+        self.correct_offsets = bool(correct_offsets)
+        self._names = tuple(joint_names(arm))
+        self.gold = gold.select(list(self._names)).relative()
+        _, spans = run_control_script(gold_script)
+        self.inputs: tuple[GoldInput, ...] = self._gold_inputs(gold_script, spans)
+        self._learned = learned
+        self._map = self._align(learned)
+        self._plans: dict[tuple[object, ...], dict[int, Decision]]
+        self._plans = {}
+
+    # ------------------------------------------------------------------ set-up
+    def _gold_inputs(self, script: ControlScript, spans: list[InputSpan]) -> tuple[GoldInput, ...]:
+        out = []
+        for inp, span in zip(script.inputs, spans, strict=True):
+            disp = self.gold.at(span.end) - self.gold.at(span.start)
+            label = inp.label or f"motion {span.index + 1}"
+            out.append(
+                GoldInput(
+                    index=span.index,
+                    label=label,
+                    part=inp.part,
+                    rates=dict(inp.rates),
+                    duration=inp.duration,
+                    start=span.start,
+                    end=span.end,
+                    displacement=np.asarray(disp, dtype=float),
+                )
+            )
+        return tuple(out)
+
+    def _align(self, learned: Trajectory) -> np.ndarray:
+        """Gold time (s) matched to each learned sample: shape ``(n_steps,)``, non-decreasing."""
+        from baxter_tutor.learning.dtw import dtw_path
+
+        a = learned.select(list(self._names)).positions
+        b = self.gold.positions
+        path, _ = dtw_path(a, b)
+        first = np.full(a.shape[0], -1, dtype=np.int64)
+        # the path is sorted by learned index; the first pair of each i has the smallest j
+        idx, pos = np.unique(path[:, 0], return_index=True)
+        first[idx] = path[pos, 1]
+        return self.gold.times[first]
+
+    def _mapping_for(self, learned: Trajectory) -> np.ndarray:
+        if learned is self._learned:
+            return self._map
+        self._learned = learned
+        self._map = self._align(learned)
+        self._plans = {}
+        return self._map
+
+    # ------------------------------------------------------------------ the plan
+    def plan(
+        self,
+        learned: Trajectory,
+        segments: Sequence[SegmentLike],
+        *,
+        still_threshold: float = DEFAULT_STILL_THRESHOLD,
+    ) -> dict[int, Decision]:
+        """The decision for every segment the dialogue will ask about (by segment index),
+        made looking at all of them. Segments the dialogue skips (still and shorter than
+        ``still_threshold``, as :class:`ExpertDialogue` does) get no decision and claim no
+        input. Deterministic: the same learned motion and segments give the same plan.
+        """
+        gmap = self._mapping_for(learned)
+        key = (id(learned), _seg_key(segments), float(still_threshold))
+        if key in self._plans:
+            return self._plans[key]
+        segs = [
+            s
+            for s in segments
+            if not (all(int(c) == 2 for c in s.classes) and s.end - s.start < still_threshold)
+        ]
+        lt = learned.select(list(self._names))
+        n_in = len(self.inputs)
+        n_seg = len(segs)
+        cover = np.zeros((n_seg, n_in))  # fraction of each input's gold span in the segment
+        share = np.zeros((n_seg, n_in))  # fraction of the input's motion the segment makes
+        disps: list[np.ndarray] = []
+        ranges: list[np.ndarray] = []
+        for si, s in enumerate(segs):
+            g0 = float(np.interp(s.start, lt.times, gmap))
+            g1 = float(np.interp(s.end, lt.times, gmap))
+            disps.append(lt.at(s.end) - lt.at(s.start))
+            ranges.append(np.ptp(lt.slice(s.start, s.end).positions, axis=0))
+            for k, gi in enumerate(self.inputs):
+                lo, hi = max(g0, gi.start), min(g1, gi.end)
+                if hi <= lo:
+                    continue
+                cover[si, k] = (hi - lo) / max(gi.end - gi.start, 1e-9)
+                # The part of the segment that DTW maps into this input: how much of the
+                # input's motion does it make, the input's way? (The whole segment's net
+                # displacement would miss a segment holding a whole circle, net zero.)
+                t_in = lt.times[(gmap >= lo) & (gmap <= hi)]
+                t_in = t_in[(t_in >= s.start) & (t_in <= s.end)]
+                if t_in.size < 2:
+                    continue
+                d_in = lt.at(float(t_in[-1])) - lt.at(float(t_in[0]))
+                best = 0.0
+                for j in gi.rates:
+                    q = SHORT_NAMES.index(j)
+                    if abs(d_in[q]) > self.min_move and abs(gi.displacement[q]) > 1e-9:
+                        best = max(best, float(d_in[q] / gi.displacement[q]))
+                share[si, k] = best
+        relevant = share > 0
+
+        def problems(si: int, k: int) -> tuple[list[str], float]:
+            """Why segment ``si`` is not a good execution of input ``k`` alone (empty: it is)."""
+            gi = self.inputs[k]
+            d = disps[si]
+            err = self._error(d, ranges[si], gi.displacement, set(gi.joints))
+            out = []
+            if cover[si, k] < self.good_cover:
+                out.append(f"covers only {cover[si, k]:.0%} of it")
+            wrong = [
+                j
+                for j, rate in gi.rates.items()
+                if not (
+                    abs(d[SHORT_NAMES.index(j)]) > self.min_move
+                    and np.sign(d[SHORT_NAMES.index(j)]) == np.sign(rate)
+                )
+            ]
+            if wrong:
+                out.append(f"{', '.join(wrong)} not moved the right way")
+            if err > self.tolerance:
+                out.append(f"displacement error {err:.3f} rad > {self.tolerance:g}")
+            # Where the arm ends matters too: the input's joints must end near the intended
+            # pose (an offset left by earlier inputs shows here, and a redo can fix it).
+            q_end = lt.at(segs[si].end)
+            g_end = self.gold.at(gi.end)
+            off = max(
+                abs(q_end[SHORT_NAMES.index(j)] - g_end[SHORT_NAMES.index(j)]) for j in gi.joints
+            )
+            if off > self.tolerance:
+                out.append(f"ends {off:.3f} rad from the intended pose")
+            others = [
+                j
+                for j in range(n_in)
+                if j != k and relevant[si, j] and cover[si, j] >= self.merge_cover
+            ]
+            if others:
+                out.append(
+                    "it also carries " + ", ".join(repr(self.inputs[j].label) for j in others)
+                )
+            return out, err
+
+        # Each gold input is claimed by one relevant segment, in input order and never by a
+        # segment before the previous input's: the one that executes it well (the best
+        # covering, if several do); else the first that makes a substantial part of it
+        # (share >= SUBSTANTIAL), preferring one that carries no other input yet, so that the
+        # re-demonstration starts where the input should start and as few inputs as possible
+        # are merged into one demonstration; else the first relevant one. The input's other
+        # fragments are then unimportant: it has been shown whole.
+        claims: dict[int, list[int]] = {si: [] for si in range(n_seg)}
+        owner: dict[int, int] = {}
+        floor = 0
+        for k in range(n_in):
+            cands = [int(si) for si in np.flatnonzero(relevant[:, k]) if si >= floor]
+            if not cands:
+                continue
+            goods = [si for si in cands if not claims[si] and not problems(si, k)[0]]
+            big = [si for si in cands if share[si, k] >= SUBSTANTIAL]
+            free = [si for si in big if not claims[si]]
+            if goods:
+                best = max(goods, key=lambda si: cover[si, k])
+            elif free:
+                best = free[0]
+            elif big:
+                best = big[0]
+            else:
+                best = cands[0]
+            claims[best].append(k)
+            owner[k] = best
+            floor = best
+        decisions: dict[int, Decision] = {}
+        n_labels = 0
+        for si, s in enumerate(segs):
+            ks = sorted(claims[si])
+            if not ks:
+                part_of = [k for k in range(n_in) if relevant[si, k] and k in owner]
+                if part_of:
+                    k = max(part_of, key=lambda k: share[si, k])
+                    reason = (
+                        f"a fragment of '{self.inputs[k].label}', which segment "
+                        f"{segs[owner[k]].index} carries"
+                    )
+                else:
+                    reason = self._artefact_reason(disps[si], ranges[si])
+                decisions[s.index] = Decision(s.index, "unimportant", (), reason)
+                continue
+            covs = tuple(float(cover[si, k]) for k in ks)
+            if len(ks) > 1:
+                gold_d = sum((self.inputs[k].displacement for k in ks), np.zeros(7))
+                in_joints = {j for k in ks for j in self.inputs[k].joints}
+                err = self._error(disps[si], ranges[si], gold_d, in_joints)
+                names = ", ".join(f"'{self.inputs[k].label}'" for k in ks)
+                decisions[s.index] = Decision(
+                    s.index,
+                    "redo",
+                    tuple(ks),
+                    f"merges gold inputs {names}",
+                    error=err,
+                    cover=covs,
+                )
+                continue
+            k = ks[0]
+            gi = self.inputs[k]
+            why, err = problems(si, k)
+            if why:
+                decisions[s.index] = Decision(
+                    s.index,
+                    "redo",
+                    (k,),
+                    f"badly executed '{gi.label}': " + "; ".join(why),
+                    error=err,
+                    cover=covs,
+                )
+            else:
+                decisions[s.index] = Decision(
+                    s.index,
+                    "label",
+                    (k,),
+                    f"matches '{gi.label}' (error {err:.3f} rad, covers {covs[0]:.0%})",
+                    direct=n_labels % 2 == 0,
+                    error=err,
+                    cover=covs,
+                )
+                n_labels += 1
+        self._plans[key] = decisions
+        return decisions
+
+    def _error(
+        self, d: np.ndarray, rng: np.ndarray, gold_d: np.ndarray, in_joints: set[str]
+    ) -> float:
+        """Max over joints: displacement error on the input's joints, range on the others."""
+        errs = []
+        for j, name in enumerate(SHORT_NAMES):
+            if name in in_joints:
+                errs.append(abs(d[j] - gold_d[j]))
+            else:
+                errs.append(max(abs(d[j] - gold_d[j]), rng[j]))
+        return float(max(errs))
+
+    def _artefact_reason(self, d: np.ndarray, rng: np.ndarray) -> str:
+        moved = [SHORT_NAMES[j] for j in range(7) if rng[j] > self.min_move]
+        if not moved:
+            return "no joint moves enough to matter (a hold or a tiny motion)"
+        return f"{', '.join(moved)} moved where the intended motion has no such input"
+
+    def decision_for(self, dialogue: ExpertDialogue) -> Decision:
+        """The plan's decision for the segment the dialogue is asking about now."""
+        seg = dialogue.current_segment
+        if seg is None:
+            raise ValueError("the dialogue is not asking about a segment")
+        return self.plan(
+            dialogue.learned_trajectory,
+            dialogue.segments,
+            still_threshold=_still_threshold(dialogue),
+        )[seg.index]
+
+    # ------------------------------------------------------------------ answers
+    def label_for(self, decision: Decision) -> tuple[str, str | None]:
+        """The label (and the part it belongs to) the expert gives for a decision."""
+        ins = [self.inputs[k] for k in decision.inputs]
+        return combined_label([i.label for i in ins]), ins[0].part
+
+    def _label_text(self, decision: Decision, dialogue: ExpertDialogue) -> str:
+        label, part = self.label_for(decision)
+        parts = {normalize_label(p): p for p in dialogue.hierarchy.parts}
+        target = dialogue.current_part
+        if part is not None and normalize_label(part) in parts:
+            target = parts[normalize_label(part)]
+        # A label holding ':' ("circle: up") must carry its part, or its head would be read
+        # as a part name.
+        if ":" in label or normalize_label(target) != normalize_label(dialogue.current_part):
+            return f"{target}: {label}"
+        return label
+
+    def demonstration_lines(
+        self, decision: Decision, start_pose: np.ndarray | None = None
+    ) -> list[str]:
+        """The inline control script (``script`` .. ``end``, no start line) that re-demonstrates
+        the decision's gold inputs, with the gold waits between them.
+
+        Each input drives the gold input's joints for the gold input's time. Without
+        ``start_pose`` (or with ``correct_offsets=False``) at the gold rates: the gold
+        displacement from wherever the arm is. With ``start_pose`` (7 angles, where the
+        recording starts) at the rates that bring those joints to the gold pose at the input's
+        end, as a person watching the arm stops when it is where it should be: an offset the
+        earlier pieces left on those joints is corrected (rates within the velocity limits; a
+        joint already at its target is not pushed).
+        """
+        ks = list(decision.inputs)
+        if not ks:
+            raise ValueError("nothing to demonstrate for an unimportant segment")
+        steps = self.gold_script.steps
+        where = [i for i, st in enumerate(steps) if isinstance(st, ControlInput)]
+        first, last = where[ks[0]], where[ks[-1]]
+        aim = start_pose is not None and self.correct_offsets
+        q = None if start_pose is None else np.array(start_pose, dtype=float)
+        body = ["script"]
+        k = ks[0]
+        for st in steps[first : last + 1]:
+            if isinstance(st, Wait):
+                body.append(f"wait {_fmt_duration(st.duration)}")
+                continue
+            rates = dict(st.rates)
+            if aim:
+                assert q is not None
+                target = self.gold.at(self.inputs[k].end)
+                periods = max(1, round(st.duration * CONTROL_HZ))
+                span = periods / CONTROL_HZ
+                rates = {}
+                for j in st.rates:
+                    i = SHORT_NAMES.index(j)
+                    limit = float(VELOCITY[i]) * 0.999
+                    r = float(np.clip((target[i] - q[i]) / span, -limit, limit))
+                    if abs(r) >= MIN_RATE:
+                        rates[j] = r
+                        q[i] += r * span
+            k += 1
+            if rates:
+                tokens = " ".join(_fmt_rate(j, r) for j, r in rates.items())
+                body.append(f"{tokens} {_fmt_duration(st.duration)}")
+            else:  # every joint already where the input should bring it
+                body.append(f"wait {_fmt_duration(st.duration)}")
+        body.append("end")
+        return body
+
+    def respond(self, effect: Ask | RequestDemonstration, dialogue: ExpertDialogue) -> list[str]:
+        """The transcript lines that answer ``effect`` (the pending question of ``dialogue``).
+
+        - ``Ask`` awaiting a judgement: ``unimportant``, ``no``, ``yes`` or the label itself;
+        - ``Ask`` awaiting a label: the label (``Part: label`` when the part changes);
+        - ``Ask`` awaiting a demonstration: ``[]`` — the demonstration answers the
+          ``RequestDemonstration`` that the dialogue emits with it;
+        - ``RequestDemonstration``: the ``script`` .. ``end`` lines (started from its pose).
+        """
+        decision = self.decision_for(dialogue)
+        if isinstance(effect, RequestDemonstration):
+            return self.demonstration_lines(decision, effect.start_pose)
+        if effect.awaiting == "demonstration":
+            return []
+        if effect.awaiting == "label":
+            return [self._label_text(decision, dialogue)]
+        if decision.verdict == "unimportant":
+            return ["unimportant"]
+        if decision.verdict == "redo":
+            return ["no"]
+        return [self._label_text(decision, dialogue)] if decision.direct else ["yes"]
+
+    def answer_pending(self, dialogue: ExpertDialogue) -> list[str]:
+        """The lines answering whatever ``dialogue`` is waiting for now (loop-style driving)."""
+        ask = dialogue.pending
+        if ask is None:
+            return []
+        if ask.awaiting == "demonstration":
+            req = next(e for e in dialogue.prompt_effects() if isinstance(e, RequestDemonstration))
+            return self.demonstration_lines(self.decision_for(dialogue), req.start_pose)
+        return self.respond(ask, dialogue)
+
+    # ------------------------------------------------------------------ running it
+    def _default_parts(self) -> tuple[str, ...]:
+        return tuple(self.gold_script.parts) or ("Hello", "Please")
+
+    def demonstration_trajectory(self, lines: Sequence[str], start_pose: np.ndarray) -> Trajectory:
+        """Run ``script`` .. ``end`` lines from ``start_pose`` (7 angles) as the transcript
+        runner does: the body after an ``arm`` and ``start`` line, integrated at 100 Hz."""
+        body = [ln for ln in lines if ln.strip() not in ("script", "end")]
+        pose = np.clip(np.asarray(start_pose, dtype=float), LOWER, UPPER)
+        head = [f"arm {self.arm}", "start " + " ".join(repr(float(x)) for x in pose)]
+        script = parse_control_script("\n".join(head + body) + "\n")
+        traj, _ = run_control_script(script, hz=CONTROL_HZ)
+        return traj
+
+    def _feed(
+        self, dialogue: ExpertDialogue, lines: list[str], out: list[str], comments: bool
+    ) -> None:
+        ask = dialogue.pending
+        assert ask is not None
+        if comments and ask.awaiting == "judgement":
+            d = self.decision_for(dialogue)
+            out.append(f"# segment {d.segment_index}: {d.verdict} - {d.reason}")
+        if lines and lines[0] == "script":
+            req = next(e for e in dialogue.prompt_effects() if isinstance(e, RequestDemonstration))
+            traj = self.demonstration_trajectory(lines, req.start_pose)
+            out.extend(lines)
+            dialogue.demonstration(traj)
+            return
+        for ln in lines:
+            out.append(ln)
+            dialogue.answer(ln)
+
+    def _run(
+        self,
+        learned: Trajectory,
+        segments: Sequence[SegmentLike],
+        task: str,
+        parts: Sequence[str],
+        comments: bool,
+    ) -> tuple[ExpertDialogue, list[str]]:
+        self._mapping_for(learned)
+        dialogue = ExpertDialogue(learned, segments, task=task, parts=parts)
+        dialogue.start()
+        out: list[str] = []
+        limit = 10 * (len(list(segments)) + 1)
+        while not dialogue.finished:
+            limit -= 1
+            if limit < 0:  # pragma: no cover - a bug guard, never expected
+                raise RuntimeError("the oracle dialogue does not finish")
+            lines = self.answer_pending(dialogue)
+            self._feed(dialogue, lines, out, comments)
+        return dialogue, out
+
+    def run_dialogue(
+        self,
+        learned: Trajectory,
+        segments: Sequence[SegmentLike],
+        *,
+        task: str = "Hello, please",
+        parts: Sequence[str] | None = None,
+    ) -> ExpertDialogue:
+        """Run the whole dialogue on ``learned``/``segments`` and return it finished."""
+        parts = self._default_parts() if parts is None else parts
+        return self._run(learned, segments, task, parts, comments=False)[0]
+
+    def transcript_for(
+        self,
+        learned: Trajectory,
+        segments: Sequence[SegmentLike],
+        *,
+        task: str = "Hello, please",
+        parts: Sequence[str] | None = None,
+        comments: bool = False,
+    ) -> list[str]:
+        """The whole transcript (answers, ``script`` .. ``end`` blocks) the oracle gives, made
+        by running the dialogue to its end. With ``comments`` each judgement is preceded by a
+        ``# segment i: verdict - reason`` line (transcripts skip ``#`` lines)."""
+        parts = self._default_parts() if parts is None else parts
+        return self._run(learned, segments, task, parts, comments)[1]
+
+
+def default_oracle(learned: Trajectory, arm: Side = "left", **kwargs: float) -> OracleExpert:
+    """An oracle for the bundled gold standard "Hello, please"."""
+    from baxter_tutor.data import gold_trajectory, load_gold_script
+
+    return OracleExpert(load_gold_script(), gold_trajectory(), learned=learned, arm=arm, **kwargs)
+
+
+__all__ = [
+    "SUBSTANTIAL",
+    "combined_label",
+    "label_components",
+    "DEFAULT_GOOD_COVER",
+    "DEFAULT_MERGE_COVER",
+    "DEFAULT_MIN_MOVE",
+    "DEFAULT_TOLERANCE",
+    "Decision",
+    "GoldInput",
+    "OracleExpert",
+    "default_oracle",
+]
