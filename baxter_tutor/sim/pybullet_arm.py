@@ -22,7 +22,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
 from baxter_tutor.errors import BaxterTutorError
 from baxter_tutor.joints import (
@@ -38,7 +37,31 @@ from baxter_tutor.joints import (
 from baxter_tutor.ports import JogResult, PlaybackFrame
 from baxter_tutor.sim.urdf import default_urdf_path
 from baxter_tutor.teleop import jog_step
-from baxter_tutor.trajectory import Trajectory
+
+
+def _import_pybullet():
+    """Import pybullet with its C-level start-up banner sent to stderr, not stdout.
+
+    pybullet prints "pybullet build time: ..." with printf on import; in transcript mode
+    stdout carries only the dialogue, so the banner must not land there.
+    """
+    import os
+    import sys
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        import pybullet
+
+        return pybullet
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+from baxter_tutor.trajectory import Trajectory  # noqa: E402
+
+p = _import_pybullet()
 
 #: Distance (m) under which an arm link counts as touching head, torso or pedestal.
 MARGIN = 0.01
