@@ -1,0 +1,365 @@
+"""Dialogue commands: ``expert``, ``resume``, ``tree``, ``export``, ``sessions``.
+
+``expert`` and ``resume`` run an :class:`~baxter_tutor.session.expert.ExpertSession`; when
+stdin is not a terminal, or with ``--script FILE`` or ``--oracle``, they run it as a
+transcript (:mod:`baxter_tutor.transcript`; docs/transcripts.md). In a terminal they hand
+over to the terminal app if it offers a hook for it (``baxter_tutor.cli.app.expert_in_app``
+/ ``resume_in_app``), else they run the transcript mode on the terminal itself.
+docs/cli.md, "Dialogue commands", documents the options and exit codes.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+
+from baxter_tutor.cli import main
+from baxter_tutor.errors import ExitCode, InputFileError, SessionError
+
+_SESSIONS_DIR = click.option(
+    "--sessions-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Folder of saved sessions (default: $BAXTER_TUTOR_SESSIONS or ./sessions).",
+)
+
+
+def _transcript_options(f: Any) -> Any:
+    for opt in reversed(
+        [
+            click.option(
+                "--script",
+                "script",
+                type=click.Path(dir_okay=False, path_type=Path),
+                default=None,
+                help="Read the answers from this transcript file instead of stdin.",
+            ),
+            click.option("--jsonl", is_flag=True, help="Print one JSON object per event."),
+            click.option(
+                "--oracle",
+                is_flag=True,
+                help="Let the simulated expert answer (from the bundled gold standard).",
+            ),
+            _SESSIONS_DIR,
+            click.option(
+                "--speed",
+                type=float,
+                default=None,
+                help="Playback speed of the simulated segments (default 4 in transcript mode).",
+            ),
+            click.option("--no-sim", is_flag=True, help="Do not simulate the arm."),
+            click.option(
+                "-v",
+                "--verbose",
+                is_flag=True,
+                help="A line on stderr for every input once it is saved.",
+            ),
+        ]
+    ):
+        f = opt(f)
+    return f
+
+
+_TERMINAL_NOTE = "baxter-tutor: transcript mode on the terminal: type one answer per line"
+
+
+def _app_hook(name: str) -> Any:
+    """A function the terminal app offers for this command, or None."""
+    try:
+        from baxter_tutor.cli import app as app_module
+    except ImportError:
+        return None
+    return getattr(app_module, name, None)
+
+
+def _demos_from(paths: tuple[Path, ...]) -> tuple[list[Any] | None, list[str] | None]:
+    """Read ``--demos`` (files, or folders of *.csv) as trajectories; names = file stems."""
+    if not paths:
+        return None, None
+    from baxter_tutor.sdk_csv import read_sdk_csv
+
+    files: list[Path] = []
+    for p in paths:
+        if p.is_dir():
+            found = sorted(p.glob("*.csv"))
+            if not found:
+                raise InputFileError(p, "holds no .csv recordings")
+            files.extend(found)
+        else:
+            files.append(p)
+    return [read_sdk_csv(f) for f in files], [f.stem for f in files]
+
+
+def _run_transcript(**kwargs: Any) -> int:
+    from baxter_tutor import transcript
+
+    script: Path | None = kwargs.pop("script")
+    speed = kwargs.pop("speed")
+    if speed is not None and speed <= 0:
+        raise click.BadParameter("must be positive", param_hint="--speed")
+    kwargs["speed"] = transcript.DEFAULT_SPEED if speed is None else speed
+    if script is not None:
+        with transcript.read_transcript_file(script) as fh:
+            return transcript.run(fh, source=str(script), base_dir=script.parent, **kwargs)
+    return transcript.run(None, **kwargs)
+
+
+@main.command("expert")
+@click.option("--session", "name", default=None, help="Session name (default: expert-<time>).")
+@click.option(
+    "--demos",
+    multiple=True,
+    type=click.Path(exists=True, path_type=Path),
+    help="A Baxter SDK CSV demonstration, or a folder of them (repeat for more). "
+    "Default: the bundled demonstrations.",
+)
+@click.option("--task", default="Hello, please", show_default=True, help="The primary task.")
+@click.option(
+    "--parts",
+    default="Hello,Please",
+    show_default=True,
+    help="The task's parts (secondary tasks), comma-separated.",
+)
+@click.option("--arm", type=click.Choice(["left", "right"]), default="left", show_default=True)
+@_transcript_options
+def expert(
+    name: str | None,
+    demos: tuple[Path, ...],
+    task: str,
+    parts: str,
+    arm: str,
+    script: Path | None,
+    jsonl: bool,
+    oracle: bool,
+    sessions_dir: Path | None,
+    speed: float | None,
+    no_sim: bool,
+    verbose: bool,
+) -> None:
+    """Run an expert session: the robot learns from the demonstrations, then asks about
+    each segment of the learned motion.
+
+    With --session NAME of an existing session, continues it (like `resume`). When stdin
+    is not a terminal (or with --script / --oracle) the answers are read line by line.
+    """
+    part_list = [p.strip() for p in parts.split(",") if p.strip()]
+    if not part_list:
+        raise click.BadParameter("give at least one part", param_hint="--parts")
+    if name is not None:
+        from baxter_tutor.session.names import validate_session_name
+
+        validate_session_name(name)
+    trajs, names = _demos_from(demos)
+    if script is None and not oracle and sys.stdin.isatty():
+        hook = _app_hook("expert_in_app")
+        if hook is not None:
+            sys.exit(
+                int(
+                    hook(
+                        name=name,
+                        sessions_dir=sessions_dir,
+                        demos=trajs,
+                        task=task,
+                        parts=part_list,
+                        arm=arm,
+                    )
+                    or 0
+                )
+            )
+        click.echo(
+            "baxter-tutor: transcript mode on the terminal: type one answer per line", err=True
+        )
+    code = _run_transcript(
+        name=name,
+        demos=trajs,
+        demo_names=names,
+        task=task,
+        parts=part_list,
+        arm=arm,
+        root=sessions_dir,
+        script=script,
+        jsonl=jsonl,
+        oracle=oracle,
+        speed=speed,
+        sim=not no_sim,
+        verbose=verbose,
+    )
+    sys.exit(code)
+
+
+@main.command("resume")
+@click.argument("name")
+@click.option(
+    "--skip-answered",
+    is_flag=True,
+    help="The transcript is the whole one the session started with: skip the inputs "
+    "already saved (each is checked against the journal).",
+)
+@_transcript_options
+def resume(
+    name: str,
+    skip_answered: bool,
+    script: Path | None,
+    jsonl: bool,
+    oracle: bool,
+    sessions_dir: Path | None,
+    speed: float | None,
+    no_sim: bool,
+    verbose: bool,
+) -> None:
+    """Continue a saved session at its pending question."""
+    from baxter_tutor.session.folder import SessionFolder
+
+    SessionFolder(sessions_dir, name).open()  # SessionNotFound with the known names
+    if script is None and not oracle and sys.stdin.isatty():
+        hook = _app_hook("resume_in_app")
+        if hook is not None:
+            sys.exit(int(hook(name=name, sessions_dir=sessions_dir) or 0))
+        click.echo(
+            "baxter-tutor: transcript mode on the terminal: type one answer per line", err=True
+        )
+    code = _run_transcript(
+        name=name,
+        resume=True,
+        root=sessions_dir,
+        script=script,
+        jsonl=jsonl,
+        oracle=oracle,
+        speed=speed,
+        sim=not no_sim,
+        verbose=verbose,
+        skip_answered=skip_answered,
+    )
+    sys.exit(code)
+
+
+def _saved_hierarchy(name: str, sessions_dir: Path | None) -> tuple[Any, Any]:
+    """The session's hierarchy as of its journal (replayed if the derived files lag behind
+    and nobody has the session open), and its folder."""
+    from baxter_tutor.dialogue.hierarchy import SemanticHierarchy
+    from baxter_tutor.session.expert import JOURNAL_TYPES, ExpertSession
+    from baxter_tutor.session.folder import SessionFolder
+    from baxter_tutor.session.journal import Journal
+    from baxter_tutor.session.lock import lock_holder
+    from baxter_tutor.session.store import load_json
+
+    folder = SessionFolder(sessions_dir, name).open()
+    meta = folder.read_meta()
+    if meta["kind"] != "expert":
+        raise SessionError(f"session '{name}' is a {meta['kind']} session; it has no hierarchy")
+    records = Journal.read(folder.journal_path, types=JOURNAL_TYPES).records
+    behind = meta.get("inputs") != len(records) or not folder.hierarchy_path.exists()
+    if behind:
+        holder = lock_holder(folder.path)
+        if holder is None:
+            ExpertSession.open(name, root=sessions_dir).close()  # replays, rewrites
+        else:
+            click.echo(
+                f"baxter-tutor: session '{name}' is in use by {holder.describe()}; showing its "
+                "last saved state",
+                err=True,
+            )
+    doc = load_json(folder.hierarchy_path)
+    return SemanticHierarchy.from_json(doc, folder.hierarchy_path), folder
+
+
+@main.command("tree")
+@click.argument("session")
+@click.option(
+    "--png",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Also draw the tree as a PNG in the style of the paper's Figure 1.",
+)
+@_SESSIONS_DIR
+def tree(session: str, png: Path | None, sessions_dir: Path | None) -> None:
+    """Show the semantic hierarchy of a session as a tree."""
+    from rich.console import Console
+
+    hier, _ = _saved_hierarchy(session, sessions_dir)
+    Console().print(hier.rich_tree())
+    if png is not None:
+        hier.draw_png(png)
+        click.echo(f"tree drawn in {png}", err=True)
+
+
+@main.command("export")
+@click.argument("session")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["csv", "graphml", "dot", "json"]),
+    required=True,
+    help="csv: the semantic motion (Baxter SDK CSV); graphml/dot/json: the hierarchy.",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write here (default: stdout).",
+)
+@_SESSIONS_DIR
+def export(session: str, fmt: str, output: Path | None, sessions_dir: Path | None) -> None:
+    """Export a session's semantic motion or hierarchy."""
+    import json
+    import tempfile
+
+    from baxter_tutor.session.atomic import atomic_write_text
+
+    hier, folder = _saved_hierarchy(session, sessions_dir)
+    if fmt == "csv":
+        if not folder.semantic_path.exists():
+            raise SessionError(
+                f"session '{session}' has no semantic motion yet: no motion has been kept",
+                hint=f"answer more questions with `baxter-tutor resume {session}`",
+            )
+        text = folder.semantic_path.read_text(encoding="utf-8")
+    elif fmt == "json":
+        text = json.dumps(hier.to_json(), indent=1) + "\n"
+    elif fmt == "dot":
+        text = hier.to_dot()
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            p = Path(tmp) / "h.graphml"
+            hier.to_graphml(p)
+            text = p.read_text(encoding="utf-8")
+    if output is None:
+        click.echo(text, nl=not text.endswith("\n"))
+    else:
+        atomic_write_text(output, text)
+        click.echo(f"{fmt} of session '{session}' written to {output}", err=True)
+
+
+@main.command("sessions")
+@_SESSIONS_DIR
+def sessions(sessions_dir: Path | None) -> None:
+    """List the saved sessions with their state."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from baxter_tutor.session.folder import list_sessions
+    from baxter_tutor.session.names import sessions_root
+
+    root = sessions_root(sessions_dir)
+    infos = list_sessions(root)
+    console = Console()
+    if not infos:
+        console.print(f"no saved sessions in {root}")
+        return
+    table = Table(title=f"sessions in {root}")
+    for col in ("name", "kind", "state", "last change", "problem"):
+        table.add_column(col, overflow="fold")
+    for info in infos:
+        state = info.state or ""
+        if info.in_use is not None:
+            state += f" (in use by {info.in_use.describe()})"
+        updated = (info.updated or "")[:19].replace("T", " ")
+        table.add_row(info.name, info.kind or "?", state, updated, info.problem or "")
+    console.print(table)
+
+
+__all__ = ["ExitCode"]

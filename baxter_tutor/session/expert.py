@@ -1,0 +1,670 @@
+"""An expert session on disk: the dialogue of docs/dialogue.md, persisted so it survives a kill.
+
+Why this layer: the dialogue core (:class:`~baxter_tutor.dialogue.machine.ExpertDialogue`) is
+pure and in memory; the storage layer (:mod:`baxter_tutor.session.store`) knows files but not
+dialogue. :class:`ExpertSession` joins them with one rule: **every input is journalled
+(fsynced) before it changes the state**, and every other file is derived from the journal.
+So a session killed at any instant reopens at the exact pending question with every
+acknowledged answer in place, and reopening never re-learns (the learned motion and its
+segments are stored once, at creation, and read back bit for bit).
+
+Files it writes in ``<sessions root>/<name>/`` (see docs/sessions.md and docs/transcripts.md):
+``meta.json`` (kind ``expert``; ``state`` is ``asking``, ``awaiting_demonstration`` or
+``finished``), ``demos/demo_NNNN.csv``, ``learned.csv`` (the DBA-only motion),
+``segments.json``, ``journal.jsonl`` (records ``answer``, ``demonstration``, ``undo``),
+``recordings/rec_NNNN.csv``, and the derived ``hierarchy.json``, ``semantic.csv`` and
+``motions/segment_NNN.csv``.
+
+Headless core: no textual, pygame, pybullet or click.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from baxter_tutor.dialogue.effects import Effect, Note, Save
+from baxter_tutor.dialogue.machine import DEFAULT_STILL_THRESHOLD, DialogueError, ExpertDialogue
+from baxter_tutor.errors import BaxterTutorError, SessionError, SessionFileError
+from baxter_tutor.sdk_csv import read_sdk_csv_text, sdk_csv_text
+from baxter_tutor.session.atomic import load_json
+from baxter_tutor.session.folder import SessionFolder
+from baxter_tutor.session.journal import Journal
+from baxter_tutor.session.lock import SessionLock
+from baxter_tutor.trajectory import Trajectory
+
+__all__ = [
+    "JOURNAL_TYPES",
+    "SEGMENTS_SCHEMA_VERSION",
+    "STATE_ASKING",
+    "STATE_DEMONSTRATION",
+    "STATE_FINISHED",
+    "ExpertSession",
+    "StoredSegment",
+]
+
+#: Journal record types of an expert session.
+JOURNAL_TYPES = ("answer", "demonstration", "undo")
+#: meta.json ``state`` values.
+STATE_ASKING = "asking"
+STATE_DEMONSTRATION = "awaiting_demonstration"
+STATE_FINISHED = "finished"
+#: ``schema_version`` of segments.json.
+SEGMENTS_SCHEMA_VERSION = 1
+MOTIONS_DIR = "motions"
+
+
+class StoredSegment:
+    """A segment read back from segments.json, with the fields the dialogue reads.
+
+    Same attributes as :class:`baxter_tutor.learning.segmentation.Segment` (``index``,
+    ``start``, ``end``, ``classes``, ``joint_names``, ``displacement``, ``description``,
+    ``moving``, ``duration``); stored here so that reopening a session does not need the
+    learning package to rebuild exactly what it made.
+    """
+
+    __slots__ = ("classes", "description", "displacement", "end", "index", "joint_names", "start")
+
+    def __init__(
+        self,
+        index: int,
+        start: float,
+        end: float,
+        classes: Sequence[int],
+        joint_names: Sequence[str],
+        displacement: Sequence[float],
+        description: str,
+    ) -> None:
+        self.index = int(index)
+        self.start = float(start)
+        self.end = float(end)
+        self.classes = tuple(int(c) for c in classes)
+        self.joint_names = tuple(str(n) for n in joint_names)
+        self.displacement = tuple(float(d) for d in displacement)
+        self.description = str(description)
+
+    @property
+    def duration(self) -> float:
+        return self.end - self.start
+
+    @property
+    def moving(self) -> tuple[str, ...]:
+        return tuple(n for n, c in zip(self.joint_names, self.classes, strict=True) if c != 2)
+
+    def to_json(self) -> dict[str, Any]:
+        """Full precision (floats as JSON numbers, which round-trip exactly)."""
+        return {
+            "index": self.index,
+            "start": self.start,
+            "end": self.end,
+            "classes": list(self.classes),
+            "joints": list(self.joint_names),
+            "displacement": list(self.displacement),
+            "description": self.description,
+        }
+
+    @classmethod
+    def from_segment(cls, seg: Any) -> StoredSegment:
+        return cls(
+            seg.index,
+            seg.start,
+            seg.end,
+            seg.classes,
+            seg.joint_names,
+            getattr(seg, "displacement", (0.0,) * len(seg.classes)),
+            seg.description,
+        )
+
+
+def _segments_doc(segments: Sequence[StoredSegment], side: str) -> dict[str, Any]:
+    return {
+        "schema_version": SEGMENTS_SCHEMA_VERSION,
+        "arm": side,
+        "segments": [s.to_json() for s in segments],
+    }
+
+
+def _parse_segments(doc: Any, path: Path) -> tuple[str, list[StoredSegment]]:
+    def bad(problem: str) -> SessionFileError:
+        return SessionFileError(
+            path, problem, hint="segments.json was damaged or hand-edited; restore it"
+        )
+
+    if not isinstance(doc, dict):
+        raise bad("is not a JSON object")
+    if doc.get("schema_version") != SEGMENTS_SCHEMA_VERSION:
+        raise bad(
+            f"has unknown schema version {doc.get('schema_version')!r} "
+            f"(this program reads {SEGMENTS_SCHEMA_VERSION})"
+        )
+    side = doc.get("arm")
+    if side not in ("left", "right"):
+        raise bad(f"arm {side!r} is not left or right")
+    items = doc.get("segments")
+    if not isinstance(items, list):
+        raise bad("has no 'segments' list")
+    out: list[StoredSegment] = []
+    for k, item in enumerate(items):
+        try:
+            seg = StoredSegment(
+                item["index"],
+                item["start"],
+                item["end"],
+                item["classes"],
+                item["joints"],
+                item["displacement"],
+                item["description"],
+            )
+            if len(seg.classes) != len(seg.joint_names):
+                raise ValueError("classes and joints differ in length")
+        except (KeyError, TypeError, ValueError) as exc:
+            raise bad(f"segment {k} is malformed ({exc})") from None
+        out.append(seg)
+    return side, out
+
+
+def _state_of(dialogue: ExpertDialogue) -> str:
+    if dialogue.finished:
+        return STATE_FINISHED
+    if dialogue.awaiting == "demonstration":
+        return STATE_DEMONSTRATION
+    return STATE_ASKING
+
+
+class ExpertSession:
+    """One expert session: a locked session folder plus the dialogue rebuilt from its journal.
+
+    Make one with :meth:`create` (learns from demonstrations and saves everything) or
+    :meth:`open` (reopens a saved one; never re-learns). Then :meth:`start`, and feed inputs
+    with :meth:`feed_answer` / :meth:`feed_demonstration` (aliases :meth:`feed`,
+    :meth:`feed_demo`) and :meth:`undo`; each returns the dialogue's effects for the front
+    end to carry out, *after* the input is durably journalled. :meth:`close` releases the
+    lock; the object is a context manager.
+
+    Attributes: ``name``, ``folder`` (:class:`SessionFolder`), ``dialogue`` (the live
+    :class:`ExpertDialogue`: read it, do not feed it directly), ``side`` (the arm),
+    ``warnings`` (sentences for the front end to show: a stale lock taken over, a torn
+    journal tail ignored, temp files of a killed writer removed), ``learned`` (the
+    :class:`~baxter_tutor.learning.pipeline.LearnedMotion` on a freshly created session,
+    ``None`` on a reopened one).
+    """
+
+    def __init__(
+        self,
+        folder: SessionFolder,
+        lock: SessionLock,
+        dialogue: ExpertDialogue,
+        side: str,
+        start_effects: list[Effect],
+        *,
+        learned: Any = None,
+        warnings: Sequence[str] = (),
+    ) -> None:
+        self.folder = folder
+        self.name = folder.name
+        self.dialogue = dialogue
+        self.side = side
+        self.learned = learned
+        self.warnings: list[str] = list(warnings)
+        self._lock = lock
+        self._journal = folder.journal(JOURNAL_TYPES)
+        self._start_effects = start_effects
+        self._started = False
+        self._written: dict[str, str] = {}  # relative file -> sha256 of what we last wrote
+        self._written_traj: dict[str, Trajectory] = {}  # motions/ file -> trajectory written
+        self._meta_state: str | None = None
+        self._n_records = 0
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def create(
+        cls,
+        name: str,
+        demos: Sequence[Trajectory] | None = None,
+        *,
+        task: str = "Hello, please",
+        parts: Sequence[str] = ("Hello", "Please"),
+        root: str | Path | None = None,
+        demo_names: Sequence[str] | None = None,
+        arm: str = "left",
+        exclude_outliers: bool = False,
+        still_threshold: float = DEFAULT_STILL_THRESHOLD,
+    ) -> ExpertSession:
+        """Learn from ``demos`` (None: the bundled ``default_demos()``) and save a new session.
+
+        Writes meta.json, ``demos/demo_NNNN.csv``, learned.csv, segments.json,
+        hierarchy.json and an empty journal in one atomic step (the session appears complete
+        or not at all), then takes its lock. Raises SessionError if the name exists,
+        LearningError if the demonstrations cannot be learned from, DialogueError for a bad
+        task or parts.
+        """
+        folder = SessionFolder(root, name)
+        if folder.exists():
+            raise SessionError(
+                f"session '{folder.name}' already exists in {folder.root}",
+                hint=f"choose another name, or continue it with `baxter-tutor resume {name}`",
+            )
+        if demos is None:
+            from baxter_tutor.data import default_demos
+
+            demos = list(default_demos())
+        demos = list(demos)
+        from baxter_tutor.learning.pipeline import learn_motion
+
+        names = list(demo_names) if demo_names is not None else None
+        learned = learn_motion(demos, arm=arm, names=names, exclude_outliers=exclude_outliers)
+        info = {
+            "method": "dba",
+            "exclude_outliers": bool(exclude_outliers),
+            "n_demos": len(demos),
+            "demo_names": list(learned.names),
+            "used": [int(i) for i in learned.used],
+            "excluded": list(learned.excluded),
+            "outliers": [o.to_json() for o in learned.outliers],
+        }
+        session = cls.create_from_learned(
+            name,
+            learned.trajectory,
+            learned.segments,
+            demos=demos,
+            task=task,
+            parts=parts,
+            root=root,
+            arm=arm,
+            still_threshold=still_threshold,
+            learned_info=info,
+        )
+        session.learned = learned
+        return session
+
+    @classmethod
+    def create_from_learned(
+        cls,
+        name: str,
+        learned: Trajectory,
+        segments: Sequence[Any],
+        *,
+        demos: Sequence[Trajectory] = (),
+        task: str = "Hello, please",
+        parts: Sequence[str] = ("Hello", "Please"),
+        root: str | Path | None = None,
+        arm: str = "left",
+        still_threshold: float = DEFAULT_STILL_THRESHOLD,
+        learned_info: dict[str, Any] | None = None,
+    ) -> ExpertSession:
+        """Save a new session on an already learned motion (``learned``, shape
+        ``(n_steps, >=7)``, with its ``segments``): what :meth:`create` does after learning.
+
+        For callers that learn themselves (the learning experiment) and for tests that need a
+        learned motion independent of the pipeline. ``learned_info`` goes to meta.json's
+        ``learned``; ``demos`` are saved under demos/.
+        """
+        folder = SessionFolder(root, name)
+        if folder.exists():
+            raise SessionError(
+                f"session '{folder.name}' already exists in {folder.root}",
+                hint=f"choose another name, or continue it with `baxter-tutor resume {name}`",
+            )
+        learned_text = sdk_csv_text(learned.arm(arm))
+        stored = [StoredSegment.from_segment(s) for s in segments]
+        seg_doc = _segments_doc(stored, arm)
+        # Build the dialogue from the stored forms, exactly as open() will, so a session run
+        # straight through and one resumed after a kill are the same machine.
+        learned_traj = read_sdk_csv_text(learned_text).arm(arm)
+        dialogue = ExpertDialogue(
+            learned_traj,
+            stored,
+            task=task,
+            parts=tuple(parts),
+            still_threshold=still_threshold,
+        )
+        start_effects = dialogue.start()
+        files: dict[str, bytes | str] = {
+            SessionFolder.LEARNED: learned_text,
+            SessionFolder.SEGMENTS: json.dumps(seg_doc, indent=1, allow_nan=False) + "\n",
+            SessionFolder.HIERARCHY: json.dumps(dialogue.hierarchy.to_json(), indent=1) + "\n",
+        }
+        for k, demo in enumerate(demos):
+            files[f"{SessionFolder.DEMOS}/demo_{k + 1:04d}.csv"] = sdk_csv_text(demo)
+        info = dict(learned_info or {})
+        info.update(
+            n_steps=int(learned_traj.n_steps),
+            duration=float(learned_traj.duration),
+            n_segments=len(stored),
+        )
+        meta = {
+            "state": _state_of(dialogue),
+            "task": dialogue.hierarchy.task,
+            "parts": list(dialogue.hierarchy.parts),
+            "arm": arm,
+            "still_threshold": float(still_threshold),
+            "learned": info,
+            "inputs": 0,
+            "pending": _pending_json(dialogue),
+        }
+        folder.create("expert", meta, files=files)
+        lock = folder.lock()
+        lock.acquire()
+        session = cls(folder, lock, dialogue, arm, start_effects)
+        session._meta_state = meta["state"]
+        return session
+
+    @classmethod
+    def open(cls, name: str, root: str | Path | None = None) -> ExpertSession:
+        """Reopen a saved session at its pending question.
+
+        Takes the lock (SessionLocked if another process has it), reads the journal (a torn
+        last line is ignored and reported in ``warnings``), rebuilds the dialogue from
+        learned.csv and segments.json and replays every record into it, then rewrites the
+        derived files. A journal that does not fit the learned motion (hand-edited, or from
+        another session) raises SessionFileError naming the line.
+        """
+        folder = SessionFolder(root, name).open()
+        meta = folder.read_meta()
+        if meta.get("kind") != "expert":
+            raise SessionError(
+                f"session '{folder.name}' is a {meta.get('kind')} session, not an expert one",
+                hint="open it with the command for its kind",
+            )
+        lock = folder.lock()
+        lock.acquire()
+        try:
+            warnings: list[str] = []
+            if lock.warning:
+                warnings.append(lock.warning)
+            if folder.removed_temps:
+                warnings.append(
+                    f"removed {len(folder.removed_temps)} unfinished temporary file(s) left by "
+                    "a process that was stopped while writing"
+                )
+            dialogue, side, start_effects = cls._build_dialogue(folder, meta)
+            result = Journal.read(folder.journal_path, types=JOURNAL_TYPES)
+            warnings.extend(f"journal.jsonl, {p}" for p in result.problems)
+            session = cls(folder, lock, dialogue, side, start_effects, warnings=warnings)
+            session._replay(result.records)
+            session._meta_state = meta.get("state")
+            session._persist(force=True)
+        except BaseException:
+            lock.release()
+            raise
+        return session
+
+    @staticmethod
+    def _build_dialogue(
+        folder: SessionFolder, meta: dict[str, Any]
+    ) -> tuple[ExpertDialogue, str, list[Effect]]:
+        seg_doc = load_json(folder.segments_path)
+        side, segments = _parse_segments(seg_doc, folder.segments_path)
+        try:
+            raw = folder.learned_path.read_bytes()
+        except OSError as exc:
+            raise SessionFileError(
+                folder.learned_path,
+                f"cannot be read ({exc.strerror or exc})",
+                hint="the learned motion is needed to resume; restore learned.csv",
+            ) from None
+        try:
+            learned = read_sdk_csv_text(raw, folder.learned_path).arm(side)
+        except BaxterTutorError as exc:
+            raise SessionFileError(
+                folder.learned_path, str(exc), hint="restore learned.csv from a backup"
+            ) from None
+        parts = meta.get("parts", ["Hello", "Please"])
+        if not isinstance(parts, list) or not all(isinstance(p, str) for p in parts):
+            raise SessionFileError(folder.meta_path, f"'parts' {parts!r} is not a list of names")
+        threshold = meta.get("still_threshold", DEFAULT_STILL_THRESHOLD)
+        if not isinstance(threshold, int | float) or isinstance(threshold, bool):
+            raise SessionFileError(folder.meta_path, f"'still_threshold' {threshold!r} is bad")
+        try:
+            dialogue = ExpertDialogue(
+                learned,
+                segments,
+                task=str(meta.get("task", "Hello, please")),
+                parts=tuple(parts),
+                still_threshold=float(threshold),
+            )
+        except DialogueError as exc:
+            raise SessionFileError(folder.segments_path, exc.message) from None
+        return dialogue, side, dialogue.start()
+
+    def _replay(self, records: list[dict[str, Any]]) -> None:
+        path = self.folder.journal_path
+        for rec in records:
+            line = int(rec["seq"])
+            kind = rec["type"]
+            pending = self.dialogue.pending
+            qid = rec.get("question_id")
+            if kind in ("answer", "demonstration"):
+                if pending is None:
+                    raise SessionFileError(
+                        path,
+                        f"a {kind} is recorded after the dialogue had finished",
+                        line=line,
+                        hint="the journal does not belong to this learned motion, or was edited",
+                    )
+                if qid != pending.question_id:
+                    raise SessionFileError(
+                        path,
+                        f"the record answers {qid!r} but the pending question is "
+                        f"{pending.question_id!r}",
+                        line=line,
+                        hint="the journal does not belong to this learned motion, or was edited",
+                    )
+            try:
+                if kind == "answer":
+                    text = rec.get("text")
+                    if not isinstance(text, str):
+                        raise SessionFileError(path, "the answer has no 'text'", line=line)
+                    self.dialogue.answer(text)
+                elif kind == "demonstration":
+                    rel = rec.get("file")
+                    if not isinstance(rel, str):
+                        raise SessionFileError(path, "the demonstration has no 'file'", line=line)
+                    traj = self._read_recording(rel, line)
+                    self.dialogue.demonstration(traj, rel)
+                else:
+                    self.dialogue.undo()
+            except DialogueError as exc:
+                raise SessionFileError(
+                    path, f"cannot be replayed: {exc.message}", line=line
+                ) from None
+            self._n_records += 1
+
+    def _read_recording(self, rel: str, line: int) -> Trajectory:
+        full = self.folder.file(rel, source=self.folder.journal_path, line=line)
+        try:
+            raw = full.read_bytes()
+        except OSError as exc:
+            raise SessionFileError(
+                self.folder.journal_path,
+                f"the recording {rel} cannot be read ({exc.strerror or exc})",
+                line=line,
+                hint="restore the recording; the demonstration it holds is needed to resume",
+            ) from None
+        try:
+            return read_sdk_csv_text(raw, full).arm(self.side)
+        except (BaxterTutorError, KeyError) as exc:
+            raise SessionFileError(
+                self.folder.journal_path, f"the recording {rel} is unusable: {exc}", line=line
+            ) from None
+
+    # ------------------------------------------------------------------ state
+    @property
+    def pending(self) -> Any:
+        """The :class:`~baxter_tutor.dialogue.effects.Ask` waited on, or None."""
+        return self.dialogue.pending
+
+    @property
+    def finished(self) -> bool:
+        return self.dialogue.finished
+
+    @property
+    def state(self) -> str:
+        """``asking``, ``awaiting_demonstration`` or ``finished`` (as in meta.json)."""
+        return _state_of(self.dialogue)
+
+    @property
+    def n_inputs(self) -> int:
+        """Journal records so far (answers, demonstrations, undos)."""
+        return self._n_records
+
+    @property
+    def hierarchy(self) -> Any:
+        return self.dialogue.hierarchy
+
+    # ------------------------------------------------------------------ inputs
+    def start(self) -> list[Effect]:
+        """The effects that open the conversation: for a session with nothing journalled
+        yet, the dialogue's opening (skipped-segment notes, the first Play and Ask); for a
+        reopened one, what puts the pending question back (Play, Ask, RequestDemonstration).
+        A finished session gives one Note."""
+        self._need_open()
+        first = not self._started
+        self._started = True
+        if self.dialogue.finished:
+            if self._n_records == 0 and first:
+                return list(self._start_effects)
+            return [Note("this session is finished; nothing is left to ask")]
+        if self._n_records == 0:
+            return list(self._start_effects)
+        return self.dialogue.prompt_effects()
+
+    def feed_answer(self, text: str) -> list[Effect]:
+        """A typed answer: journalled and fsynced first, then fed to the dialogue, then the
+        derived files are rewritten. Returns the dialogue's effects."""
+        self._need_open()
+        pending = self.dialogue.pending
+        if pending is None:
+            raise DialogueError("the dialogue is finished; no question is waiting")
+        if not isinstance(text, str):
+            raise TypeError("an answer is a str")
+        self._journal.append({"type": "answer", "text": text, "question_id": pending.question_id})
+        self._n_records += 1
+        effects = self.dialogue.answer(text)
+        self._persist(effects)
+        return effects
+
+    def feed_demonstration(self, traj: Trajectory) -> list[Effect]:
+        """The recording asked for: saved as ``recordings/rec_NNNN.csv`` (atomically), then its
+        name journalled, then fed to the dialogue (as read back from the file, so a replay
+        sees the same numbers), then the derived files are rewritten.
+
+        Raises DialogueError (nothing written) if no demonstration is awaited or the
+        recording lacks the arm's joints; TrajectoryFileError if it cannot be saved as a
+        Baxter SDK CSV (fewer than 2 samples, NaN, angles past the limits).
+        """
+        self._need_open()
+        pending = self.dialogue.pending
+        if pending is None or pending.awaiting != "demonstration":
+            what = (
+                "the dialogue is finished" if pending is None else f"it asks {pending.question!r}"
+            )
+            raise DialogueError(f"no demonstration was asked for: {what}")
+        wanted = self.dialogue.learned_trajectory.joint_names
+        missing = [n for n in wanted if n not in traj.joint_names]
+        if missing:
+            raise DialogueError(
+                f"the demonstration lacks the joints {missing}",
+                hint=f"record it with the {self.side} arm, as the learned motion",
+            )
+        if traj.n_steps < 2 or traj.duration <= 0:
+            raise DialogueError("the demonstration needs at least 2 samples over a positive time")
+        text = sdk_csv_text(traj)
+        stored = read_sdk_csv_text(text).arm(self.side)
+        rel = self.folder.save_recording(text)
+        self._journal.append(
+            {"type": "demonstration", "file": rel, "question_id": pending.question_id}
+        )
+        self._n_records += 1
+        effects = self.dialogue.demonstration(stored, rel)
+        self._persist(effects)
+        return effects
+
+    def undo(self) -> list[Effect]:
+        """Take back the last input (journalled as an ``undo`` record, so it survives a
+        restart). With nothing to undo, returns a Note and writes nothing."""
+        self._need_open()
+        if not self.dialogue.history:
+            return [Note("nothing to undo")]
+        self._journal.append({"type": "undo"})
+        self._n_records += 1
+        effects = self.dialogue.undo()
+        self._persist(effects, force=True)
+        return effects
+
+    # The TUI's driver calls these names (baxter_tutor/tui/driver.py).
+    feed = feed_answer
+    feed_demo = feed_demonstration
+
+    # ------------------------------------------------------------------ files
+    def _need_open(self) -> None:
+        if not self._lock.held:
+            raise SessionError(f"session '{self.name}' is closed", hint="open it again")
+
+    def _write_if_changed(self, rel: str, text: str) -> None:
+        digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
+        if self._written.get(rel) == digest and self.folder.file(rel).exists():
+            return
+        self.folder.write_text(rel, text)
+        self._written[rel] = digest
+
+    def _persist(self, effects: Sequence[Effect] = (), *, force: bool = False) -> None:
+        """Rewrite what the last input changed: hierarchy.json, semantic.csv, motions/*.csv,
+        meta.json's state (all atomic; all derivable again from the journal)."""
+        saves = [e for e in effects if isinstance(e, Save)]
+        changed = force or bool(saves)
+        semantic_changed = force or any("semantic_motion" in e.what for e in saves)
+        d = self.dialogue
+        if changed:
+            self._write_if_changed(
+                SessionFolder.HIERARCHY, json.dumps(d.hierarchy.to_json(), indent=1) + "\n"
+            )
+            wanted = d.trajectories()
+            for rel, traj in sorted(wanted.items()):
+                # The dialogue keeps the same Trajectory object for a kept subtask: only new
+                # (or, after an undo, rebuilt) ones need their CSV text made at all.
+                if self._written_traj.get(rel) is not traj or not self.folder.file(rel).exists():
+                    self._write_if_changed(rel, sdk_csv_text(traj))
+                    self._written_traj[rel] = traj
+            motions = self.folder.path / MOTIONS_DIR
+            if motions.is_dir():
+                for p in motions.glob("segment_*.csv"):
+                    rel = f"{MOTIONS_DIR}/{p.name}"
+                    if rel not in wanted:  # undone
+                        p.unlink(missing_ok=True)
+                        self._written.pop(rel, None)
+                        self._written_traj.pop(rel, None)
+            if d.has_semantic_motion:
+                if semantic_changed or not self.folder.semantic_path.exists():
+                    text = sdk_csv_text(d.semantic_motion())
+                    self._write_if_changed(SessionFolder.SEMANTIC, text)
+            elif self.folder.semantic_path.exists():
+                self.folder.semantic_path.unlink()
+                self._written.pop(SessionFolder.SEMANTIC, None)
+        state = _state_of(d)
+        self.folder.update_meta(state=state, inputs=self._n_records, pending=_pending_json(d))
+        self._meta_state = state
+
+    # ------------------------------------------------------------------ closing
+    def close(self) -> None:
+        """Release the lock (idempotent). Everything is already on disk."""
+        self._lock.release()
+
+    def __enter__(self) -> ExpertSession:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"ExpertSession({self.name!r}, state={self.state!r}, inputs={self._n_records})"
+
+
+def _pending_json(dialogue: ExpertDialogue) -> dict[str, Any] | None:
+    ask = dialogue.pending
+    if ask is None:
+        return None
+    return {"question": ask.question, "awaiting": ask.awaiting, "question_id": ask.question_id}
