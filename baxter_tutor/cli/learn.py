@@ -1,0 +1,158 @@
+"""Learning commands: ``learn``, ``segment``, ``score``, ``calibrate`` (docs/cli.md)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from baxter_tutor.cli import main
+from baxter_tutor.errors import LearningError
+
+_ARM = click.option(
+    "--arm", type=click.Choice(["left", "right"]), default="left", show_default=True
+)
+
+
+def _read(path: Path, arm: str):
+    """One arm of a Baxter SDK CSV (the reader names the file and line on any problem)."""
+    from baxter_tutor.sdk_csv import read_sdk_csv
+
+    return read_sdk_csv(path).arm(arm)
+
+
+def _segment_table(segments, title: str):
+    from rich.table import Table
+
+    table = Table(title=title, title_justify="left")
+    for col in ("#", "start s", "end s", "classes", "description"):
+        table.add_column(col, justify="right" if col.endswith("s") or col == "#" else "left")
+    for s in segments:
+        table.add_row(
+            str(s.index),
+            f"{s.start:.2f}",
+            f"{s.end:.2f}",
+            "".join(map(str, s.classes)),
+            s.description,
+        )
+    return table
+
+
+@main.command()
+@click.argument("demos", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), required=True)
+@click.option("--segments", "segments_out", type=click.Path(path_type=Path, dir_okay=False))
+@_ARM
+@click.option("--exclude-outliers", is_flag=True, help="Drop flagged outlier demonstrations.")
+def learn(
+    demos: tuple[Path, ...],
+    output: Path,
+    segments_out: Path | None,
+    arm: str,
+    exclude_outliers: bool,
+) -> None:
+    """Average demonstrations (DBA) into a learned motion and cut it at its change points."""
+    from rich.console import Console
+
+    from baxter_tutor.learning.pipeline import learn_motion
+    from baxter_tutor.sdk_csv import read_sdk_csv, write_sdk_csv
+    from baxter_tutor.session.atomic import atomic_write_json
+
+    if len(demos) < 2:
+        raise LearningError(
+            f"learning needs at least two demonstrations; got {len(demos)}",
+            hint="record the task several times (the paper used four) and pass every file",
+        )
+    trajs = [read_sdk_csv(p) for p in demos]
+    learned = learn_motion(
+        trajs, arm=arm, names=[p.name for p in demos], exclude_outliers=exclude_outliers
+    )
+    err = Console(stderr=True)
+    for o in learned.outliers:
+        err.print(f"[yellow]outlier:[/] {o.message}")
+    for name in learned.excluded:
+        err.print(f"excluded {name}")
+    write_sdk_csv(output, learned.trajectory)
+    if segments_out is not None:
+        atomic_write_json(segments_out, learned.segments_json())
+    click.echo(
+        f"learned {output} from {len(learned.used)} demonstrations: "
+        f"{learned.trajectory.duration:.2f} s, {len(learned.segments)} segments, "
+        f"{len(learned.segments) - 1} change points"
+    )
+
+
+@main.command()
+@click.argument("file", type=click.Path(path_type=Path))
+@_ARM
+@click.option("--json", "as_json", is_flag=True, help="One JSON object per segment.")
+def segment(file: Path, arm: str, as_json: bool) -> None:
+    """Cut a recording into action-primitive segments (change points)."""
+    from rich.console import Console
+
+    from baxter_tutor.learning.segmentation import segment_trajectory, unique_classes
+
+    traj = _read(file, arm)
+    segments = segment_trajectory(traj)
+    if as_json:
+        click.echo(json.dumps([s.to_json() for s in segments], indent=1))
+        return
+    Console().print(
+        _segment_table(
+            segments,
+            f"{file.name}: {len(segments)} segments, "
+            f"{len(unique_classes(segments))} unique classes",
+        )
+    )
+
+
+@main.command()
+@click.argument("file", type=click.Path(path_type=Path))
+@click.option("--gold", type=click.Path(path_type=Path), help="Gold CSV (default: bundled).")
+@_ARM
+@click.option("--json", "as_json", is_flag=True)
+def score(file: Path, gold: Path | None, arm: str, as_json: bool) -> None:
+    """RMSE of a recording against the gold standard (both definitions, per joint)."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from baxter_tutor.learning.pipeline import score as score_fn
+
+    attempt = _read(file, arm)
+    if gold is None:
+        from baxter_tutor.data import gold_trajectory
+
+        gold_traj = gold_trajectory()
+    else:
+        gold_traj = _read(gold, arm)
+    result = score_fn(attempt, gold_traj, arm=arm)
+    if as_json:
+        click.echo(json.dumps(result, indent=1))
+        return
+    table = Table(title=f"{file.name} against {gold.name if gold else 'the gold standard'} (rad)")
+    table.add_column("joint")
+    table.add_column("time-normalised RMSE", justify="right")
+    table.add_column("DTW-aligned RMSE", justify="right")
+    tn, dt = result["time_normalised_rmse"], result["dtw_rmse"]
+    for j in result["joints"]:
+        table.add_row(j, f"{tn['per_joint'][j]:.4f}", f"{dt['per_joint'][j]:.4f}")
+    table.add_row("[bold]overall", f"[bold]{tn['overall']:.4f}", f"[bold]{dt['overall']:.4f}")
+    Console().print(table)
+
+
+@main.command()
+@click.argument("labelled", type=click.Path(path_type=Path))
+@click.option("--json", "as_json", is_flag=True)
+def calibrate(labelled: Path, as_json: bool) -> None:
+    """Compute the noise threshold eta from a hand-labelled recording (docs/learning.md)."""
+    from baxter_tutor.learning.calibration import calibrate_file
+
+    result = calibrate_file(labelled)
+    if as_json:
+        click.echo(json.dumps(result.to_json(), indent=1))
+        return
+    click.echo(
+        f"eta = {result.eta:.6g} from {labelled} (per-sample agreement with the labels "
+        f"{result.accuracy:.3f})"
+    )
