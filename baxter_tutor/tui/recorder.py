@@ -1,0 +1,175 @@
+"""Recording a demonstration from the keyboard (or a gamepad) in a thread worker.
+
+The loop runs at the control rate (100 Hz): each period it asks the mapping for joint
+velocities, jogs the simulated arm one period (``ports.Arm.jog``, which integrates with
+``teleop.jog_step``, so limits hold) and appends the angles to the recording.
+
+Keyboard semantics follow the Baxter SDK's ``joint_position_keyboard.py`` keys (9/6 s0, 8/7
+s1, o/y e0, i/u e1, l/h w0, k/j w1, ./n w2); a press moves its joint at the mapping's speed
+for its hold time (0.5 rad/s for 0.2 s: the SDK's 0.1 rad step). The mapping is
+``baxter_tutor.gamepad.mapping.KeyboardMapper``, run on the recording's own clock.
+
+``realtime=False`` (tests, benchmarks) runs on simulated time: idle stretches with no key
+held are skipped instead of recorded, so the same key presses always give the same
+recording, and nothing waits on the wall clock.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from baxter_tutor.joints import CONTROL_DT, joint_names
+from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.tui.simhost import SimHost
+
+
+class _MapperKeys:
+    """``baxter_tutor.gamepad.mapping.KeyboardMapper`` on the recorder's clock."""
+
+    def __init__(self, clock: Callable[[], float]) -> None:
+        from baxter_tutor.gamepad.mapping import KeyboardMapper
+
+        self.mapper = KeyboardMapper(clock=clock)
+
+    def press(self, key: str) -> bool:
+        if not self.mapper.handles(key):
+            return False
+        self.mapper.key(key)
+        return True
+
+    def velocities(self) -> np.ndarray:
+        return np.asarray(self.mapper.update().velocities, dtype=float)
+
+    def release_all(self) -> None:
+        self.mapper.release_all()
+
+
+class Recorder:
+    """One demonstration in progress.
+
+    ``on_tick(q, limited, elapsed)`` is called from the worker thread every
+    ``1 / fps`` seconds (and at the end) so the screen can refresh its view; ``pad`` is an
+    optional callable returning gamepad velocities (shape ``(7,)``) or None when unplugged:
+    a pad that goes away mid-recording pauses it (``on_pause(True)``; nothing recorded is
+    lost, time does not advance) until it is back or a key moves the arm.
+    """
+
+    def __init__(
+        self,
+        host: SimHost,
+        *,
+        side: str = "left",
+        realtime: bool = True,
+        keys: Any = None,
+        pad: Callable[[], np.ndarray | None] | None = None,
+        on_tick: Callable[[np.ndarray, tuple[str, ...], float], None] | None = None,
+        fps: float = 20.0,
+        on_pause: Callable[[bool], None] | None = None,
+    ) -> None:
+        self.host = host
+        self.side = side
+        self.realtime = realtime
+        self.keys = keys if keys is not None else _MapperKeys(lambda: self._sim_time)
+        self.pad = pad
+        self.on_tick = on_tick
+        self.fps = fps
+        self._cond = threading.Condition()
+        self._stop = False
+        self._sim_time = 0.0
+        self.key_presses = 0
+        self.press_times: list[float] = []  # wall clock of each accepted press (latency)
+        self.command_times: list[float] = []  # wall clock of the first jog after each press
+        self._pending_latency = 0
+        self._pad_seen = False
+        self.paused = False
+        self.on_pause = on_pause
+
+    # ---- UI thread
+    def press(self, key: str) -> bool:
+        """A key from the terminal: True when it is a joint key (it then moves the arm)."""
+        with self._cond:
+            ok = self.keys.press(key)
+            if ok:
+                self.key_presses += 1
+                self.press_times.append(time.perf_counter())
+                self._pending_latency += 1
+                self._cond.notify_all()
+            return ok
+
+    def stop(self) -> None:
+        """End the recording (the worker returns the trajectory)."""
+        with self._cond:
+            self._stop = True
+            self._cond.notify_all()
+
+    @property
+    def elapsed(self) -> float:
+        return self._sim_time
+
+    # ---- worker thread
+    def run(self, cancelled: Callable[[], bool] = lambda: False) -> Trajectory:
+        """The control loop; returns the recording, shape ``(n, 7)`` at 100 Hz from t = 0."""
+        dt = CONTROL_DT
+        q = self.host.positions()
+        times = [0.0]
+        rows = [q.copy()]
+        wall0 = time.perf_counter()
+        last_tick = -1.0
+        k = 0
+        limited: tuple[str, ...] = ()
+        while True:
+            with self._cond:
+                if self._stop or cancelled():
+                    break
+                v = self.keys.velocities()
+                if not self.realtime and not np.any(v) and self.pad is None:
+                    # Simulated time: wait for the next key instead of recording stillness.
+                    self._cond.wait(timeout=0.5)
+                    continue
+                latency_due = self._pending_latency
+                self._pending_latency = 0
+            if self.pad is not None:
+                pv = self.pad()
+                if pv is not None:
+                    self._pad_seen = True
+                    v = v + np.asarray(pv, dtype=float)
+                paused = pv is None and self._pad_seen and not np.any(v)
+                if paused != self.paused:
+                    self.paused = paused
+                    if self.on_pause is not None:
+                        self.on_pause(paused)
+                if paused:  # unplugged mid-recording: keep what we have, record nothing
+                    with self._cond:
+                        if not self._stop:
+                            self._cond.wait(timeout=dt)
+                    continue
+            result = self.host.jog(v)
+            if latency_due:
+                stamp = time.perf_counter()
+                self.command_times.extend([stamp] * latency_due)
+            k += 1
+            with self._cond:
+                self._sim_time = k * dt
+            q = result.positions
+            limited = result.limited
+            times.append(k * dt)
+            rows.append(np.asarray(q, dtype=float).copy())
+            if self.on_tick is not None and (
+                self._sim_time - last_tick >= 1.0 / self.fps or last_tick < 0
+            ):
+                last_tick = self._sim_time
+                self.on_tick(q, limited, self._sim_time)
+            if self.realtime:
+                delay = wall0 + k * dt - time.perf_counter()
+                if delay > 0:
+                    with self._cond:
+                        if not self._stop:
+                            self._cond.wait(timeout=delay)
+        if self.on_tick is not None:
+            self.on_tick(q, limited, self._sim_time)
+        return Trajectory(np.array(times), np.array(rows), tuple(joint_names(self.side)))  # type: ignore[arg-type]

@@ -1,0 +1,166 @@
+"""The simulated Baxter drawn in the terminal with half-block characters.
+
+Each character cell shows two picture pixels: the upper one as the foreground colour of
+``▀`` and the lower one as its background. The picture is rendered by PyBullet's tiny
+renderer at exactly the widget's size (``width`` x ``2 * height`` pixels), so nothing is
+scaled. Rendering happens in thread workers; a finished picture reaches the widget as a
+:class:`RobotView.FrameReady` message, which coalesces: when frames arrive faster than the
+UI draws, only the newest is drawn.
+"""
+
+from __future__ import annotations
+
+import threading
+from functools import lru_cache
+
+import numpy as np
+from rich.color import Color
+from rich.segment import Segment
+from rich.style import Style
+from textual import work
+from textual.containers import Vertical
+from textual.message import Message
+from textual.strip import Strip
+from textual.widget import Widget
+from textual.widgets import Static
+
+from baxter_tutor.tui.simhost import SimHost
+
+HALF = "▀"
+
+
+@lru_cache(maxsize=65536)
+def _style(key: int) -> Style:
+    """The style of one cell from its packed colours (top RGB << 24 | bottom RGB)."""
+    top, bottom = key >> 24, key & 0xFFFFFF
+    return Style(
+        color=Color.from_rgb(top >> 16, (top >> 8) & 255, top & 255),
+        bgcolor=Color.from_rgb(bottom >> 16, (bottom >> 8) & 255, bottom & 255),
+    )
+
+
+def image_to_strips(image: np.ndarray) -> list[Strip]:
+    """Half-block strips of an RGB picture, shape ``(h, w, 3)`` uint8: ``ceil(h / 2)`` strips
+    of ``w`` cells each (an odd last row is paired with black).
+
+    Colours are lightly quantised (2 low bits dropped) so neighbouring cells share a style;
+    runs of equal cells become one segment. Pure function of the picture, safe to call in a
+    worker thread (strips are immutable).
+    """
+    img = np.asarray(image, dtype=np.uint8)
+    h, w, _ = img.shape
+    if h % 2:
+        img = np.concatenate([img, np.zeros((1, w, 3), np.uint8)], axis=0)
+    q = (img >> 2).astype(np.int64) << 2
+    rgb = (q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]  # (h, w)
+    keys = (rgb[0::2] << 24) | rgb[1::2]  # (rows, w): top and bottom pixel of each cell
+    strips: list[Strip] = []
+    for row in keys:
+        cuts = np.flatnonzero(np.diff(row)) + 1
+        starts = np.concatenate(([0], cuts))
+        ends = np.concatenate((cuts, [w]))
+        segments = [
+            Segment(HALF * int(e - b), _style(int(row[b])))
+            for b, e in zip(starts, ends, strict=True)
+        ]
+        strips.append(Strip(segments, w))
+    return strips
+
+
+class RobotView(Widget):
+    """The robot picture. ``host`` is the shared :class:`SimHost`; ``frames_shown`` counts
+    the pictures actually drawn (the benchmark reads it)."""
+
+    DEFAULT_CSS = """
+    RobotView { width: 1fr; height: 1fr; min-height: 6; }
+    """
+
+    class FrameReady(Message):
+        """A rendered picture, shape ``(h, w, 3)`` uint8, for this view, with its half-block
+        strips already built (in the sender's thread, so the UI thread only swaps them)."""
+
+        def __init__(self, image: np.ndarray, strips: list[Strip] | None = None) -> None:
+            super().__init__()
+            self.image = image
+            self.strips = strips if strips is not None else image_to_strips(image)
+
+        def can_replace(self, message: Message) -> bool:
+            return isinstance(message, RobotView.FrameReady)
+
+    def __init__(self, host: SimHost, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.host = host
+        self._strips: list[Strip] = []
+        self.frames_shown = 0
+        self.frames_posted = 0
+        self._count_lock = threading.Lock()
+
+    # -------------------------------------------------------------- rendering (any thread)
+    def pixel_size(self) -> tuple[int, int]:
+        """The picture size that fills the widget: (width, 2 * height) pixels."""
+        size = self.content_size
+        return max(1, size.width), max(2, 2 * size.height)
+
+    def capture(self) -> np.ndarray:
+        """Render the arm now at the widget's pixel size (call from a worker thread)."""
+        w, h = self.pixel_size()
+        return self.host.render(w, h)
+
+    def push(self, image: np.ndarray) -> None:
+        """Hand a picture to the UI (thread-safe; coalesces with frames not yet drawn)."""
+        with self._count_lock:
+            self.frames_posted += 1
+        self.post_message(self.FrameReady(image))
+
+    def render_now(self) -> None:
+        """Render and push one picture (call from a worker thread)."""
+        self.push(self.capture())
+
+    @work(thread=True, exclusive=True, group="robot-view-refresh")
+    def request_frame(self) -> None:
+        """Render one picture in a thread worker (after a resize or a jump of the arm)."""
+        self.render_now()
+
+    # -------------------------------------------------------------- UI thread
+    def on_mount(self) -> None:
+        self.request_frame()
+
+    def on_resize(self) -> None:
+        self.request_frame()
+
+    def on_robot_view_frame_ready(self, message: FrameReady) -> None:
+        message.stop()
+        self._strips = message.strips
+        self.frames_shown += 1
+        self.refresh()
+
+    def render_line(self, y: int) -> Strip:
+        width = self.content_size.width
+        if y < len(self._strips):
+            return self._strips[y].crop_extend(0, width, self.rich_style)
+        return Strip.blank(width, self.rich_style)
+
+
+class RobotPanel(Vertical):
+    """The robot view with the current segment's label beside (under) it."""
+
+    DEFAULT_CSS = """
+    RobotPanel { height: 1fr; }
+    RobotPanel > #segment-label { height: 2; padding: 0 1; }
+    """
+
+    def __init__(self, host: SimHost, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.host = host
+
+    def compose(self):
+        yield RobotView(self.host, id="robot-view")
+        yield Static("", id="segment-label")
+
+    @property
+    def view(self) -> RobotView:
+        return self.query_one(RobotView)
+
+    def show_label(self, text: str) -> None:
+        """Set the caption (``""`` clears it); UI thread only."""
+        self.query_one("#segment-label", Static).update(text)
