@@ -94,3 +94,50 @@ def test_ruff_is_clean():
         text=True,
     )
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_no_other_way_to_run_code_from_data_in_the_package():
+    """Closes the gaps of the scan above (issue 7, "nothing executed from data"): eval/exec
+    reached as attributes (``builtins.eval``), ``compile`` and ``__import__`` of text,
+    marshal/joblib/jsonpickle/yaml imports, pandas ``read_pickle``, and every ``np.load`` call
+    must say ``allow_pickle=False`` itself (not rely on numpy's default)."""
+    code_modules = ("marshal", "joblib", "jsonpickle", "yaml", "torch", "cloudpickle")
+    offenders = []
+    for path in PKG.rglob("*.py"):
+        tree = ast.parse(path.read_text(), filename=str(path))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import | ast.ImportFrom):
+                names = [a.name for a in node.names] + [getattr(node, "module", None) or ""]
+                if any(n.split(".")[0] in code_modules for n in names):
+                    offenders.append(f"{path}:{node.lineno} imports {names}")
+            if not isinstance(node, ast.Call):
+                continue
+            func = node.func
+            name = (
+                func.id
+                if isinstance(func, ast.Name)
+                else (func.attr if isinstance(func, ast.Attribute) else "")
+            )
+            if name in ("eval", "exec", "compile", "__import__", "read_pickle", "loads") and (
+                name != "loads" or _owner(func) in ("pickle", "marshal", "dill")
+            ):
+                if name == "compile" and _owner(func) == "re":
+                    continue
+                offenders.append(f"{path}:{node.lineno} calls {name}")
+            if name == "load" and _owner(func) in ("np", "numpy"):
+                ok = any(
+                    k.arg == "allow_pickle"
+                    and isinstance(k.value, ast.Constant)
+                    and k.value.value is False
+                    for k in node.keywords
+                )
+                if not ok:
+                    offenders.append(f"{path}:{node.lineno} np.load without allow_pickle=False")
+    assert offenders == []
+
+
+def _owner(func: ast.expr) -> str:
+    """``np`` for ``np.load``; ``""`` for a bare name."""
+    if isinstance(func, ast.Attribute) and isinstance(func.value, ast.Name):
+        return func.value.id
+    return ""

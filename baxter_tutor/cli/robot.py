@@ -50,13 +50,15 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
-    from baxter_tutor.sim import PyBulletArm, save_strip
-
     if speed <= 0:
         raise click.BadParameter("must be positive", param_hint="--speed")
     if arm == "right" and file is None:
         raise click.BadParameter("the gold standard is a left-arm motion", param_hint="--arm")
+    # Read (and check) the file before the simulator loads: a bad file fails fast, and
+    # pybullet's import banner never precedes the error.
     traj, name = load_motion(file, arm)
+    from baxter_tutor.sim import PyBulletArm, save_strip
+
     console = Console(stderr=True)
     robot = PyBulletArm(arm)
     picks: list = []

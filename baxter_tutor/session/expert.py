@@ -645,7 +645,12 @@ class ExpertSession:
                 self.folder.semantic_path.unlink()
                 self._written.pop(SessionFolder.SEMANTIC, None)
         state = _state_of(d)
-        self.folder.update_meta(state=state, inputs=self._n_records, pending=_pending_json(d))
+        fields = {"state": state, "inputs": self._n_records, "pending": _pending_json(d)}
+        # Only when something changed: reopening a session without giving it an input must
+        # not touch meta.json ("last change" in the sessions table stays the last answer).
+        meta = self.folder.read_meta()
+        if any(meta.get(k) != v for k, v in fields.items()):
+            self.folder.update_meta(**fields)
         self._meta_state = state
 
     # ------------------------------------------------------------------ closing
