@@ -295,6 +295,9 @@ class TranscriptRunner:
     on a PyBullet arm (collisions become a line); ``speed`` its playback factor.
     ``base_dir``: where ``demo`` paths are resolved. ``source``: the transcript's name in
     messages. ``verbose``: a stderr line per input once it is durably recorded.
+    ``voice``: a :class:`~baxter_tutor.voice.Voice` (``--voice``) that speaks the robot's
+    lines and, during playback, the label of a known motion; None: silent. Speech never
+    changes what is printed.
     """
 
     def __init__(
@@ -309,6 +312,7 @@ class TranscriptRunner:
         base_dir: str | Path | None = None,
         source: str = "<stdin>",
         verbose: bool = False,
+        voice: Any = None,
     ) -> None:
         if not (speed > 0 and np.isfinite(speed)):
             raise BaxterTutorError(f"playback speed must be a positive number, got {speed!r}")
@@ -321,6 +325,7 @@ class TranscriptRunner:
         self.base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
         self.source = source
         self.verbose = verbose
+        self.voice = voice
         self._request: RequestDemonstration | None = None
         self.consumed = 0  #: inputs fed in this run
 
@@ -349,7 +354,29 @@ class TranscriptRunner:
                 text = self._text(e)
                 if text is not None:
                     self._line(text)
+            self._speak(e)
             self._simulate(e)
+
+    def speech(self, e: Effect) -> str | None:
+        """What ``--voice`` says for an effect: the robot's lines, and a replayed known
+        motion's label while it plays."""
+        if isinstance(e, Say):
+            return e.text
+        if isinstance(e, Ask):
+            return e.question
+        if isinstance(e, Play) and e.label is not None:
+            return e.label
+        return None
+
+    def _speak(self, e: Effect) -> None:
+        if self.voice is None:
+            return
+        text = self.speech(e)
+        if text:
+            # One line after the other: wait for the previous one (speech paces the run only
+            # when it is asked for), then start this one in the background.
+            self.voice.wait(timeout=60)
+            self.voice.say(text)
 
     def _text(self, e: Effect) -> str | None:
         if isinstance(e, Say):
@@ -501,6 +528,9 @@ class TranscriptRunner:
         return int(ExitCode.OK)
 
     def close(self) -> None:
+        if self.voice is not None:
+            self.voice.wait(timeout=60)
+            self.voice.close()
         if self.sim is not None:
             self.sim.close()
 
@@ -570,6 +600,7 @@ def run(
     oracle: bool = False,
     skip_answered: bool = False,
     verbose: bool = False,
+    voice: bool = False,
 ) -> int:
     """Run an expert session from transcript ``lines`` (what ``baxter-tutor expert`` and
     ``resume`` do when stdin is not a terminal, or with ``--script``).
@@ -578,7 +609,9 @@ def run(
     resumed too, as ``--session`` does; None: an automatic ``expert-YYYYMMDD-HHMMSS``).
     ``oracle``: the simulated expert answers instead of ``lines``. ``skip_answered``: the
     transcript is the whole one the session started with; inputs already journalled are
-    skipped. Returns 0 (finished) or 3 (input ended first; the session is saved). Raises
+    skipped. ``voice``: speak the robot's lines with espeak-ng (one stderr message and no
+    speech when it is not installed). Returns 0 (finished) or 3 (input ended first; the
+    session is saved). Raises
     :class:`BaxterTutorError` subclasses for everything else, after saving what was given.
     """
     from baxter_tutor.session.expert import ExpertSession
@@ -626,6 +659,7 @@ def run(
             base_dir=base_dir,
             source=source,
             verbose=verbose,
+            voice=make_voice(voice, err),
         )
         if oracle:
             items = _oracle_items(_make_oracle(session), session, _echo(runner))
@@ -662,6 +696,16 @@ def run(
         if runner is not None:
             runner.close()
         session.close()
+
+
+def make_voice(enabled: bool, err: IO[str] | None = None) -> Any:
+    """A :class:`~baxter_tutor.voice.Voice` for ``--voice`` (None when not asked for). When
+    espeak-ng is missing the Voice says so once on ``err`` and stays silent."""
+    if not enabled:
+        return None
+    from baxter_tutor.voice import Voice
+
+    return Voice(True, stderr=err)
 
 
 def _echo(runner: TranscriptRunner) -> Callable[[list[str]], None]:

@@ -20,9 +20,18 @@ At the end each trial's hierarchy.json and semantic.csv must equal the reference
 A few extra trials kill ``baxter-tutor expert --session NAME`` while it learns and creates the
 session: afterwards the session either does not exist or opens with nothing recorded.
 
-CI runs ``BAXTER_TUTOR_KILLS`` kills (default 24). The full run (issue 7 asks for 50+):
-``BAXTER_TUTOR_KILLS=60 .venv/bin/pytest -q tests/test_kill_resume.py -s`` (``-s`` shows the
-figures line).
+Novice sessions get the same treatment (``test_sigkill_novice_sessions_loses_nothing``): real
+``baxter-tutor novice --session NAME --script T --skip-answered -v`` processes on a whole
+day-1 transcript (rating, replays, practice attempts, the performance) taught from the
+finished reference expert session, killed after a random number of acknowledged inputs
+(including while the session is being created); after each kill the journal is a prefix of the
+transcript, nothing acknowledged is lost, the session reopens at the reference run's question,
+and at the end scores.json equals the uninterrupted run's.
+
+CI runs ``BAXTER_TUTOR_KILLS`` expert kills (default 24) and ``BAXTER_TUTOR_NOVICE_KILLS``
+novice kills (default 9). The full run across both (50+):
+``BAXTER_TUTOR_KILLS=30 BAXTER_TUTOR_NOVICE_KILLS=30 .venv/bin/pytest -q -s
+tests/test_kill_resume.py``. (``-s`` shows the figures lines).
 """
 
 from __future__ import annotations
@@ -262,3 +271,113 @@ def test_sigkill_while_creating_leaves_nothing_or_a_whole_session(world, tmp_pat
     infos = list_sessions(tmp_path)
     assert [i.name for i in infos] == ["c0", "c1", "c2"]
     assert all(i.problem is None and i.state == "finished" for i in infos)
+
+
+# ------------------------------------------------------------------------------ novices
+NOVICE_KILLS = int(os.environ.get("BAXTER_TUTOR_NOVICE_KILLS", "9"))
+NOVICE_NOW = "2025-03-03T09:00:00Z"
+
+
+def _novice_cmd(world: dict, name: str, *extra: str) -> list[str]:
+    return [
+        CLI, "novice", "--from", "ref", "--participant", name, "--condition", "semantic",
+        "--session", name, "--script", str(world["novice_transcript"]), "--skip-answered",
+        "--no-sim", *extra,
+    ]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def novice_world(world):
+    """A day-1 novice transcript (rating, replays, two practices, the performance) taught
+    from the finished reference expert session, and its uninterrupted reference run."""
+    from baxter_tutor.sdk_csv import sdk_csv_text
+    from baxter_tutor.study.novices import SimulatedNovice
+
+    root = world["root"]
+    nov = SimulatedNovice("K", "semantic", 3, 0)
+    nov.watch_demonstration()
+    for k in range(3):
+        (root / f"natt{k}.csv").write_text(sdk_csv_text(nov.attempt(1, k)))
+    text = (
+        "# proficiency\nthree\n3\nreplay 2\nreplay 1\nreplay all\npractice\ndemo natt0.csv\n"
+        "replay\nreplay 4\npractice\ndemo natt1.csv\nreplay 3\nperform\ndemo natt2.csv\n"
+    )
+    path = root / "novice.in"
+    path.write_text(text)
+    nw = dict(world)
+    nw["env"] = dict(world["env"], BAXTER_TUTOR_NOW=NOVICE_NOW)
+    nw["novice_transcript"] = path
+    with open(path, "rb") as fh:
+        nw["novice_items"] = [
+            ("answer" if it.kind == "answer" else "demonstration", it.text)
+            for it in read_items(fh, str(path))
+        ]
+    ref = subprocess.run(_novice_cmd(nw, "nref"), capture_output=True, env=nw["env"], timeout=120)
+    assert ref.returncode == 0, ref.stderr.decode()
+    recs = _records(root, "nref")
+    assert len(recs) == len(nw["novice_items"])
+    nw["novice_qids"] = [r["question_id"] for r in recs]
+    nw["novice_scores"] = _scores(root, "nref")
+    return nw
+
+
+def _scores(root: Path, name: str) -> dict:
+    doc = json.loads((root / name / "scores.json").read_text())
+    doc.pop("session")
+    doc.pop("participant")
+    return doc
+
+
+def _novice_trial(nw: dict, i: int, n_kills: int, seed: int) -> dict:
+    from baxter_tutor.session.novice import NoviceSession
+
+    rng = np.random.default_rng(seed)
+    root, env = nw["root"], nw["env"]
+    name = f"n{i:03d}"
+    items = nw["novice_items"]
+    out = {"kills": 0, "lost": 0, "wrong_question": 0}
+    done = 0
+    for _ in range(n_kills):
+        k = int(rng.integers(0, len(items) - done + 1))
+        acked, killed = _kill_after(_novice_cmd(nw, name, "-v"), env, k)
+        out["kills"] += int(killed)
+        if not SessionFolder(root, name).exists():  # killed while creating: nothing there
+            assert acked == 0
+            continue
+        recs = _records(root, name)
+        for r, (kind, text) in zip(recs, items, strict=False):
+            assert r["type"] == kind and (kind != "answer" or r["text"] == text)
+        out["lost"] += max(0, done + acked - len(recs))
+        with NoviceSession.open(name, root=root) as s:
+            assert s.n_inputs == len(recs)
+            if not s.finished:
+                out["wrong_question"] += int(s.pending.question_id != nw["novice_qids"][len(recs)])
+        done = len(recs)
+    final = subprocess.run(_novice_cmd(nw, name), capture_output=True, env=env, timeout=120)
+    assert final.returncode == 0, final.stderr.decode()
+    out["intact"] = _scores(root, name) == nw["novice_scores"]
+    return out
+
+
+def test_sigkill_novice_sessions_loses_nothing(novice_world):
+    per_trial = 3
+    n_trials = max(1, -(-NOVICE_KILLS // per_trial))
+    seeds = np.random.SeedSequence(SEED + 1).generate_state(n_trials)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(
+            pool.map(
+                lambda a: _novice_trial(novice_world, a[0], per_trial, int(a[1])),
+                enumerate(seeds.tolist()),
+            )
+        )
+    kills = sum(r["kills"] for r in results)
+    lost = sum(r["lost"] for r in results)
+    wrong = sum(r["wrong_question"] for r in results)
+    intact = sum(r["intact"] for r in results)
+    print(
+        f"\nnovice kill test: {kills} SIGKILLs over {n_trials} novice sessions; resumed intact "
+        f"{intact}/{n_trials} (scores.json equal to the uninterrupted run's); answers lost "
+        f"{lost}; resumed at a wrong question {wrong}"
+    )
+    assert lost == 0 and wrong == 0 and intact == n_trials
+    assert kills >= 0.6 * per_trial * n_trials

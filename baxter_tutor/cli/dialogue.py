@@ -57,6 +57,11 @@ def _transcript_options(f: Any) -> Any:
                 is_flag=True,
                 help="A line on stderr for every input once it is saved.",
             ),
+            click.option(
+                "--voice",
+                is_flag=True,
+                help="Speak the robot's lines with espeak-ng (if installed).",
+            ),
         ]
     ):
         f = opt(f)
@@ -138,6 +143,7 @@ def expert(
     speed: float | None,
     no_sim: bool,
     verbose: bool,
+    voice: bool = False,
 ) -> None:
     """Run an expert session: the robot learns from the demonstrations, then asks about
     each segment of the learned motion.
@@ -186,6 +192,7 @@ def expert(
         speed=speed,
         sim=not no_sim,
         verbose=verbose,
+        voice=voice,
     )
     sys.exit(code)
 
@@ -209,11 +216,16 @@ def resume(
     speed: float | None,
     no_sim: bool,
     verbose: bool,
+    voice: bool = False,
 ) -> None:
     """Continue a saved session at its pending question."""
     from baxter_tutor.session.folder import SessionFolder
 
-    SessionFolder(sessions_dir, name).open()  # SessionNotFound with the known names
+    folder = SessionFolder(sessions_dir, name)  # refuses a name that is not a plain name
+    if not folder.path.is_dir():
+        folder.open()  # SessionNotFound with the known names
+    # (not open() on an existing session: it would remove the temp files of a killed writer
+    # before the session reports them in its warnings)
     if script is None and not oracle and sys.stdin.isatty():
         hook = _app_hook("resume_in_app")
         if hook is not None:
@@ -232,6 +244,7 @@ def resume(
         sim=not no_sim,
         verbose=verbose,
         skip_answered=skip_answered,
+        voice=voice,
     )
     sys.exit(code)
 

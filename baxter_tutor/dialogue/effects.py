@@ -18,7 +18,8 @@ import numpy as np
 
 from baxter_tutor.trajectory import Trajectory
 
-Awaiting = Literal["judgement", "label", "demonstration"]
+#: "rating" and "command" are the novice tutoring's (baxter_tutor.tutoring.machine).
+Awaiting = Literal["judgement", "label", "demonstration", "rating", "command"]
 
 
 def _pose_list(pose: np.ndarray) -> list[float]:

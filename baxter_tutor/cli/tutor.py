@@ -1,0 +1,334 @@
+"""Tutoring commands: ``novice``, ``retention``, ``report`` and ``experiment teaching``.
+
+``novice`` runs a :class:`~baxter_tutor.session.novice.NoviceSession` as a transcript
+(:mod:`baxter_tutor.transcript_novice`; docs/tutoring.md): day 1 from a finished expert
+session, or with ``--retention ID`` the participant's retention test. ``report`` is the
+study's analysis over a folder of sessions; ``experiment teaching`` simulates the whole study.
+"""
+
+from __future__ import annotations
+
+import sys
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import click
+
+from baxter_tutor.cli import main
+from baxter_tutor.cli.experiment import experiment
+
+_SESSIONS_DIR = click.option(
+    "--sessions-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Folder of saved sessions (default: $BAXTER_TUTOR_SESSIONS or ./sessions).",
+)
+
+
+def _clock(now: str | None) -> Any:
+    if now is None:
+        return None
+    from baxter_tutor.tutoring.clock import parse_time
+
+    fixed: datetime = parse_time(now, "--now")
+    return lambda: fixed
+
+
+def _run_novice(script: Path | None, **kwargs: Any) -> int:
+    from baxter_tutor import transcript
+    from baxter_tutor.transcript_novice import run_novice
+
+    speed = kwargs.pop("speed")
+    if speed is not None and speed <= 0:
+        raise click.BadParameter("must be positive", param_hint="--speed")
+    kwargs["speed"] = transcript.DEFAULT_SPEED if speed is None else speed
+    if script is not None:
+        with transcript.read_transcript_file(script) as fh:
+            return run_novice(fh, source=str(script), base_dir=script.parent, **kwargs)
+    if sys.stdin.isatty():
+        click.echo(
+            "baxter-tutor: transcript mode on the terminal: type one command per line "
+            "(help lists them)",
+            err=True,
+        )
+    return run_novice(None, **kwargs)
+
+
+def _novice_options(f: Any) -> Any:
+    for opt in reversed(
+        [
+            click.option(
+                "--from",
+                "expert",
+                default=None,
+                metavar="EXPERT_SESSION",
+                help="The finished expert session whose learned task is taught.",
+            ),
+            click.option("--participant", default=None, help="The participant's id (e.g. P01)."),
+            click.option(
+                "--condition",
+                type=click.Choice(["semantic", "control"]),
+                default=None,
+                help="semantic: labels and tree shown; control: only the joints to move.",
+            ),
+            click.option(
+                "--proficiency",
+                type=click.IntRange(1, 5),
+                default=None,
+                help="Self-reported gamepad proficiency 1-5 (else the robot asks).",
+            ),
+            click.option(
+                "--session",
+                "name",
+                default=None,
+                help="Session name (default novice-<participant>; an existing one is resumed).",
+            ),
+            click.option(
+                "--retention",
+                "retention",
+                default=None,
+                metavar="ID",
+                help="Run participant ID's retention test (no demonstration).",
+            ),
+            click.option(
+                "--day1",
+                default=None,
+                metavar="NAME",
+                help="With --retention: the day-1 session, if the participant has several.",
+            ),
+            click.option(
+                "--min-gap-days",
+                "min_gap",
+                type=float,
+                default=None,
+                help="Warn when the retention test comes sooner than this (default 2, or "
+                "$BAXTER_TUTOR_MIN_GAP_DAYS).",
+            ),
+            click.option(
+                "--script",
+                type=click.Path(dir_okay=False, path_type=Path),
+                default=None,
+                help="Read the inputs from this transcript file instead of stdin.",
+            ),
+            click.option("--jsonl", is_flag=True, help="Print one JSON object per event."),
+            click.option(
+                "--voice",
+                is_flag=True,
+                help="Speak the robot's lines and the labels with espeak-ng (if installed).",
+            ),
+            _SESSIONS_DIR,
+            click.option("--speed", type=float, default=None, help="Playback speed (default 4)."),
+            click.option("--no-sim", is_flag=True, help="Do not simulate the arm."),
+            click.option(
+                "--skip-answered",
+                is_flag=True,
+                help="The transcript is the whole one the session started with: skip the "
+                "inputs already saved (each is checked against the journal).",
+            ),
+            click.option("-v", "--verbose", is_flag=True, help="A stderr line per saved input."),
+            click.option(
+                "--now",
+                default=None,
+                hidden=True,
+                help="Tests and simulations only: take this ISO time as the clock.",
+            ),
+        ]
+    ):
+        f = opt(f)
+    return f
+
+
+def _novice(retention_only: bool, **kw: Any) -> None:
+    del retention_only
+    script = kw.pop("script")
+    code = _run_novice(
+        script,
+        name=kw["name"],
+        expert=kw["expert"],
+        participant=kw["participant"],
+        condition=kw["condition"],
+        proficiency=kw["proficiency"],
+        retention=kw["retention"],
+        day1=kw["day1"],
+        root=kw["sessions_dir"],
+        jsonl=kw["jsonl"],
+        voice=kw["voice"],
+        speed=kw["speed"],
+        sim=not kw["no_sim"],
+        verbose=kw["verbose"],
+        skip_answered=kw["skip_answered"],
+        clock=_clock(kw["now"]),
+        min_gap=kw["min_gap"],
+    )
+    sys.exit(code)
+
+
+@main.command("novice")
+@_novice_options
+def novice(**kw: Any) -> None:
+    """Teach a novice the task a finished expert session learned (day 1), or run a
+    participant's retention test with --retention ID.
+
+    Day 1: the robot asks the gamepad proficiency (unless --proficiency), demonstrates every
+    subtask (with its label and place in the task in the semantic condition, the joints to
+    move in the control condition), then takes commands: replay N, practice, perform. The
+    inputs are read line by line (stdin or --script); docs/tutoring.md.
+    """
+    _novice(False, **kw)
+
+
+@main.command("retention")
+@click.argument("participant_id", metavar="ID")
+@_novice_options
+def retention(participant_id: str, **kw: Any) -> None:
+    """The retention test of participant ID (the same as `novice --retention ID`)."""
+    if kw.get("retention") not in (None, participant_id):
+        raise click.BadParameter("give the participant once", param_hint="--retention")
+    kw["retention"] = participant_id
+    _novice(True, **kw)
+
+
+@main.command("report")
+@click.argument("sessions_dir", type=click.Path(file_okay=False, path_type=Path), required=False)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write study.csv, experts.csv, report.json and the figures (PNG) here.",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON on stdout.")
+def report(sessions_dir: Path | None, out_dir: Path | None, as_json: bool) -> None:
+    """The study's report over the sessions in SESSIONS_DIR (default: the sessions folder):
+    per group mean, sd and n; Welch's t-test for day 1 and retention; the ANCOVA with
+    proficiency; the experts' paired t-test; Figures 2-4 with --out."""
+    from baxter_tutor.session.names import sessions_root
+
+    root = sessions_root(sessions_dir)
+    _print_report(root, out_dir, as_json)
+
+
+def _print_report(root: Path, out_dir: Path | None, as_json: bool) -> Any:
+    import json
+
+    from rich.console import Console
+
+    from baxter_tutor.study.stats import rich_tables
+    from baxter_tutor.tutoring.report import build_report, rich_problems
+
+    result = build_report(root, out_dir)
+    err = Console(stderr=True)
+    for name, problem in result.problems:
+        err.print(f"baxter-tutor: skipped session '{name}': {problem}", markup=False)
+    if as_json:
+        click.echo(json.dumps(result.to_json(), indent=2))
+    else:
+        con = Console()
+        n = result.study.n
+        con.print(
+            f"{len(result.rows)} novice sessions ({n['semantic']} semantic and {n['control']} "
+            f"control participants), {len({r['participant'] for r in result.expert_rows})} "
+            f"expert sessions, in {root}"
+        )
+        for t in rich_tables(result.study):
+            con.print(t)
+        extra = rich_problems(result)
+        if extra is not None:
+            con.print(extra)
+        for note in result.study.notes:
+            con.print(f"note: {note}")
+    for key, path in result.files.items():
+        err.print(f"wrote {key}: {path}", markup=False)
+    return result
+
+
+@experiment.command("teaching")
+@click.option(
+    "--semantic", "n_semantic", type=click.IntRange(1, 500), default=20, show_default=True
+)
+@click.option("--control", "n_control", type=click.IntRange(1, 500), default=18, show_default=True)
+@click.option(
+    "--seed", type=int, default=0, show_default=True, help="Seed of the simulated people."
+)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write the report (CSV, JSON, figures) here; the sessions go to OUT/sessions.",
+)
+@click.option(
+    "--sessions-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Where the simulated sessions are saved (default OUT/sessions, else a temp folder).",
+)
+@click.option("--workers", type=click.IntRange(1, 16), default=2, show_default=True)
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON on stdout.")
+def teaching(
+    n_semantic: int,
+    n_control: int,
+    seed: int,
+    out_dir: Path | None,
+    sessions_dir: Path | None,
+    workers: int,
+    as_json: bool,
+) -> None:
+    """The teaching study (the paper's section 5) on simulated novices, through real
+    novice sessions, then the same report as `baxter-tutor report`."""
+    import json
+    import tempfile
+
+    from rich.console import Console
+    from rich.progress import Progress
+
+    from baxter_tutor.tutoring.simulate import run_teaching_experiment
+
+    err = Console(stderr=True)
+    tmp = None
+    if sessions_dir is None:
+        if out_dir is not None:
+            sessions_dir = out_dir / "sessions"
+        else:
+            tmp = tempfile.TemporaryDirectory(prefix="baxter-teaching-")
+            sessions_dir = Path(tmp.name)
+    if (sessions_dir / "novice-S01").exists() or (sessions_dir / "novice-C01").exists():
+        from baxter_tutor.errors import SessionError
+
+        raise SessionError(
+            f"{sessions_dir} already holds simulated participants",
+            hint="give an empty --sessions-dir or --out, or report on it with "
+            f"`baxter-tutor report {sessions_dir}`",
+        )
+    try:
+        with Progress(console=err, transient=True) as progress:
+            task = progress.add_task("participants", total=n_semantic + n_control)
+            run = run_teaching_experiment(
+                sessions_dir,
+                n_semantic=n_semantic,
+                n_control=n_control,
+                seed=seed,
+                out_dir=out_dir,
+                workers=workers,
+                progress=lambda i, n: progress.update(task, completed=i),
+            )
+        secs = ", ".join(f"{k} {v:.1f} s" for k, v in run.seconds.items())
+        err.print(f"simulated {n_semantic} + {n_control} participants in {sessions_dir} ({secs})")
+        if as_json:
+            doc = run.report.to_json()
+            doc["settings"] = run.settings
+            doc["seconds"] = run.seconds
+            click.echo(json.dumps(doc, indent=2))
+        else:
+            from baxter_tutor.study.stats import rich_tables
+
+            con = Console()
+            con.print("[bold]Simulated study[/] (simulated novices; docs/study.md lists the model)")
+            for t in rich_tables(run.report.study):
+                con.print(t)
+        for key, path in run.report.files.items():
+            err.print(f"wrote {key}: {path}", markup=False)
+    finally:
+        if tmp is not None:
+            tmp.cleanup()

@@ -1,0 +1,846 @@
+"""A novice session on disk: the tutoring of docs/tutoring.md, persisted so it survives a kill.
+
+Why this layer: :class:`~baxter_tutor.tutoring.machine.NoviceTutoring` is pure and in memory;
+:mod:`baxter_tutor.session.store` knows files. :class:`NoviceSession` joins them with the
+expert session's rule: **every input is journalled (fsynced) before it changes the state**,
+and every other file is derived from the journal. A session killed at any instant reopens at
+the pending question with every acknowledged input in place.
+
+One participant has two sessions: day 1 (``phase`` ``day1``: created from a finished expert
+session) and the retention test (``phase`` ``retention``: created from the participant's
+finished day-1 session, at least two days later). Files in ``<sessions root>/<name>/``:
+
+- ``meta.json``: kind ``novice``; ``state`` ``asking`` / ``awaiting_demonstration`` /
+  ``finished``; ``participant``, ``condition``, ``phase``, ``expert``, ``started_at`` and,
+  for a retention session, ``day1_session``, ``day1_performed_at``, ``gap_days``,
+  ``min_gap_days``; plus ``inputs``, ``pending``, ``proficiency``, ``replays`` (derived);
+- ``subtasks.json`` and ``subtasks/subtask_NN.csv``: what is taught, copied from the expert
+  session at creation (so the novice session does not depend on it afterwards);
+- ``journal.jsonl``: records ``answer`` (``text``) and ``demonstration`` (``file``), each
+  with ``question_id`` and ``clock`` (the session clock's time, :mod:`baxter_tutor.tutoring.clock`);
+- ``recordings/rec_NNNN.csv``: every attempt (practice, performance), Baxter SDK CSV;
+- ``scores.json`` (derived): proficiency, replays, every attempt's scores and feedback, the
+  performance's scores and time, the retention gap.
+
+Headless core: no textual, pygame, pybullet or click.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from baxter_tutor.dialogue.effects import Effect, Note, Save
+from baxter_tutor.errors import (
+    BaxterTutorError,
+    SessionError,
+    SessionFileError,
+    SessionNotFound,
+)
+from baxter_tutor.sdk_csv import read_sdk_csv_text, sdk_csv_text
+from baxter_tutor.session.atomic import load_json
+from baxter_tutor.session.folder import SessionFolder, list_sessions
+from baxter_tutor.session.journal import Journal
+from baxter_tutor.session.lock import SessionLock
+from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.tutoring.clock import Clock, days_between, format_time
+from baxter_tutor.tutoring.clock import now as clock_now
+from baxter_tutor.tutoring.machine import (
+    CONDITIONS,
+    NoviceTutoring,
+    TeachingSubtask,
+    TutoringError,
+    joint_instruction,
+)
+
+__all__ = [
+    "DEFAULT_MIN_GAP_DAYS",
+    "JOURNAL_TYPES",
+    "MIN_GAP_ENV",
+    "SCORES",
+    "SCORES_SCHEMA_VERSION",
+    "SUBTASKS",
+    "NoviceSession",
+    "find_day1_session",
+    "load_expert_subtasks",
+    "min_gap_days",
+]
+
+JOURNAL_TYPES = ("answer", "demonstration")
+STATE_ASKING = "asking"
+STATE_DEMONSTRATION = "awaiting_demonstration"
+STATE_FINISHED = "finished"
+SUBTASKS = "subtasks.json"
+SUBTASKS_DIR = "subtasks"
+SCORES = "scores.json"
+SUBTASKS_SCHEMA_VERSION = 1
+SCORES_SCHEMA_VERSION = 1
+#: The paper's retention test came "after at least two days".
+DEFAULT_MIN_GAP_DAYS = 2.0
+#: Environment variable overriding the minimum gap (days) below which a warning is given.
+MIN_GAP_ENV = "BAXTER_TUTOR_MIN_GAP_DAYS"
+
+
+def min_gap_days(value: float | None = None) -> float:
+    """The minimum retention gap: ``value``, else ``$BAXTER_TUTOR_MIN_GAP_DAYS``, else 2."""
+    if value is not None:
+        return float(value)
+    raw = os.environ.get(MIN_GAP_ENV, "").strip()
+    if raw:
+        try:
+            return float(raw)
+        except ValueError:
+            raise SessionError(
+                f"{MIN_GAP_ENV}={raw!r} is not a number of days", hint="e.g. 2 or 2.5"
+            ) from None
+    return DEFAULT_MIN_GAP_DAYS
+
+
+def _gold() -> tuple[Trajectory, list[Any]]:
+    from baxter_tutor.data import gold_spans, gold_trajectory
+    from baxter_tutor.study.scoring import subtasks_from_spans
+
+    return gold_trajectory(), subtasks_from_spans(gold_spans())
+
+
+def _state_of(t: NoviceTutoring) -> str:
+    if t.finished:
+        return STATE_FINISHED
+    if t.awaiting == "demonstration":
+        return STATE_DEMONSTRATION
+    return STATE_ASKING
+
+
+def _pending_json(t: NoviceTutoring) -> dict[str, Any] | None:
+    ask = t.pending
+    if ask is None:
+        return None
+    return {"question": ask.question, "awaiting": ask.awaiting, "question_id": ask.question_id}
+
+
+# ----------------------------------------------------------------------------- expert side
+def load_expert_subtasks(
+    expert: str, root: str | Path | None = None
+) -> tuple[list[TeachingSubtask], dict[str, Any]]:
+    """The motions of the finished expert session ``expert``, in order, as taught subtasks.
+
+    Returns ``(subtasks, info)`` with ``info`` = ``{task, parts, arm}``. The pieces are the
+    expert session's stored subtask trajectories (``motions/segment_NNN.csv``, exactly the
+    pieces its semantic motion is joined from), read from its derived files when they are up
+    to date with its journal (nothing is written to the expert session); otherwise the
+    session is opened, which replays its journal and rewrites them. Raises SessionNotFound,
+    SessionError (not an expert session, not finished, no motion kept) or SessionLocked.
+    """
+    from baxter_tutor.dialogue.hierarchy import SemanticHierarchy
+    from baxter_tutor.session.expert import JOURNAL_TYPES as EXPERT_TYPES
+    from baxter_tutor.session.expert import ExpertSession
+    from baxter_tutor.session.lock import lock_holder
+
+    folder = SessionFolder(root, expert).open()
+    meta = folder.read_meta()
+    if meta.get("kind") != "expert":
+        raise SessionError(
+            f"session '{expert}' is a {meta.get('kind')} session; --from needs an expert session"
+        )
+    records = Journal.read(folder.journal_path, types=EXPERT_TYPES).records
+    if meta.get("inputs") != len(records) or not folder.hierarchy_path.exists():
+        if lock_holder(folder.path) is not None:
+            raise SessionError(
+                f"expert session '{expert}' is in use and its files are not up to date",
+                hint="wait until it is closed",
+            )
+        ExpertSession.open(expert, root=root).close()  # replays, rewrites the derived files
+        meta = folder.read_meta()
+    if meta.get("state") != "finished":
+        raise SessionError(
+            f"expert session '{expert}' is not finished: the robot has not learned the "
+            "whole task yet",
+            hint=f"finish it first with `baxter-tutor resume {expert}`",
+        )
+    side = str(meta.get("arm", "left"))
+    hier = SemanticHierarchy.from_json(load_json(folder.hierarchy_path), folder.hierarchy_path)
+    out: list[TeachingSubtask] = []
+    for k, node in enumerate(hier.motions_in_order()):
+        rel = str(node["trajectory_file"])
+        full = folder.file(rel, source=folder.hierarchy_path)
+        try:
+            traj = read_sdk_csv_text(full.read_bytes(), full).arm(side)  # type: ignore[arg-type]
+        except OSError as exc:
+            raise SessionFileError(
+                full, f"cannot be read ({exc.strerror or exc})", hint="resume the expert session"
+            ) from None
+        traj = traj.relative() if traj.start != 0 else traj
+        out.append(
+            TeachingSubtask(
+                index=k,
+                label=str(node["label"]),
+                part=str(node["part"]),
+                instruction=joint_instruction(traj),
+                trajectory=traj,
+                node_id=str(node["id"]),
+            )
+        )
+    if not out:
+        raise SessionError(f"expert session '{expert}' kept no motion: there is nothing to teach")
+    return out, {"task": hier.task, "parts": list(hier.parts), "arm": side}
+
+
+def _subtask_file(k: int) -> str:
+    return f"{SUBTASKS_DIR}/subtask_{k + 1:02d}.csv"
+
+
+def _subtask_files(subtasks: Sequence[TeachingSubtask], side: str) -> dict[str, str]:
+    doc = {
+        "schema_version": SUBTASKS_SCHEMA_VERSION,
+        "arm": side,
+        "subtasks": [{**s.to_json(), "file": _subtask_file(s.index)} for s in subtasks],
+    }
+    files = {SUBTASKS: json.dumps(doc, indent=1, allow_nan=False) + "\n"}
+    for s in subtasks:
+        files[_subtask_file(s.index)] = sdk_csv_text(s.trajectory)
+    return files
+
+
+def _read_subtasks(folder: SessionFolder, side: str) -> list[TeachingSubtask]:
+    path = folder.path / SUBTASKS
+    doc = load_json(path)
+
+    def bad(problem: str) -> SessionFileError:
+        return SessionFileError(path, problem, hint="subtasks.json was damaged; restore it")
+
+    if not isinstance(doc, dict) or doc.get("schema_version") != SUBTASKS_SCHEMA_VERSION:
+        raise bad("is not a subtasks document of schema version 1")
+    items = doc.get("subtasks")
+    if not isinstance(items, list) or not items:
+        raise bad("has no subtasks")
+    out = []
+    for k, item in enumerate(items):
+        try:
+            rel = str(item["file"])
+            full = folder.file(rel, source=path)
+            traj = read_sdk_csv_text(full.read_bytes(), full).arm(side)  # type: ignore[arg-type]
+            out.append(
+                TeachingSubtask(
+                    index=int(item["index"]),
+                    label=str(item["label"]),
+                    part=str(item["part"]),
+                    instruction=str(item["instruction"]),
+                    trajectory=traj,
+                    node_id=str(item.get("node_id", "")),
+                )
+            )
+        except (KeyError, TypeError, ValueError, OSError) as exc:
+            raise bad(f"subtask {k} is unusable ({exc})") from None
+        if out[-1].index != k:
+            raise bad(f"subtask {k} has index {out[-1].index}")
+    return out
+
+
+# ----------------------------------------------------------------------------- finding
+def find_day1_session(participant: str, root: str | Path | None = None) -> str:
+    """The name of ``participant``'s day-1 novice session under ``root``.
+
+    Raises SessionNotFound (none) or SessionError (several: name one with ``--session``).
+    Unreadable sessions are passed over.
+    """
+    found = [
+        name
+        for name, meta in _novice_metas(root)
+        if meta.get("phase") == "day1" and meta.get("participant") == participant
+    ]
+    if not found:
+        raise SessionNotFound(
+            f"no day-1 session of participant '{participant}' in {SessionFolder(root, 'x').root}",
+            hint="run `baxter-tutor novice --from EXPERT --participant ID --condition ...` first",
+        )
+    if len(found) > 1:
+        raise SessionError(
+            f"participant '{participant}' has several day-1 sessions: {', '.join(found)}",
+            hint="name the one to use with --day1 NAME",
+        )
+    return found[0]
+
+
+def _novice_metas(root: str | Path | None) -> list[tuple[str, dict[str, Any]]]:
+    """(name, meta) of every readable novice session under ``root``."""
+    out = []
+    for info in list_sessions(root):
+        if info.problem is not None or info.kind != "novice":
+            continue
+        try:
+            meta = SessionFolder(root, info.name).read_meta()
+        except BaxterTutorError:
+            continue
+        out.append((info.name, meta))
+    return out
+
+
+# ----------------------------------------------------------------------------- the session
+class NoviceSession:
+    """One novice session: a locked session folder plus the tutoring rebuilt from its journal.
+
+    Make one with :meth:`create` (day 1, from a finished expert session), :meth:`create_retention`
+    (the retention test of a participant) or :meth:`open`. Then :meth:`start` and feed inputs
+    with :meth:`feed_answer` / :meth:`feed_demonstration`; each returns the tutoring's effects
+    *after* the input is durably journalled. :meth:`close` releases the lock.
+
+    Attributes: ``name``, ``folder``, ``tutoring`` (the live :class:`NoviceTutoring`: read
+    it, do not feed it), ``side``, ``participant``, ``condition``, ``phase``, ``subtasks``,
+    ``warnings`` (for stderr: a stale lock taken over, a torn journal tail, a retention gap
+    below the minimum), ``meta`` (meta.json as read at open/creation).
+    """
+
+    def __init__(
+        self,
+        folder: SessionFolder,
+        lock: SessionLock,
+        meta: dict[str, Any],
+        tutoring: NoviceTutoring,
+        start_effects: list[Effect],
+        *,
+        clock: Clock | None = None,
+        warnings: Sequence[str] = (),
+    ) -> None:
+        self.folder = folder
+        self.name = folder.name
+        self.meta = dict(meta)
+        self.tutoring = tutoring
+        self.side = str(meta.get("arm", "left"))
+        self.participant = str(meta["participant"])
+        self.condition = str(meta["condition"])
+        self.phase = str(meta["phase"])
+        self.warnings: list[str] = list(warnings)
+        self._lock = lock
+        self._journal = folder.journal(JOURNAL_TYPES)
+        self._start_effects = start_effects
+        self._started = False
+        self._clock: Clock = clock or clock_now
+        self._n_records = 0
+        self._clocks: list[str] = []  # clock of each applied record
+        self._meta_state = meta.get("state")
+        self._meta_proficiency = meta.get("proficiency")
+
+    # ------------------------------------------------------------------ construction
+    @staticmethod
+    def _machine(meta: dict[str, Any], subtasks: Sequence[TeachingSubtask]) -> NoviceTutoring:
+        gold, gold_subs = _gold()
+        prof = meta.get("proficiency_given")
+        return NoviceTutoring(
+            subtasks,
+            gold,
+            gold_subs,
+            condition=str(meta["condition"]),
+            phase=str(meta["phase"]),
+            proficiency=None if prof is None else int(prof),
+            task=str(meta.get("task", "Hello, please")),
+            gap_days=meta.get("gap_days"),
+            participant=str(meta["participant"]),
+        )
+
+    @classmethod
+    def _create(
+        cls,
+        name: str,
+        meta: dict[str, Any],
+        files: dict[str, str | bytes],
+        subtasks: Sequence[TeachingSubtask],
+        root: str | Path | None,
+        clock: Clock | None,
+        warnings: Sequence[str] = (),
+    ) -> NoviceSession:
+        folder = SessionFolder(root, name)
+        if folder.exists():
+            raise SessionError(
+                f"session '{folder.name}' already exists in {folder.root}",
+                hint="choose another name, or continue it with "
+                f"`baxter-tutor novice --session {name}`",
+            )
+        tutoring = cls._machine(meta, subtasks)
+        start_effects = tutoring.start()
+        meta = {
+            **meta,
+            "state": _state_of(tutoring),
+            "inputs": 0,
+            "pending": _pending_json(tutoring),
+            "proficiency": tutoring.proficiency,
+            "replays": 0,
+        }
+        folder.create("novice", meta, files=files)
+        lock = folder.lock()
+        lock.acquire()
+        session = cls(
+            folder,
+            lock,
+            folder.read_meta(),
+            tutoring,
+            start_effects,
+            clock=clock,
+            warnings=warnings,
+        )
+        session._write_scores()
+        return session
+
+    @classmethod
+    def create(
+        cls,
+        name: str,
+        *,
+        expert: str,
+        participant: str,
+        condition: str,
+        proficiency: int | None = None,
+        root: str | Path | None = None,
+        clock: Clock | None = None,
+    ) -> NoviceSession:
+        """A new day-1 session teaching what the finished expert session ``expert`` learned.
+
+        ``proficiency`` (1-5) when given on the command line; None: the robot asks. Copies
+        the subtasks into the new session (one atomic step) and takes its lock.
+        """
+        if condition not in CONDITIONS:
+            raise SessionError(
+                f"condition must be semantic or control, not {condition!r}",
+                hint="--condition semantic or --condition control",
+            )
+        if not participant or not participant.strip():
+            raise SessionError("the participant needs an id", hint="--participant P01")
+        if proficiency is not None and not 1 <= int(proficiency) <= 5:
+            raise SessionError(
+                f"proficiency must be a whole number from 1 to 5, not {proficiency!r}"
+            )
+        SessionFolder(root, name)  # validates the name before any work
+        subtasks, info = load_expert_subtasks(expert, root)
+        if info["arm"] != "left":
+            raise SessionError(
+                "the gold standard is for the left arm; this expert session taught the right arm"
+            )
+        t0 = (clock or clock_now)()
+        meta = {
+            "task": info["task"],
+            "parts": info["parts"],
+            "arm": info["arm"],
+            "participant": participant.strip(),
+            "condition": condition,
+            "phase": "day1",
+            "expert": expert,
+            "proficiency_given": None if proficiency is None else int(proficiency),
+            "started_at": format_time(t0),
+        }
+        return cls._create(name, meta, _subtask_files(subtasks, info["arm"]), subtasks, root, clock)
+
+    @classmethod
+    def create_retention(
+        cls,
+        participant: str,
+        *,
+        root: str | Path | None = None,
+        name: str | None = None,
+        day1: str | None = None,
+        clock: Clock | None = None,
+        min_gap: float | None = None,
+    ) -> NoviceSession:
+        """The retention test of ``participant``: a new session (default name
+        ``<day-1 name>-retention``), or the unfinished one if it exists already.
+
+        The day-1 session (``day1``, else found by participant id) must be finished. The gap
+        since its performance is recorded (``gap_days``); below ``min_gap`` days
+        (:func:`min_gap_days`) ``warnings`` says so, and the test runs anyway.
+        """
+        day1_name = day1 or find_day1_session(participant, root)
+        with cls.open(day1_name, root=root) as d1:
+            if d1.phase != "day1":
+                raise SessionError(f"session '{day1_name}' is not a day-1 session")
+            if d1.participant != participant:
+                raise SessionError(
+                    f"session '{day1_name}' belongs to participant '{d1.participant}', "
+                    f"not '{participant}'"
+                )
+            if not d1.finished:
+                raise SessionError(
+                    f"participant '{participant}' has not finished day 1 (session '{day1_name}')",
+                    hint=f"finish it with `baxter-tutor novice --session {day1_name}`",
+                )
+            performed_at = d1.performed_at
+            d1_meta = d1.meta
+            proficiency = d1.tutoring.proficiency
+            replays = d1.tutoring.total_replays
+            files: dict[str, str | bytes] = {SUBTASKS: (d1.folder.path / SUBTASKS).read_bytes()}
+            for s in d1.subtasks:
+                rel = _subtask_file(s.index)
+                files[rel] = d1.folder.file(rel).read_bytes()
+            subtasks = list(d1.subtasks)
+        rname = name or f"{day1_name}-retention"
+        folder = SessionFolder(root, rname)
+        if folder.exists():
+            s = cls.open(rname, root=root, clock=clock)
+            if s.phase != "retention" or s.participant != participant:
+                s.close()
+                raise SessionError(f"session '{rname}' exists and is not this retention test")
+            if s.finished:
+                s.close()
+                raise SessionError(
+                    f"participant '{participant}' has already done the retention test "
+                    f"(session '{rname}')"
+                )
+            return s
+        t = (clock or clock_now)()
+        assert performed_at is not None
+        gap = days_between(performed_at, t)
+        minimum = min_gap_days(min_gap)
+        warnings = []
+        if gap < minimum:
+            warnings.append(
+                f"only {gap:.2f} days have passed since day 1 of participant '{participant}' "
+                f"(the minimum is {minimum:g}; the paper's retention test came at least two "
+                "days later). The test runs and the real gap is recorded."
+            )
+        meta = {
+            "task": d1_meta.get("task", "Hello, please"),
+            "parts": d1_meta.get("parts", ["Hello", "Please"]),
+            "arm": d1_meta.get("arm", "left"),
+            "participant": participant,
+            "condition": d1_meta["condition"],
+            "phase": "retention",
+            "expert": d1_meta.get("expert"),
+            "proficiency_given": proficiency,
+            "started_at": format_time(t),
+            "day1_session": day1_name,
+            "day1_performed_at": performed_at,
+            "day1_replays": replays,
+            "gap_days": gap,
+            "min_gap_days": minimum,
+        }
+        return cls._create(rname, meta, files, subtasks, root, clock, warnings)
+
+    @classmethod
+    def open(
+        cls, name: str, root: str | Path | None = None, *, clock: Clock | None = None
+    ) -> NoviceSession:
+        """Reopen a saved novice session at its pending question (replays the journal)."""
+        folder = SessionFolder(root, name).open()
+        meta = folder.read_meta()
+        if meta.get("kind") != "novice":
+            raise SessionError(
+                f"session '{folder.name}' is a {meta.get('kind')} session, not a novice one",
+                hint="open it with the command for its kind",
+            )
+        for key in ("participant", "condition", "phase"):
+            if not isinstance(meta.get(key), str):
+                raise SessionFileError(folder.meta_path, f"'{key}' is missing or not a string")
+        lock = folder.lock()
+        lock.acquire()
+        try:
+            warnings: list[str] = []
+            if lock.warning:
+                warnings.append(lock.warning)
+            if folder.removed_temps:
+                warnings.append(
+                    f"removed {len(folder.removed_temps)} unfinished temporary file(s) left by "
+                    "a process that was stopped while writing"
+                )
+            subtasks = _read_subtasks(folder, str(meta.get("arm", "left")))
+            try:
+                tutoring = cls._machine(meta, subtasks)
+            except TutoringError as exc:
+                raise SessionFileError(folder.meta_path, exc.message) from None
+            start_effects = tutoring.start()
+            result = Journal.read(folder.journal_path, types=JOURNAL_TYPES)
+            warnings.extend(f"journal.jsonl, {p}" for p in result.problems)
+            session = cls(
+                folder, lock, meta, tutoring, start_effects, clock=clock, warnings=warnings
+            )
+            session._replay(result.records)
+            session._persist(force=True)
+        except BaseException:
+            lock.release()
+            raise
+        return session
+
+    def _replay(self, records: list[dict[str, Any]]) -> None:
+        path = self.folder.journal_path
+        for rec in records:
+            line = int(rec["seq"])
+            pending = self.tutoring.pending
+            if pending is None:
+                raise SessionFileError(
+                    path, f"a {rec['type']} is recorded after the session finished", line=line
+                )
+            if rec.get("question_id") != pending.question_id:
+                raise SessionFileError(
+                    path,
+                    f"the record answers {rec.get('question_id')!r} but the pending question is "
+                    f"{pending.question_id!r}",
+                    line=line,
+                    hint="the journal does not belong to this session, or was edited",
+                )
+            try:
+                if rec["type"] == "answer":
+                    text = rec.get("text")
+                    if not isinstance(text, str):
+                        raise SessionFileError(path, "the answer has no 'text'", line=line)
+                    self.tutoring.answer(text)
+                else:
+                    rel = rec.get("file")
+                    if not isinstance(rel, str):
+                        raise SessionFileError(path, "the attempt has no 'file'", line=line)
+                    self.tutoring.demonstration(self._read_recording(rel, line), rel)
+            except TutoringError as exc:
+                raise SessionFileError(
+                    path, f"cannot be replayed: {exc.message}", line=line
+                ) from None
+            self._clocks.append(str(rec.get("clock") or rec.get("time")))
+            self._n_records += 1
+
+    def _read_recording(self, rel: str, line: int) -> Trajectory:
+        full = self.folder.file(rel, source=self.folder.journal_path, line=line)
+        try:
+            return read_sdk_csv_text(full.read_bytes(), full).arm(self.side)  # type: ignore[arg-type]
+        except (OSError, BaxterTutorError, KeyError) as exc:
+            raise SessionFileError(
+                self.folder.journal_path, f"the recording {rel} is unusable: {exc}", line=line
+            ) from None
+
+    # ------------------------------------------------------------------ state
+    @property
+    def pending(self) -> Any:
+        return self.tutoring.pending
+
+    @property
+    def finished(self) -> bool:
+        return self.tutoring.finished
+
+    @property
+    def state(self) -> str:
+        return _state_of(self.tutoring)
+
+    @property
+    def n_inputs(self) -> int:
+        return self._n_records
+
+    @property
+    def subtasks(self) -> tuple[TeachingSubtask, ...]:
+        return self.tutoring.subtasks
+
+    @property
+    def semantic(self) -> bool:
+        return self.condition == "semantic"
+
+    @property
+    def task(self) -> str:
+        return self.tutoring.task
+
+    @property
+    def total_replays(self) -> int:
+        return self.tutoring.total_replays
+
+    @property
+    def replays(self) -> dict[int, int]:
+        """Replays asked per subtask index (0-based), only those asked at least once."""
+        return {k: n for k, n in enumerate(self.tutoring.replay_counts) if n}
+
+    @property
+    def performed_at(self) -> str | None:
+        """The session clock's time of the recorded performance (ISO), or None."""
+        perf = self.tutoring.performance
+        if perf is None:
+            return None
+        for h, c in zip(self.tutoring.history, self._clocks, strict=False):
+            if h["type"] == "demonstration" and h.get("file") == perf.file:
+                return c
+        return None
+
+    def caption(self, index: int) -> str:
+        """What is shown beside the playback of subtask ``index`` in this condition."""
+        return self.subtasks[index].caption(self.condition)
+
+    # ------------------------------------------------------------------ inputs
+    def start(self) -> list[Effect]:
+        """The opening effects of a new session, or the re-prompt of a reopened one; a
+        Note when it is finished."""
+        self._need_open()
+        first = not self._started
+        self._started = True
+        if self.tutoring.finished:
+            if self._n_records == 0 and first:
+                return list(self._start_effects)
+            return [Note("this session is finished; nothing is left to ask")]
+        if self._n_records == 0:
+            return list(self._start_effects)
+        return self.tutoring.prompt_effects()
+
+    def prompt_effects(self) -> list[Effect]:
+        """What puts the pending question back (the Ask, and the recording request)."""
+        return self.tutoring.prompt_effects()
+
+    def feed_answer(self, text: str) -> list[Effect]:
+        """A typed line: journalled and fsynced first, then fed to the tutoring, then the
+        derived files are rewritten. Returns the effects."""
+        self._need_open()
+        pending = self.tutoring.pending
+        if pending is None:
+            raise TutoringError("the session is finished; nothing is asked any more")
+        if not isinstance(text, str):
+            raise TypeError("an answer is a str")
+        stamp = format_time(self._clock())
+        self._journal.append(
+            {"type": "answer", "text": text, "question_id": pending.question_id, "clock": stamp}
+        )
+        self._n_records += 1
+        self._clocks.append(stamp)
+        effects = self.tutoring.answer(text)
+        self._persist(effects)
+        return effects
+
+    def feed_demonstration(self, traj: Trajectory) -> list[Effect]:
+        """The attempt asked for: saved as ``recordings/rec_NNNN.csv`` (atomically), its name
+        journalled, then scored (as read back from the file, so a replay sees the same
+        numbers). Raises TutoringError (nothing written) if no attempt is awaited or the
+        recording lacks the arm's joints; TrajectoryFileError if it cannot be saved."""
+        self._need_open()
+        pending = self.tutoring.pending
+        if pending is None or pending.awaiting != "demonstration":
+            what = "the session is finished" if pending is None else f"it asks {pending.question!r}"
+            raise TutoringError(f"no attempt was asked for: {what}")
+        wanted = self.tutoring.gold.joint_names
+        missing = [n for n in wanted if n not in traj.joint_names]
+        if missing:
+            raise TutoringError(
+                f"the attempt lacks the joints {missing}",
+                hint=f"record it with the {self.side} arm",
+            )
+        if traj.n_steps < 2 or traj.duration <= 0:
+            raise TutoringError("the attempt needs at least 2 samples over a positive time")
+        text = sdk_csv_text(traj)
+        stored = read_sdk_csv_text(text).arm(self.side)  # type: ignore[arg-type]
+        rel = self.folder.save_recording(text)
+        stamp = format_time(self._clock())
+        self._journal.append(
+            {
+                "type": "demonstration",
+                "file": rel,
+                "question_id": pending.question_id,
+                "clock": stamp,
+            }
+        )
+        self._n_records += 1
+        self._clocks.append(stamp)
+        effects = self.tutoring.demonstration(stored, rel)
+        self._persist(effects)
+        return effects
+
+    feed = feed_answer
+    feed_demo = feed_demonstration
+
+    # Convenience for front ends (the TUI's novice screen).
+    def replay(self, index: int) -> list[Effect]:
+        """Ask to see subtask ``index`` (0-based) again: ``feed_answer("replay N")``."""
+        return self.feed_answer(f"replay {int(index) + 1}")
+
+    def practice(self, traj: Trajectory) -> list[Effect]:
+        """A whole practice attempt: ``practice`` (unless already awaited) then the recording."""
+        effects: list[Effect] = []
+        if self.tutoring.stage != "practice":
+            effects += self.feed_answer("practice")
+        return effects + self.feed_demonstration(traj)
+
+    def perform(self, traj: Trajectory) -> list[Effect]:
+        """The recorded performance: ``perform`` (on day 1, unless awaited) then the recording."""
+        effects: list[Effect] = []
+        if self.tutoring.stage not in ("perform", "retention"):
+            effects += self.feed_answer("perform")
+        return effects + self.feed_demonstration(traj)
+
+    def record_attempt(self, traj: Trajectory) -> str:
+        """A practice attempt for the TUI: returns the feedback sentence to show."""
+        self.practice(traj)
+        last = self.tutoring.practice_attempts[-1]
+        return last.feedback or ""
+
+    # ------------------------------------------------------------------ files
+    def _need_open(self) -> None:
+        if not self._lock.held:
+            raise SessionError(f"session '{self.name}' is closed", hint="open it again")
+
+    def scores(self) -> dict[str, Any]:
+        """The scores.json document (JSON-ready)."""
+        t = self.tutoring
+        perf = t.performance
+        keys = [s.key for s in perf.score.subtasks] if perf else []
+        doc: dict[str, Any] = {
+            "schema_version": SCORES_SCHEMA_VERSION,
+            "session": self.name,
+            "participant": self.participant,
+            "condition": self.condition,
+            "phase": self.phase,
+            "expert": self.meta.get("expert"),
+            "proficiency": t.proficiency,
+            "replays": (
+                int(self.meta.get("day1_replays", 0))
+                if self.phase == "retention"
+                else t.total_replays
+            ),
+            "replays_per_subtask": list(t.replay_counts),
+            "replay_log": [k + 1 for k in t.replay_log],
+            "subtasks": [s.to_json() for s in t.subtasks],
+            "practice": [a.to_json() for a in t.practice_attempts],
+            "performance": None
+            if perf is None
+            else {**perf.to_json(), "recorded_at": self.performed_at},
+            "subtask_keys": keys,
+            "started_at": self.meta.get("started_at"),
+            "retention_gap_days": self.meta.get("gap_days"),
+            "day1_session": self.meta.get("day1_session"),
+            "finished": t.finished,
+            "journal_records": self._n_records,
+        }
+        return doc
+
+    def _write_scores(self) -> None:
+        self.folder.write_json(SCORES, self.scores())
+
+    def _persist(self, effects: Sequence[Effect] = (), *, force: bool = False) -> None:
+        """Rewrite what the last input changed. scores.json: after a scored attempt (and on
+        open). meta.json (``state``, ``inputs``, ``pending``, ``proficiency``, ``replays``):
+        when the state or the proficiency changes, after a scored attempt, and on open; a
+        replay alone changes neither (each is one journal line, the source of truth), which
+        keeps the replay-heavy first day to one fsynced write per replay."""
+        saves = [w for e in effects if isinstance(e, Save) for w in e.what]
+        t = self.tutoring
+        state = _state_of(t)
+        if force or "scores" in saves:
+            self._write_scores()
+        if (
+            force
+            or "scores" in saves
+            or state != self._meta_state
+            or (t.proficiency != self._meta_proficiency)
+        ):
+            self.folder.update_meta(
+                state=state,
+                inputs=self._n_records,
+                pending=_pending_json(t),
+                proficiency=t.proficiency,
+                replays=t.total_replays,
+            )
+            self._meta_state = state
+            self._meta_proficiency = t.proficiency
+
+    # ------------------------------------------------------------------ closing
+    def close(self) -> None:
+        """Release the lock (idempotent). Everything is already on disk."""
+        self._lock.release()
+
+    def __enter__(self) -> NoviceSession:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return (
+            f"NoviceSession({self.name!r}, {self.participant!r}, {self.condition!r}, "
+            f"{self.phase!r}, state={self.state!r}, inputs={self._n_records})"
+        )
