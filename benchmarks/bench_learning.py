@@ -1,25 +1,34 @@
-"""Learning benchmarks: change-point F1 and RMSE on the cohort; speed, memory, first call.
+"""Learning benchmarks on the simulated experts: change-point F1, RMSE, speed, memory, first call.
 
 Run: ``.venv/bin/python benchmarks/bench_learning.py [--write]`` (``--write`` updates the
-"Learning" section of docs/performance.md and the tables in docs/learning.md).
+"Learning" section of docs/performance.md and the quality tables in docs/learning.md).
 
-(a) quality on the cohort (9 experts x 4 demonstrations with their true inputs), from
-    ``baxter_tutor.data`` when the simulated experts are installed, else from the seeded
-    stand-in of ``baxter_tutor.learning.synthetic`` (the output says which);
-(b) demonstrations -> learned motion + segments for 4 and 10 demonstrations of 30 s at
-    100 Hz against tslearn's ``dtw_barycenter_averaging`` with default settings, each in
-    its own subprocess; peak memory is tracemalloc's peak during the call (numpy reports its
-    buffers to tracemalloc), after a warm-up call that compiles/loads the JIT code;
-    first call = wall time of a fresh ``python -c`` that imports the package and learns.
+(a) quality on the cohort (``baxter_tutor.data.cohort()``: 9 experts x 4 demonstrations of
+    the gold standard, with their true inputs): change-point F1 on single demonstrations
+    against ``experts.true_boundaries`` (tolerance 0.2 s), ours and ruptures' Pelt; the
+    learned motion L of each expert: its segments, the F1 of its boundaries against the gold
+    script's input boundaries mapped onto L by DTW (``evaluation.map_boundaries``), and both
+    RMSE definitions against the gold next to the mean of that expert's raw demonstrations;
+    eta sensitivity (the cohort F1 with eta scaled by 0.01 ... 100);
+(b) demonstrations -> L + segments for 4 and 10 simulated demonstrations of about 30 s at
+    100 Hz against tslearn's ``dtw_barycenter_averaging`` with default settings, each in its
+    own subprocess, RMSE against the gold in the same run; peak memory = tracemalloc's peak
+    during the call (numpy reports its buffers to tracemalloc) plus, for ours, the largest
+    numba-allocated DTW back-pointer table, which tracemalloc cannot see;
+(c) first call in a fresh process (``learn`` of the 4 bundled CSVs: interpreter, imports,
+    numba cache load or JIT), with the numba cache as it is and with an empty cache
+    directory (a fresh CI clone); scikit-learn import time.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import platform
 import re
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -27,174 +36,187 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
-
-from baxter_tutor.learning.evaluation import change_point_f1, interior  # noqa: E402
-from baxter_tutor.learning.synthetic import simulate, true_boundaries  # noqa: E402
-
-#: "Hello, please"-like stand-in script: 9 inputs (joint indices, signs, seconds).
-STANDIN_SCRIPT = [
-    ((1,), (-1,), 1.6),
-    ((0,), (1,), 1.0),
-    ((3,), (1,), 1.4),
-    ((5,), (-1,), 0.8),
-    ((0, 1), (1, 1), 1.2),
-    ((3,), (-1,), 1.0),
-    ((2,), (1,), 0.9),
-    ((1, 3), (-1, 1), 1.1),
-    ((4,), (1,), 0.8),
-]
+PY = sys.executable
+TOL = 0.2
 
 
-# ------------------------------------------------------------------------------ data
-def _cohort():
-    """[(expert name, [(trajectory, true boundary times)], gold trajectory)], source label."""
-    try:  # the simulated experts of the ground-floor issue, when present
-        from baxter_tutor import data as bt_data  # type: ignore[attr-defined]
-
-        gold = bt_data.gold_trajectory()
-        out = []
-        for k, expert in enumerate(bt_data.cohort()):
-            demos = getattr(expert, "demonstrations", expert)
-            items = []
-            for d in demos:
-                traj = d.trajectory
-                pts = sorted({round(p, 6) for inp in d.inputs for p in (inp.start, inp.end)})
-                items.append((traj, interior(pts, traj.start, traj.end)))
-            out.append((getattr(expert, "name", f"expert {k + 1}"), items))
-        return out, gold, "baxter_tutor.data.cohort() (simulated experts)"
-    except (ImportError, AttributeError):
-        pass
-    gold, _ = simulate(STANDIN_SCRIPT, seed=0, speed_jitter=0.0, noise=0.0, pause=(0.6, 0.6))
-    out = []
-    for e in range(9):
-        items = []
-        for d in range(4):
-            seed = 100 * e + d
-            rng = np.random.default_rng(seed)
-            traj, inputs = simulate(
-                STANDIN_SCRIPT,
-                seed=seed,
-                speed=0.4 * float(rng.uniform(0.85, 1.15)),
-                speed_jitter=0.1 + 0.02 * e,
-                pause=(0.3 + 0.02 * e, 0.9 + 0.05 * e),
-                noise=5e-4 * (1 + e / 4),
-            )
-            items.append((traj, interior(true_boundaries(inputs), traj.start, traj.end)))
-        out.append((f"expert {e + 1}", items))
-    return out, gold, "seeded stand-in (baxter_tutor.learning.synthetic; experts not installed)"
-
-
-def _pelt_boundaries(traj, pen: float) -> np.ndarray:
-    import ruptures as rpt
-
+# ------------------------------------------------------------------------------ quality
+def velocity(traj):
     from baxter_tutor.learning.segmentation import estimate_velocity, uniform
 
     u = uniform(traj)
-    V = estimate_velocity(u.positions)
-    bkps = rpt.Pelt(model="l2", min_size=10, jump=2).fit(V).predict(pen=pen)
+    return u, estimate_velocity(u.positions)
+
+
+PENALTIES = tuple(float(p) for p in np.geomspace(1e-3, 1e2, 26))
+
+
+def pelt_boundaries(traj, pen: float) -> np.ndarray:
+    import ruptures as rpt
+
+    u, V = velocity(traj)
+    bkps = rpt.Pelt(model="l2", min_size=20, jump=2).fit(V).predict(pen=pen)
     return np.asarray([u.times[b] for b in bkps[:-1]])
 
 
-def quality() -> tuple[list[dict], str]:
+def pelt_penalty() -> float:
+    """Pelt's penalty by the same rule as eta: calibrated on the shipped labelled file only.
+
+    The best change-point F1 (tolerance 0.2 s) on ``learning/data/labelled.csv``, whose true
+    boundaries are the rows where a label changes, over 26 log-spaced penalties 1e-3..1e2;
+    the geometric middle of the best ones. Nothing of the cohort is used.
+    """
+    from baxter_tutor.learning.calibration import LABELLED_FILE, read_labelled
+    from baxter_tutor.learning.evaluation import change_point_f1
+
+    lt = read_labelled(LABELLED_FILE)
+    lab = lt.labels
+    change = np.flatnonzero(np.any(lab[1:] != lab[:-1], axis=1)) + 1
+    truth = lt.trajectory.times[change]
+    scores = [change_point_f1(pelt_boundaries(lt.trajectory, p), truth, TOL).f1 for p in PENALTIES]
+    best = np.flatnonzero(np.isclose(scores, max(scores)))
+    return float(np.sqrt(PENALTIES[best[0]] * PENALTIES[best[-1]]))
+
+
+def gold_boundary_indices():
+    from baxter_tutor.data import gold_spans
+
+    spans = gold_spans()
+    starts = [int(round(s.start * 100)) for s in spans]
+    ends = [int(round(s.end * 100)) for s in spans]
+    return starts, ends
+
+
+def quality() -> dict:
+    from baxter_tutor.data import cohort, gold_trajectory
+    from baxter_tutor.experts import true_boundaries
+    from baxter_tutor.learning.evaluation import change_point_f1, interior, map_boundaries
     from baxter_tutor.learning.pipeline import learn_motion
+    from baxter_tutor.learning.primitives import DEFAULT_ETA, ActionPrimitives
     from baxter_tutor.learning.segmentation import change_points, segment_trajectory
 
-    cohort, gold, source = _cohort()
-    arm_gold = gold.arm("left") if any(n.startswith("left_") for n in gold.joint_names) else gold
+    experts = cohort()
+    gold = gold_trajectory().arm("left")
+    g_starts, g_ends = gold_boundary_indices()
     rows = []
-    pen = 0.5  # Pelt l2 penalty on the 100 Hz velocity, picked on expert 1 (best of 0.1-5)
-    for name, items in cohort:
+    pen = pelt_penalty()
+    scales = (0.01, 0.1, 1.0, 10.0, 100.0)
+    sens = {s: [] for s in scales}
+    for rec in experts:
         ours, pelt = [], []
-        for traj, truth in items:
-            segs = segment_trajectory(traj.arm("left"))
-            ours.append(change_point_f1(change_points(segs), truth, 0.2).f1)
-            pelt.append(change_point_f1(_pelt_boundaries(traj.arm("left"), pen), truth, 0.2).f1)
-        lm = learn_motion([t for t, _ in items])
+        for d in rec.demos:
+            tr = d.trajectory.arm("left")
+            truth = interior(true_boundaries(d), tr.start, tr.end)
+            ours.append(change_point_f1(change_points(segment_trajectory(tr)), truth, TOL).f1)
+            pelt.append(change_point_f1(pelt_boundaries(tr, pen), truth, TOL).f1)
+            for s in scales:
+                prim = ActionPrimitives(eta=DEFAULT_ETA * s)
+                cps = change_points(segment_trajectory(tr, primitives=prim))
+                sens[s].append(change_point_f1(cps, truth, TOL).f1)
+        demos = [d.trajectory for d in rec.demos]
+        lm = learn_motion(demos)
         L = lm.trajectory
-        demo_t = np.mean([t.arm("left").rmse(arm_gold) for t, _ in items])
-        demo_d = np.mean([t.arm("left").dtw_rmse(arm_gold) for t, _ in items])
+        mapped = map_boundaries(gold.positions, L.positions, g_starts, g_ends)
+        f1_L = change_point_f1(change_points(lm.segments), interior(mapped, L.start, L.end), TOL)
+        still = [
+            abs(dd)
+            for s in lm.segments
+            for c, dd in zip(s.classes, s.displacement, strict=True)
+            if c == 2
+        ]
         rows.append(
             {
-                "expert": name,
-                "f1_ours": float(np.mean(ours)),
-                "f1_pelt": float(np.mean(pelt)),
-                "L_time_rmse": float(L.rmse(arm_gold)),
-                "demos_time_rmse": float(demo_t),
-                "L_dtw_rmse": float(L.dtw_rmse(arm_gold)),
-                "demos_dtw_rmse": float(demo_d),
-                "n_segments_L": len(lm.segments),
+                "expert": rec.expert_id,
+                "skill": rec.skill,
+                "f1_ours_mean": float(np.mean(ours)),
+                "f1_ours_min": float(np.min(ours)),
+                "f1_pelt_mean": float(np.mean(pelt)),
+                "f1_pelt_min": float(np.min(pelt)),
+                "n_true_inputs": [len(d.inputs) for d in rec.demos],
+                "L_segments": len(lm.segments),
+                "L_moving_segments": sum(1 for s in lm.segments if s.moving),
+                "L_f1": f1_L.f1,
+                "L_unique_classes": len({s.classes for s in lm.segments}),
+                "L_max_still_displacement": float(max(still) if still else 0.0),
+                "L_dtw_rmse": float(L.dtw_rmse(gold)),
+                "demos_dtw_rmse": float(np.mean([t.arm("left").dtw_rmse(gold) for t in demos])),
+                "L_time_rmse": float(L.rmse(gold)),
+                "demos_time_rmse": float(np.mean([t.arm("left").rmse(gold) for t in demos])),
             }
         )
-    return rows, source
+    sensitivity = {s: float(np.mean(v)) for s, v in sens.items()}
+    return {"rows": rows, "sensitivity": sensitivity, "eta": DEFAULT_ETA, "pelt_penalty": pen}
 
 
 # ------------------------------------------------------------------------------ speed
+#: Skill and seed of the simulated expert of the speed benchmark (demonstrations of ~30 s).
+SPEED_SKILL, SPEED_SEED = 0.4, 31
+
+
+def speed_demos(n: int):
+    """``n`` demonstrations of the gold standard by one slow simulated expert (about 30 s at
+    100 Hz each, the left arm's 7 joints), and the gold standard."""
+    from baxter_tutor.data import gold_trajectory, load_gold_script
+    from baxter_tutor.experts import simulate_expert
+    from baxter_tutor.learning.segmentation import uniform
+
+    demos = simulate_expert(load_gold_script(), n_demos=n, skill=SPEED_SKILL, seed=SPEED_SEED)
+    return [uniform(d.trajectory.relative()) for d in demos], gold_trajectory().arm("left")
+
+
 WORKER = r"""
 import json, sys, time, tracemalloc, warnings
 warnings.filterwarnings("ignore")
 import numpy as np
 sys.path.insert(0, {repo!r})
 from benchmarks.bench_learning import speed_demos
+from baxter_tutor.trajectory import Trajectory
 which, n = sys.argv[1], int(sys.argv[2])
 demos, gold = speed_demos(n)
 if which == "tslearn":
     from tslearn.barycenters import dtw_barycenter_averaging
-    from baxter_tutor.trajectory import Trajectory
     dtw_barycenter_averaging([d.positions[:50] for d in demos[:2]], max_iter=1)  # JIT
 else:
     from baxter_tutor.learning.pipeline import learn_motion
+    from baxter_tutor.learning.dba import DBA
+    from baxter_tutor.learning.dtw import band_limits, band_samples
     learn_motion([d.slice(0, 3.0) for d in demos[:2]])  # JIT / cache load
 tracemalloc.start()
 t = time.perf_counter()
 if which == "tslearn":
     bary = dtw_barycenter_averaging([d.positions for d in demos])
+    elapsed = time.perf_counter() - t
+    peak = tracemalloc.get_traced_memory()[1]
     L = Trajectory(np.arange(len(bary)) / 100, bary, demos[0].joint_names)
     cells = None
+    segs = None
 else:
-    from baxter_tutor.learning.dba import DBA
-    lm = learn_motion(demos)
+    lm = learn_motion(demos, velocity_weight=3.0 if which == "ours" else 0.0)
+    elapsed = time.perf_counter() - t
+    peak = tracemalloc.get_traced_memory()[1]
     L = lm.trajectory
-    t_learn = time.perf_counter() - t
-    tracemalloc.stop()
-    t2 = time.perf_counter()
-    m = DBA().fit([d.positions for d in demos])
-    cells = m.cells_ / (time.perf_counter() - t2)
-    tracemalloc.start()
-elapsed = time.perf_counter() - t
-if which != "tslearn":
-    elapsed = t_learn
-peak = tracemalloc.get_traced_memory()[1]
-tracemalloc.stop()
-if which != "tslearn":  # numba's allocations are invisible to tracemalloc: add the largest
-    from baxter_tutor.learning.dtw import band_limits, band_samples
-    n = L.n_steps
+    segs = len(lm.segments)
+    m = L.n_steps
     peak += max(
-        n * int((lambda lh: (lh[1] - lh[0]).max() + 1)(
-            band_limits(n, len(d.positions), band_samples(n, len(d.positions), 0.1))))
-        + 16 * len(d.positions) for d in demos)
-print(json.dumps({{"time": elapsed, "peak_mb": peak / 2**20,
-    "dtw_rmse": L.dtw_rmse(gold), "time_rmse": L.rmse(gold), "cells_per_s": cells}}))
+        m * int((lambda lh: (lh[1] - lh[0]).max() + 1)(
+            band_limits(m, d.n_steps, band_samples(m, d.n_steps, 0.1)))) + 16 * d.n_steps
+        for d in demos)
+tracemalloc.stop()
+if which != "tslearn":  # DTW throughput of the averaging alone (positions + velocities)
+    from baxter_tutor.learning.segmentation import estimate_velocity
+    X = [np.hstack([d.positions, 3.0 * estimate_velocity(d.positions)]) for d in demos]
+    t2 = time.perf_counter()
+    model = DBA().fit(X)
+    cells = model.cells_ / (time.perf_counter() - t2)
+print(json.dumps({{"time": elapsed, "peak_mb": peak / 2**20, "dtw_rmse": L.dtw_rmse(gold),
+    "time_rmse": L.rmse(gold), "cells_per_s": cells, "segments": segs,
+    "durations": [round(d.duration, 1) for d in demos]}}))
 """
 
 
-def speed_demos(n: int):
-    """``n`` demonstrations of about 30 s at 100 Hz of one script, and its noise-free gold."""
-    rng = np.random.default_rng(42)
-    script = [
-        ((int(j),), (int(s),), float(d))
-        for j, s, d in zip(
-            rng.choice(6, 18), rng.choice([-1, 1], 18), rng.uniform(0.6, 1.2, 18), strict=True
-        )
-    ]
-    gold, _ = simulate(script, seed=0, speed_jitter=0.0, noise=0.0, pause=(0.65, 0.65))
-    demos = [simulate(script, seed=1000 + k)[0] for k in range(n)]
-    return demos, gold
-
-
 def _worker(which: str, n: int) -> dict:
-    code = WORKER.format(repo=str(REPO))
     out = subprocess.run(
-        [sys.executable, "-c", code, which, str(n)],
+        [PY, "-c", WORKER.format(repo=str(REPO)), which, str(n)],
         capture_output=True,
         text=True,
         check=True,
@@ -203,32 +225,63 @@ def _worker(which: str, n: int) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def first_call_wall() -> float:
-    """Wall time of a fresh interpreter that imports the pipeline and learns 4 x 30 s demos
-    loaded from arrays (the process start included, the data generation excluded)."""
-    import tempfile
+FIRST_CALL = (
+    "import sys\n"
+    "from baxter_tutor.sdk_csv import read_sdk_csv\n"
+    "from baxter_tutor.learning.pipeline import learn_motion\n"
+    "learn_motion([read_sdk_csv(p) for p in sys.argv[1:]])\n"
+)
 
-    demos, _ = speed_demos(4)
-    with tempfile.TemporaryDirectory() as tmp:
-        paths = []
-        for k, d in enumerate(demos):
-            p = Path(tmp) / f"d{k}.npz"
-            np.savez(p, t=d.times, q=d.positions)
-            paths.append(str(p))
-        code = (
-            "import sys, numpy as np\n"
-            "from baxter_tutor.trajectory import Trajectory\n"
-            "from baxter_tutor.learning.pipeline import learn_motion\n"
-            "names = tuple(f'left_{j}' for j in ('s0','s1','e0','e1','w0','w1','w2'))\n"
-            "ds = [Trajectory(z['t'], z['q'], names) for z in map(np.load, sys.argv[1:])]\n"
-            "learn_motion(ds)\n"
-        )
-        times = []
-        for _ in range(3):
+
+def first_call(empty_cache: bool, runs: int = 3) -> list[float]:
+    """Wall times of fresh interpreters that read the 4 bundled demos and learn them."""
+    from baxter_tutor.data import default_demo_paths
+
+    paths = [str(p) for p in default_demo_paths()]
+    times = []
+    for _ in range(runs):
+        env = dict(os.environ)
+        with tempfile.TemporaryDirectory() as tmp:
+            if empty_cache:
+                env["NUMBA_CACHE_DIR"] = tmp
             t = time.perf_counter()
-            subprocess.run([sys.executable, "-c", code, *paths], check=True, cwd=REPO)
+            subprocess.run([PY, "-c", FIRST_CALL, *paths], check=True, cwd=REPO, env=env)
             times.append(time.perf_counter() - t)
-    return float(np.median(times))
+    return times
+
+
+def sklearn_import(runs: int = 5) -> list[float]:
+    out = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        subprocess.run([PY, "-c", "import numpy, numba"], check=True)
+        base = time.perf_counter() - t
+        t = time.perf_counter()
+        subprocess.run(
+            [PY, "-c", "import numpy, numba; from sklearn.cluster import KMeans"], check=True
+        )
+        out.append(time.perf_counter() - t - base)
+    return out
+
+
+def first_call_sklearn(runs: int = 3) -> list[float]:
+    """The first call with ``kmeans="sklearn"`` (scikit-learn imported and used)."""
+    from baxter_tutor.data import default_demo_paths
+
+    code = FIRST_CALL.replace(
+        "from baxter_tutor.learning.pipeline import learn_motion\n",
+        "from baxter_tutor.learning.pipeline import learn_motion\n"
+        "import baxter_tutor.learning.primitives as P\n"
+        "P.ActionPrimitives.__init__.__defaults__ = "
+        "(3, None, 4.0, 1e-3, 'sklearn', 0)\n",
+    )
+    paths = [str(p) for p in default_demo_paths()]
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        subprocess.run([PY, "-c", code, *paths], check=True, cwd=REPO)
+        times.append(time.perf_counter() - t)
+    return times
 
 
 # ------------------------------------------------------------------------------ report
@@ -238,119 +291,190 @@ def _table(headers: list[str], rows: list[list[str]]) -> str:
     return "\n".join(out)
 
 
-def main(write: bool) -> None:
-    q, source = quality()
-    qrows = [
+def quality_text(q: dict) -> str:
+    rows = q["rows"]
+    f1rows = [
         [
             r["expert"],
-            f"{r['f1_ours']:.3f}",
-            f"{r['f1_pelt']:.3f}",
+            f"{r['skill']:.2f}",
+            "/".join(str(k) for k in r["n_true_inputs"]),
+            f"{r['f1_ours_mean']:.3f} ({r['f1_ours_min']:.3f})",
+            f"{r['f1_pelt_mean']:.3f} ({r['f1_pelt_min']:.3f})",
+            f"{r['L_segments']} ({r['L_moving_segments']} moving)",
+            f"{r['L_f1']:.3f}",
+            f"{r['L_max_still_displacement']:.3f}",
+        ]
+        for r in rows
+    ]
+    mean = lambda k: float(np.mean([r[k] for r in rows]))  # noqa: E731
+    f1rows.append(
+        [
+            "**cohort**",
+            "",
+            "",
+            f"**{mean('f1_ours_mean'):.3f}** ({min(r['f1_ours_min'] for r in rows):.3f})",
+            f"**{mean('f1_pelt_mean'):.3f}** ({min(r['f1_pelt_min'] for r in rows):.3f})",
+            f"{mean('L_segments'):.1f} ({mean('L_moving_segments'):.1f})",
+            f"**{mean('L_f1'):.3f}**",
+            f"{max(r['L_max_still_displacement'] for r in rows):.3f}",
+        ]
+    )
+    t1 = _table(
+        [
+            "expert",
+            "skill",
+            "true inputs per demo",
+            "F1 ours, single demos: mean (min)",
+            "F1 Pelt: mean (min)",
+            "segments of L",
+            "F1 of L vs gold (mapped)",
+            "largest still-joint displacement in L's segments (rad)",
+        ],
+        f1rows,
+    )
+    rrows = [
+        [
+            r["expert"],
             f"{r['L_dtw_rmse']:.4f}",
             f"{r['demos_dtw_rmse']:.4f}",
             f"{r['L_time_rmse']:.4f}",
             f"{r['demos_time_rmse']:.4f}",
-            str(r["n_segments_L"]),
         ]
-        for r in q
+        for r in rows
     ]
-    qrows.append(
+    rrows.append(
         [
             "**mean**",
-            f"**{np.mean([r['f1_ours'] for r in q]):.3f}**",
-            f"**{np.mean([r['f1_pelt'] for r in q]):.3f}**",
-            f"{np.mean([r['L_dtw_rmse'] for r in q]):.4f}",
-            f"{np.mean([r['demos_dtw_rmse'] for r in q]):.4f}",
-            f"{np.mean([r['L_time_rmse'] for r in q]):.4f}",
-            f"{np.mean([r['demos_time_rmse'] for r in q]):.4f}",
-            "",
+            f"{mean('L_dtw_rmse'):.4f}",
+            f"{mean('demos_dtw_rmse'):.4f}",
+            f"{mean('L_time_rmse'):.4f}",
+            f"{mean('demos_time_rmse'):.4f}",
         ]
     )
-    qtable = _table(
+    t2 = _table(
         [
             "expert",
-            "F1 ours (single demos)",
-            "F1 Pelt",
             "L DTW-RMSE",
             "demos DTW-RMSE (mean)",
             "L time-norm. RMSE",
             "demos time-norm. RMSE (mean)",
-            "segments of L",
         ],
-        qrows,
+        rrows,
     )
+    sens = " · ".join(f"x{s:g}: {v:.3f}" for s, v in q["sensitivity"].items())
+    return (
+        f"eta = {q['eta']:.4g} (1/(rad/s)). Tolerance {TOL} s; F1 of single demonstrations "
+        "against `experts.true_boundaries`; the cohort figure is the mean over the 36 "
+        'demonstrations (the target), the bracket the worst one. Pelt: `model="l2"` on the '
+        "same 7-D velocity, `min_size=20` (our 0.2 s minimum segment), `jump=2`, penalty "
+        f"{q['pelt_penalty']:.3g} calibrated like eta on the shipped labelled file only (best "
+        "F1 against its label changes over 26 log-spaced values 1e-3..1e2).\n\n"
+        f"{t1}\n\nRMSE (rad) against the gold standard over the left arm's 7 joints:\n\n{t2}\n\n"
+        f"eta sensitivity, cohort mean F1 on single demonstrations with eta scaled: {sens}.\n"
+    )
+
+
+def speed_text(sp: dict, fc: dict) -> str:
     srows = []
     for n in (4, 10):
-        ours = _worker("ours", n)
-        ts = _worker("tslearn", n)
-        mem_o = ours["peak_mb"]
-        mem_t = ts["peak_mb"]
-        srows.append(
-            [
-                f"{n} x 30 s",
-                f"{ours['time']:.3f} s",
-                f"{ts['time']:.2f} s",
-                f"{ts['time'] / ours['time']:.1f}x",
-                f"{ours['dtw_rmse']:.4f} / {ts['dtw_rmse']:.4f}",
-                f"{mem_o:.0f} MB / {mem_t:.0f} MB ({mem_t / mem_o:.0f}x)",
-                f"{ours['cells_per_s']:.2e}",
-            ]
-        )
-    stable = _table(
+        t = sp[n]["tslearn"]
+        for key, name in (("ours", "ours (default)"), ("ours_positions", "ours, positions only")):
+            o = sp[n][key]
+            srows.append(
+                [
+                    f"{n} x {np.mean(o['durations']):.0f} s",
+                    name,
+                    f"{o['time']:.3f} s",
+                    f"{t['time']:.2f} s",
+                    f"{t['time'] / o['time']:.0f}x",
+                    f"{o['dtw_rmse']:.4f} / {t['dtw_rmse']:.4f}",
+                    f"{o['time_rmse']:.4f} / {t['time_rmse']:.4f}",
+                    f"{o['peak_mb']:.0f} MB / {t['peak_mb']:.0f} MB "
+                    f"({o['peak_mb'] / t['peak_mb']:.3f})",
+                    f"{o['segments']}",
+                    f"{o['cells_per_s']:.2e}" if key == "ours" else "",
+                ]
+            )
+    table = _table(
         [
             "demos",
-            "ours (DBA+segments)",
+            "ours",
+            "ours: DBA + segments",
             "tslearn DBA (defaults)",
             "speed-up",
             "DTW-RMSE vs gold, ours / tslearn (rad)",
-            "peak traced memory, ours / tslearn",
-            "our DTW cells/s (1 core)",
+            "time-norm. RMSE, ours / tslearn (rad)",
+            "peak memory, ours / tslearn (ratio)",
+            "segments of L (gold: 19)",
+            "our DTW cells/s (1 core, 14 columns)",
         ],
         srows,
     )
-    fc = first_call_wall()
-    env = f"Python {platform.python_version()}, {platform.machine()}, 2 cores"
-    cmd = ".venv/bin/python benchmarks/bench_learning.py --write"
-    text_q = f"Data: {source}. Tolerance 0.2 s; RMSE in rad.\n\n{qtable}\n"
-    text_s = (
-        f"{stable}\n\nFirst call in a fresh process (interpreter start, imports, numba cache "
-        f"load, 4 x 30 s demonstrations learned and segmented): **{fc:.2f} s** (median of 3).\n"
+    fmt = lambda v: ", ".join(f"{x:.2f}" for x in v)  # noqa: E731
+    return (
+        f"{table}\n\nData: simulated expert (skill {SPEED_SKILL}, seed {SPEED_SEED}) demonstrating "
+        "the gold standard; RMSE against the gold, all methods in the same run. *ours (default)* "
+        "aligns on positions and velocities (`velocity_weight=3`), *positions only* is "
+        "`velocity_weight=0`, plain DBA like tslearn's (docs/learning.md, \"Why velocities in "
+        'the DTW"). Cells/s: DTW cells of the averaging per second; each cell is a 14-column '
+        "(7 positions, 7 weighted velocities) squared distance; the 1.7e8 cells/s reference "
+        "is a plain compiled loop on 6 columns.\n\n"
+        "First call in a fresh process (`learn_motion` of the 4 bundled SDK CSVs: interpreter "
+        "start, imports, reading, numba cache load, learning and segmentation), wall seconds:\n\n"
+        f"* numba cache present: **{np.median(fc['warm']):.2f} s** median ({fmt(fc['warm'])})\n"
+        f"* numba cache directory empty (a fresh clone; every function JIT-compiled, then "
+        f"cached): **{np.median(fc['cold']):.2f} s** median ({fmt(fc['cold'])})\n"
+        f'* with `kmeans="sklearn"` (cache present): {np.median(fc["sklearn"]):.2f} s median '
+        f"({fmt(fc['sklearn'])}); `from sklearn.cluster import KMeans` alone adds "
+        f"{np.median(fc['sk_import']):.2f} s ({fmt(fc['sk_import'])}) to a process that "
+        "already imports numpy and numba\n"
     )
-    print(text_q)
-    print(text_s)
+
+
+def main(write: bool) -> None:
+    load = os.getloadavg()[0]
+    q = quality()
+    qt = quality_text(q)
+    print(qt)
+    sp = {n: {w: _worker(w, n) for w in ("ours", "ours_positions", "tslearn")} for n in (4, 10)}
+    first_call(False, runs=1)  # (re)fill the numba cache after an edit
+    fc = {
+        "warm": first_call(False),
+        "cold": first_call(True),
+        "sklearn": first_call_sklearn(),
+        "sk_import": sklearn_import(),
+    }
+    st = speed_text(sp, fc)
+    print(st)
+    print(json.dumps({"speed": sp, "first_call": fc}, default=str))
+    env = (
+        f"Python {platform.python_version()}, {platform.machine()}, {os.cpu_count()} cores, "
+        f"1-min load average {load:.1f} at the start"
+    )
+    cmd = ".venv/bin/python benchmarks/bench_learning.py --write"
     if write:
         perf = REPO / "docs" / "performance.md"
-        section = (
-            "## Learning\n\n"
-            f"Measured with `{cmd}` ({env}). Peak memory: tracemalloc's peak during the call "
-            "(numpy buffers included) in its own subprocess; for ours plus the largest "
-            "numba-allocated DTW back-pointer table (n x band bytes), which tracemalloc "
-            "cannot see.\n\n"
-            f"{text_s}\n"
-        )
+        section = f"## Learning\n\nMeasured with `{cmd}` ({env}).\n\n{st}\n"
         _replace_section(perf, "## Learning", section, title="# Performance\n\n")
         learn_doc = REPO / "docs" / "learning.md"
-        if learn_doc.exists():
-            body = learn_doc.read_text()
-            start, end = "<!-- bench:quality -->", "<!-- /bench:quality -->"
-            if start in body:
-                pre, rest = body.split(start, 1)
-                _, post = rest.split(end, 1)
-                block = f"{start}\nMeasured with `{cmd}` ({env}).\n\n{text_q}{end}"
-                learn_doc.write_text(pre + block + post)
+        body = learn_doc.read_text()
+        start, end = "<!-- bench:quality -->", "<!-- /bench:quality -->"
+        if start in body:
+            pre, rest = body.split(start, 1)
+            _, post = rest.split(end, 1)
+            block = f"{start}\nMeasured with `{cmd}` ({env}).\n\n{qt}{end}"
+            learn_doc.write_text(pre + block + post)
 
 
 def _replace_section(path: Path, heading: str, section: str, title: str) -> None:
     text = path.read_text() if path.exists() else title
     pattern = re.compile(rf"^{re.escape(heading)}\n.*?(?=^## |\Z)", re.S | re.M)
     if pattern.search(text):
-        text = pattern.sub(section, text)
+        text = pattern.sub(section.replace("\\", "\\\\"), text)
     else:
         text = text.rstrip("\n") + "\n\n" + section
     path.write_text(text)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) > 1 and sys.argv[1] == "--worker":
-        print(json.dumps(_worker(sys.argv[2], int(sys.argv[3]))))
-    else:
-        main(write="--write" in sys.argv)
+    main(write="--write" in sys.argv)

@@ -104,3 +104,16 @@ def test_deterministic_and_validates_input():
     with pytest.raises(ValueError, match="shape"):
         DBA().fit([np.zeros((5, 3)), np.zeros((5, 2))])
     assert DBA(radius=0.2).get_params()["radius"] == 0.2
+
+
+def test_distances_can_be_over_the_positions_only():
+    """With velocities appended to the series, the outlier distances stay in rad of position."""
+    rng = np.random.default_rng(7)
+    X = _walks(rng, (40, 44, 41))
+    aug = [np.hstack([x, 10.0 * np.gradient(x, axis=0)]) for x in X]
+    m = DBA(downsample_hz=None).fit(aug, distance_dims=3)
+    for k, x in enumerate(aug):
+        path, _ = dtw_path(m.barycenter_, x, 0.1)
+        d = m.barycenter_[path[:, 0], :3] - x[path[:, 1], :3]
+        assert m.distances_[k] == pytest.approx(np.sqrt(np.mean(d**2)))
+    assert m.spread_.shape == m.barycenter_.shape == (X[m.medoid_index_].shape[0], 6)

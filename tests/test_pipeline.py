@@ -120,3 +120,43 @@ def test_score_reports_both_rmse_definitions(demos):
     assert out["time_normalised_rmse"]["overall"] == pytest.approx(a.rmse(g))
     with pytest.raises(LearningError, match="share no joint"):
         score(a.select(["left_s0"]), g.select(["left_s1"]))
+
+
+@pytest.mark.parametrize("expert", ["E02", "E06"])
+def test_segments_of_the_learned_motion_are_the_gold_inputs(expert):
+    """L of a cohort expert has one segment per gold input and per pause (19), its moving
+    segments follow the gold's 9 inputs in order, its boundaries meet the gold's mapped onto
+    L, and no segment is still in a joint that moved."""
+    from baxter_tutor.data import cohort, gold_spans, gold_trajectory
+    from baxter_tutor.learning.evaluation import change_point_f1, interior, map_boundaries
+    from baxter_tutor.learning.segmentation import change_points
+
+    rec = next(r for r in cohort() if r.expert_id == expert)
+    lm = learn_motion(list(rec.trajectories))
+    L = lm.trajectory
+    assert lm.velocity.shape == L.positions.shape
+    assert len(lm.segments) == 19
+    spans = gold_spans()
+    gold_sets = [{f"left_{j}" for j in s.joints} for s in spans]
+    moving = [set(s.moving) for s in lm.segments if s.moving]
+    k = 0
+    for m in moving:  # the gold's inputs appear in order among L's moving segments
+        if k < len(gold_sets) and m == gold_sets[k]:
+            k += 1
+    assert k == 9
+    gold = gold_trajectory().arm("left")
+    mapped = map_boundaries(
+        gold.positions,
+        L.positions,
+        [round(s.start * 100) for s in spans],
+        [round(s.end * 100) for s in spans],
+    )
+    f1 = change_point_f1(change_points(lm.segments), interior(mapped, L.start, L.end), 0.2)
+    assert f1.f1 >= 0.9
+    from baxter_tutor.learning.primitives import ActionPrimitives
+
+    band = ActionPrimitives().fit(lm.velocity).stationary_band()
+    for s in lm.segments:
+        for j, (c, d) in enumerate(zip(s.classes, s.displacement, strict=True)):
+            if c == 2:
+                assert abs(d) <= band[j] * s.duration + 0.01

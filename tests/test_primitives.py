@@ -1,4 +1,4 @@
-"""Action primitives: k-means directions, degenerate joints, the eta rule and the labelled file."""
+"""Action primitives: k-means directions, the paper's eta rule, the labelled file and its eta."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from baxter_tutor.learning.calibration import (
     LABELLED_FILE,
     calibrate_eta,
     calibrate_file,
+    edge_mask,
     read_labelled,
 )
 from baxter_tutor.learning.primitives import (
@@ -21,6 +22,20 @@ from baxter_tutor.learning.primitives import (
 )
 
 
+@pytest.fixture(scope="module")
+def cohort_velocities():
+    """Velocities (n, 7) of the 36 cohort demonstrations and of the 9 learned motions."""
+    from baxter_tutor.data import cohort
+    from baxter_tutor.learning.pipeline import learn_motion
+    from baxter_tutor.learning.segmentation import estimate_velocity, uniform
+
+    out = []
+    for rec in cohort():
+        out += [estimate_velocity(uniform(d.trajectory).positions) for d in rec.demos]
+        out.append(learn_motion(list(rec.trajectories)).velocity)
+    return out
+
+
 def _joystick_velocities(rng, n=3000):
     """Held-stick velocities: runs of 0, +0.4 and -0.4 rad/s with noise, shape (n,)."""
     levels = rng.choice([0.0, 0.4, -0.4], size=n // 100, p=[0.5, 0.25, 0.25])
@@ -28,9 +43,17 @@ def _joystick_velocities(rng, n=3000):
     return v + rng.normal(0, 0.01, v.size)
 
 
-def test_exact_kmeans_is_optimal_and_matches_scikit_learn():
+def _sklearn_labels(v):
     from sklearn.cluster import KMeans
 
+    km = KMeans(n_clusters=3, n_init=10, random_state=0).fit(v.reshape(-1, 1))
+    order = np.argsort(km.cluster_centers_.ravel())
+    rank = np.empty(3, dtype=int)
+    rank[order] = np.arange(3)
+    return rank[km.labels_]
+
+
+def test_exact_kmeans_is_optimal():
     rng = np.random.default_rng(0)
     for _ in range(20):
         parts = [rng.normal(0, 0.02, 80), rng.normal(0.4, 0.05, 30)]
@@ -38,13 +61,50 @@ def test_exact_kmeans_is_optimal_and_matches_scikit_learn():
         x = np.sort(np.concatenate(parts))
         assert _kmeans3_sorted(x) == _kmeans3_brute(x)
     v = _joystick_velocities(rng)
-    ours = kmeans_1d(v)
-    km = KMeans(n_clusters=3, n_init=10, random_state=0, tol=1e-12).fit(v.reshape(-1, 1))
-    order = np.argsort(km.cluster_centers_.ravel())
-    rank = np.empty(3, dtype=int)
-    rank[order] = np.arange(3)
-    np.testing.assert_array_equal(ours, rank[km.labels_])
-    np.testing.assert_array_equal(kmeans_1d(v, method="sklearn"), ours)
+    np.testing.assert_array_equal(kmeans_1d(v), _sklearn_labels(v))
+    np.testing.assert_array_equal(kmeans_1d(v, method="sklearn"), kmeans_1d(v))
+
+
+def test_exact_kmeans_gives_scikit_learns_clusters_on_the_cohort(cohort_velocities):
+    """Why the exact 1-D k-means may replace scikit-learn's (docs/learning.md): on every joint
+    of the 36 cohort demonstrations and 9 learned motions its partition is a fixed point of
+    scikit-learn's KMeans, never of higher inertia than what KMeans(n_init=10) finds, and the
+    classes and segments it leads to are the same."""
+    from sklearn.cluster import KMeans
+
+    from baxter_tutor.learning.segmentation import change_points, segment_trajectory
+    from baxter_tutor.trajectory import Trajectory
+
+    def inertia(v, lab):
+        return sum(((v[lab == c] - v[lab == c].mean()) ** 2).sum() for c in np.unique(lab))
+
+    n_same = n_total = n_samples_diff = 0
+    for V in cohort_velocities:
+        for j in range(V.shape[1]):
+            v = V[:, j]
+            ours = kmeans_1d(v)
+            centers = np.array([v[ours == c].mean() for c in range(3)]).reshape(-1, 1)
+            fixed = KMeans(3, init=centers, n_init=1, tol=0).fit(v.reshape(-1, 1)).labels_
+            np.testing.assert_array_equal(fixed, ours)
+            ref = _sklearn_labels(v)
+            assert inertia(v, ours) <= inertia(v, ref) * (1 + 1e-12)
+            n_same += int(np.array_equal(ours, ref))
+            n_total += 1
+            n_samples_diff += int((ours != ref).sum())
+    assert n_total == 45 * 7 and n_same >= 0.75 * n_total
+    assert n_samples_diff < 1e-3 * sum(V.size for V in cohort_velocities)
+    # and the segments of a demonstration where the two partitions differ most are equal
+    V = cohort_velocities[10]
+    t = np.arange(V.shape[0]) / 100
+    pos = np.cumsum(V, axis=0) / 100
+    traj = Trajectory(
+        t, pos, tuple(f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2"))
+    )
+    cps = [
+        change_points(segment_trajectory(traj, primitives=ActionPrimitives(kmeans=k), velocities=V))
+        for k in ("exact", "sklearn")
+    ]
+    np.testing.assert_array_equal(cps[0], cps[1])
 
 
 def test_directions_follow_the_sign_of_the_cluster_mean():
@@ -59,34 +119,57 @@ def test_directions_follow_the_sign_of_the_cluster_mean():
     np.testing.assert_array_equal(cls, [[1, 1], [3, 3], [2, 2]])
 
 
-def test_rule_is_the_papers_equation_two():
+def test_rule_is_the_papers_equation_two_with_the_density():
     rng = np.random.default_rng(2)
     V = _joystick_velocities(rng).reshape(-1, 1)
     prim = ActionPrimitives(eta=0.5).fit(V)
     v = np.linspace(-0.6, 0.6, 241).reshape(-1, 1)
     lp = prim.log_densities(v)[:, 0, :]
-    p_stat = prim.stationary_probability(v)[:, 0]
-    # p(r = 2 | v) is the stationary Gaussian's share of the three (equal priors)
-    inside = np.abs(v[:, 0]) < 0.4
-    share = np.exp(lp[:, 1]) / np.exp(lp).sum(axis=1)
-    np.testing.assert_allclose(p_stat[inside], share[inside], atol=1e-12)
-    expected = np.where(p_stat > 0.5, 2, np.where(lp[:, 0] > lp[:, 2], 1, 3))
+    # p(r = 2 | v) is the stationary Gaussian's density N(v | mu_2, sigma_2^2)
+    mu, sd = prim.stationary_mean_[0], prim.stationary_std_[0]
+    dens = np.exp(-0.5 * ((v[:, 0] - mu) / sd) ** 2) / (sd * np.sqrt(2 * np.pi))
+    ok = dens > 1e-300
+    np.testing.assert_allclose(np.exp(prim.log_stationary_density(v)[ok, 0]), dens[ok], rtol=1e-9)
+    np.testing.assert_allclose(np.exp(lp[ok, 1]), dens[ok], rtol=1e-9)
+    expected = np.where(dens > 0.5, 2, np.where(v[:, 0] > mu, 1, 3))
     np.testing.assert_array_equal(prim.predict(v)[:, 0], expected)
-    # a higher eta makes the stationary band narrower
-    wide = (ActionPrimitives(eta=1e-20).fit(V).predict(v) == 2).sum()
-    narrow = (ActionPrimitives(eta=0.99).fit(V).predict(v) == 2).sum()
-    assert narrow < wide
-    # faster than a moving cluster's mean is always moving
-    assert np.all(prim.predict(np.array([[2.0], [-2.0]]), eta=1e-300)[:, 0] == [1, 3])
+    # the band it implies, and a higher eta makes it narrower
+    band = prim.stationary_band()[0]
+    assert np.all(prim.predict(np.array([[mu + 0.99 * band], [mu - 0.99 * band]])) == 2)
+    assert np.all(prim.predict(np.array([[mu + 1.01 * band], [mu - 1.01 * band]]))[:, 0] == [1, 3])
+    wide = (ActionPrimitives(eta=1e-3).fit(V).predict(v) == 2).sum()
+    narrow = (ActionPrimitives(eta=10.0).fit(V).predict(v) == 2).sum()
+    assert narrow < (prim.predict(v) == 2).sum() < wide
+    # above the stationary peak density nothing is stationary
+    peak = 1 / (sd * np.sqrt(2 * np.pi))
+    assert np.all(prim.predict(V, eta=1.01 * peak) != 2)
+    with pytest.raises(ValueError, match="positive"):
+        ActionPrimitives(eta=0.0).fit(V)
+
+
+def test_slow_motion_inside_the_stationary_cluster_is_still_motion():
+    """A correction at 0.15 rad/s falls in k-means' stationary cluster; eta still calls it
+    moving, in its own direction, even though only a negative moving cluster exists."""
+    rng = np.random.default_rng(6)
+    v = np.concatenate([np.zeros(2000), np.full(400, -0.5), np.full(100, 0.15)])
+    v = v + rng.normal(0, 0.004, v.size)
+    prim = ActionPrimitives(eta=DEFAULT_ETA).fit(v.reshape(-1, 1))
+    s = prim.stationary_index_[0]
+    assert prim.means_[0, s] < 0.15 / 2  # the correction's samples are in the stationary cluster
+    cls = prim.predict(v.reshape(-1, 1))[:, 0]
+    assert np.mean(cls[-100:] == 1) > 0.95
+    assert np.mean(cls[2000:2400] == 3) > 0.99 and np.mean(cls[:2000] == 2) > 0.99
 
 
 def test_joint_that_never_moves_is_always_stationary():
     rng = np.random.default_rng(3)
     V = np.column_stack([_joystick_velocities(rng), rng.normal(0, 0.01, 3000), np.zeros(3000)])
-    prim = ActionPrimitives(eta=1.0).fit(V)  # even when nothing may be stationary
+    prim = ActionPrimitives(eta=1e3).fit(V)  # even when nothing may be stationary
     assert list(prim.moving_) == [True, False, False]
-    cls = prim.predict(V)
-    assert np.all(cls[:, 1:] == 2)
+    # 3-means splits pure noise into clusters 2.86 standard deviations apart (Ashman's D)
+    assert prim.separation_[1].max() == pytest.approx(2.86, abs=0.15)
+    assert prim.separation_[0].min(where=prim.separation_[0] > 0, initial=99) > 8
+    assert np.all(prim.predict(V)[:, 1:] == 2)
     assert set(np.unique(ActionPrimitives().fit(V).predict(V)[:, 0])) == {1, 2, 3}
 
 
@@ -95,25 +178,77 @@ def test_joint_moving_one_way_only_has_one_moving_class():
     levels = rng.choice([0.0, 0.3, 0.6], size=30)
     v = np.repeat(levels, 100) + rng.normal(0, 0.01, 3000)
     prim = ActionPrimitives().fit(v.reshape(-1, 1))
+    assert sorted(prim.cluster_class_[0].tolist()) == [1, 1, 2]
     cls = prim.predict(v.reshape(-1, 1))[:, 0]
-    assert set(np.unique(cls)) == {1, 2}
     assert np.all(cls[np.repeat(levels, 100) > 0] == 1)
+    assert np.mean(cls == 3) < 0.005  # only far noise tails below zero, never a run
 
 
 def test_default_eta_is_the_one_computed_from_the_shipped_labelled_file():
     result = calibrate_file(LABELLED_FILE)
     assert result.eta == pytest.approx(DEFAULT_ETA, rel=1e-9)
-    assert result.accuracy > 0.98
+    lo, hi = result.eta_range
+    assert lo < result.eta < hi and hi / lo > 3  # a real interval, eta at its middle
+    assert result.accuracy_away_from_edges == 1.0 and result.accuracy > 0.99
     assert ActionPrimitives().fit(np.zeros((5, 1)) + np.arange(5)[:, None]).eta_ == DEFAULT_ETA
+
+
+def test_eta_decides_on_the_labelled_file():
+    """eta is not a formality: a hundred times larger or smaller, fewer labels are right."""
+    from baxter_tutor.learning.segmentation import estimate_velocity, uniform
+
+    lt = read_labelled(LABELLED_FILE)
+    u = uniform(lt.trajectory)
+    labels = lt.labels[: u.n_steps]
+    V = estimate_velocity(u.positions)
+    fit = calibrate_eta(V, labels)
+    keep = ~edge_mask(labels, 6) & fit.used
+
+    def agreement(eta):
+        return np.mean(fit.primitives.predict(V, eta=eta)[keep] == labels[keep])
+
+    assert agreement(fit.eta) == 1.0
+    assert agreement(fit.eta * 100) < 0.9 and agreement(fit.eta / 100) < 1.0
+
+
+def test_shipped_file_is_a_simulated_expert_labelled_from_its_motion():
+    from baxter_tutor.learning.labels import labelled_demonstration
+
+    traj, labels = labelled_demonstration()
+    lt = read_labelled(LABELLED_FILE)
+    np.testing.assert_array_equal(lt.labels, labels)
+    np.testing.assert_allclose(lt.trajectory.positions, traj.positions, atol=1e-6)
+    assert lt.trajectory.joint_names == traj.joint_names
+    assert set(np.unique(labels[:, :6])) == {1, 2, 3} and np.all(labels[:, 6] == 2)
+
+
+def test_labels_follow_the_motion_not_the_stick():
+    """A joint held against its limit while the stick is pushed is labelled stationary."""
+    from baxter_tutor.data import load_gold_script
+    from baxter_tutor.experts import simulate_demonstration
+    from baxter_tutor.joints import LOWER, UPPER
+    from baxter_tutor.learning.labels import commanded_velocity, motion_labels
+
+    script = load_gold_script()
+    demo = simulate_demonstration(script, skill=0.7, seed=1)  # s1 reaches its limit
+    labels, clean = motion_labels(demo, script.start)
+    cmd = commanded_velocity(demo.trajectory.times, demo.inputs)
+    at_limit = (np.abs(clean[:, 1] - UPPER[1]) < 1e-9) | (np.abs(clean[:, 1] - LOWER[1]) < 1e-9)
+    pushed = (np.abs(cmd[:, 1]) > 0) & at_limit
+    pushed[1:] &= at_limit[:-1]
+    pushed[:-1] &= at_limit[1:]
+    assert pushed.sum() > 5 and np.all(labels[pushed, 1] == 2)
+    moving = np.abs(np.gradient(clean[:, 3])) > 1e-9
+    assert np.all(labels[moving, 3] != 2)
 
 
 def test_calibration_recovers_the_labels_it_was_given():
     rng = np.random.default_rng(5)
     v = _joystick_velocities(rng)
     labels = np.where(np.abs(v) < 0.2, 2, np.where(v > 0, 1, 3)).reshape(-1, 1)
-    eta, acc, prim = calibrate_eta(v.reshape(-1, 1), labels)
-    assert acc == 1.0
-    assert np.all(prim.predict(v.reshape(-1, 1), eta=eta) == labels)
+    fit = calibrate_eta(v.reshape(-1, 1), labels)
+    assert fit.accuracy == 1.0
+    assert np.all(fit.primitives.predict(v.reshape(-1, 1), eta=fit.eta) == labels)
     with pytest.raises(ValueError, match="no labelled joint moves"):
         calibrate_eta(np.zeros((50, 1)) + rng.normal(0, 1e-3, (50, 1)), np.full((50, 1), 2))
 
@@ -121,7 +256,6 @@ def test_calibration_recovers_the_labels_it_was_given():
 def test_labelled_file_format(tmp_path):
     lt = read_labelled(LABELLED_FILE)
     assert lt.labels.shape == (lt.trajectory.n_steps, 7)
-    assert set(np.unique(lt.labels)) == {1, 2, 3}
     lines = LABELLED_FILE.read_text().splitlines()
 
     def write(name, content):
@@ -147,3 +281,6 @@ def test_labelled_file_format(tmp_path):
         read_labelled(write("e.csv", short_row))
     with pytest.raises(InputFileError, match="does not exist"):
         calibrate_file(tmp_path / "missing.csv")
+    still = [lines[0]] + [",".join([*r.split(",")[:17], *["2"] * 7]) for r in lines[1:200]]
+    with pytest.raises(InputFileError, match="no labelled joint moves"):
+        calibrate_file(write("f.csv", still))

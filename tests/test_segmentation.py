@@ -114,3 +114,45 @@ def test_non_uniform_recording_is_resampled():
     irregular = Trajectory(np.sort(jitter), traj.positions, traj.joint_names)
     segs = segment_trajectory(irregular)
     assert len(segs) == 3 and segs[1].moving == ("left_s1",)
+
+
+def test_reclassify_keeps_class_vectors_true_to_the_samples_and_the_displacement():
+    from baxter_tutor.learning.primitives import ActionPrimitives
+    from baxter_tutor.learning.segmentation import reclassify
+
+    rng = np.random.default_rng(7)
+    n = 300
+    V = rng.normal(0, 0.004, (n, 2))
+    V[100:200, 0] = 0.4  # joint 0 moves in the middle third
+    prim = ActionPrimitives().fit(V)
+    classes = prim.predict(V)
+    pos = np.cumsum(V, axis=0) / 100
+    # a merge left samples 100..300 as one segment called still in joint 0: most of its samples
+    # move, so it moves
+    starts, vecs = reclassify([0, 100], [(2, 2), (2, 2)], classes, pos, prim)
+    assert vecs[-1][0] == 1
+    # a segment whose samples all look still but whose joint travelled 0.3 rad is not still
+    pos2 = pos.copy()
+    pos2[150:, 1] += 0.3
+    starts, vecs = reclassify([0, 100, 200], [(2, 2), (1, 2), (2, 2)], classes, pos2, prim)
+    assert vecs[1] == (1, 1)
+    # an uncontradicted segmentation is left as it is
+    assert reclassify([0, 100, 200], [(2, 2), (1, 2), (2, 2)], classes, pos, prim) == (
+        [0, 100, 200],
+        [(2, 2), (1, 2), (2, 2)],
+    )
+
+
+@pytest.mark.parametrize("expert", ["E03", "E06"])
+def test_single_demonstrations_of_the_cohort_find_the_true_boundaries(expert):
+    """The issue's measure on the real simulated experts (the least and the most skilled)."""
+    from baxter_tutor.data import cohort
+    from baxter_tutor.experts import true_boundaries as expert_boundaries
+
+    rec = next(r for r in cohort() if r.expert_id == expert)
+    scores = []
+    for d in rec.demos:
+        tr = d.trajectory.arm("left")
+        truth = interior(expert_boundaries(d), tr.start, tr.end)
+        scores.append(change_point_f1(change_points(segment_trajectory(tr)), truth, 0.2).f1)
+    assert np.mean(scores) >= 0.95 and min(scores) >= 0.9

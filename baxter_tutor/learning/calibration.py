@@ -7,12 +7,14 @@ velocity), 2 (stationary) or 3 (clockwise, negative velocity) for every row. Any
 the 14 joints may be labelled; the file is plain text, one row per sample, so a person can
 correct labels in an editor or a spreadsheet.
 
-Rule for eta: fit the action primitives (k-means, Gaussians) on the labelled joints'
-velocities exactly as segmentation does, then choose the eta that maximises the per-sample
-agreement of the predicted classes with the labels, over the labelled joints that move. The
-agreement is a step function of eta; the best steps form an interval of densities and eta is
-its geometric midpoint (the threshold sits between the last stationary and the first moving
-sample in log-density, the scale on which densities spread).
+Rule for eta (docs/learning.md): fit the action primitives (k-means, Gaussians) on the
+labelled joints' velocities exactly as segmentation does; leave out the samples within half a
+velocity window of a change of that joint's label (the velocity filter mixes both sides there,
+so those samples say nothing about noise); over the rest of the labelled joints that move,
+take the eta that maximises the per-sample agreement of the predicted classes with the labels.
+The agreement is a step function of eta; the best steps form an interval of densities
+``(eta_low, eta_high)`` and eta is its geometric midpoint (the threshold sits halfway, in
+log-density, between the densest moving sample and the least dense stationary one).
 """
 
 from __future__ import annotations
@@ -55,12 +57,18 @@ class CalibrationResult:
     joints: tuple[str, ...]  #: labelled joints
     per_joint_accuracy: dict[str, float] = field(default_factory=dict)
     path: str | None = None
+    #: the interval of equally good thresholds; eta is its geometric midpoint
+    eta_range: tuple[float, float] = (0.0, 0.0)
+    #: agreement away from the label edges (the samples the rule uses)
+    accuracy_away_from_edges: float = 0.0
 
     def to_json(self) -> dict[str, object]:
         return {
             "path": self.path,
             "eta": self.eta,
+            "eta_range": list(self.eta_range),
             "accuracy": self.accuracy,
+            "accuracy_away_from_edges": self.accuracy_away_from_edges,
             "n_samples": self.n_samples,
             "joints": list(self.joints),
             "per_joint_accuracy": self.per_joint_accuracy,
@@ -75,13 +83,43 @@ class LabelledTrajectory:
     labels: np.ndarray
 
 
+@dataclass(frozen=True)
+class EtaFit:
+    """The result of :func:`calibrate_eta`."""
+
+    eta: float
+    eta_low: float
+    eta_high: float
+    accuracy: float  #: over every sample of the used joints
+    accuracy_away_from_edges: float  #: over the samples the rule uses
+    used: np.ndarray  #: bool (J,), the joints the rule used
+    primitives: ActionPrimitives
+
+
+def edge_mask(labels: np.ndarray, guard: int) -> np.ndarray:
+    """``True`` for samples within ``guard`` samples of a change of their joint's label,
+    shape ``labels.shape`` (n, J)."""
+    L = np.asarray(labels)
+    near = np.zeros(L.shape, dtype=bool)
+    n = L.shape[0]
+    for j in range(L.shape[1]):
+        for c in np.flatnonzero(L[1:, j] != L[:-1, j]) + 1:
+            near[max(0, c - guard) : min(n, c + guard), j] = True
+    return near
+
+
 def calibrate_eta(
-    velocities: np.ndarray, labels: np.ndarray, *, primitives: ActionPrimitives | None = None
-) -> tuple[float, float, ActionPrimitives]:
+    velocities: np.ndarray,
+    labels: np.ndarray,
+    *,
+    primitives: ActionPrimitives | None = None,
+    guard: int = 6,
+) -> EtaFit:
     """eta by the documented rule from ``velocities`` (n, J) and ``labels`` (n, J) in {1,2,3}.
 
-    Returns ``(eta, accuracy at eta, fitted primitives)``. Raises ``ValueError`` when no
-    labelled joint moves (eta is then undetermined).
+    ``guard``: samples this close (in samples) to a label change of their joint are left out
+    (half the velocity window plus one). Raises ``ValueError`` when no labelled joint moves
+    (eta is then undetermined).
     """
     V = np.asarray(velocities, dtype=float)
     L = np.asarray(labels)
@@ -89,32 +127,36 @@ def calibrate_eta(
         raise ValueError(f"velocities {V.shape} and labels {L.shape} must be equal (n, J)")
     prim = primitives if primitives is not None else ActionPrimitives()
     prim.fit(V)
-    moving = prim.moving_ & np.any(L != STATIONARY, axis=0)
-    if not np.any(moving):
+    used = prim.moving_ & np.any(L != STATIONARY, axis=0)
+    if not np.any(used):
         raise ValueError("no labelled joint moves, so the labels say nothing about eta")
-    lab = L[:, moving].ravel()
-    p2 = prim.stationary_probability(V)[:, moving].ravel()
-    mc = prim.predict(V, eta=np.inf)[:, moving].ravel()  # the moving class of every sample
-    order = np.argsort(p2, kind="stable")
-    p2s, labs, mcs = p2[order], lab[order], mc[order]
-    # threshold below sample k (k = 0..N): samples k.. are stationary, ..k-1 moving
+    keep = ~edge_mask(L, guard)
+    keep[:, ~used] = False
+    lab = L[keep]
+    ld = prim.log_stationary_density(V)[keep]
+    mc = prim.moving_class(V)[keep]
+    order = np.argsort(ld, kind="stable")
+    lds, labs, mcs = ld[order], lab[order], mc[order]
+    # threshold between sorted samples k-1 and k (k = 0..N): samples k.. are stationary
     stat_ok = (labs == STATIONARY).astype(np.int64)
     move_ok = ((labs != STATIONARY) & (mcs == labs)).astype(np.int64)
     correct = np.concatenate([[0], np.cumsum(move_ok)]) + np.concatenate(
         [np.cumsum(stat_ok[::-1])[::-1], [0]]
     )
-    # only thresholds that separate distinct density values are real choices
-    valid = np.ones(correct.size, dtype=bool)
-    valid[1:-1] = p2s[1:] > p2s[:-1]
+    valid = np.ones(correct.size, dtype=bool)  # only thresholds between distinct densities
+    valid[1:-1] = lds[1:] > lds[:-1]
+    valid[0] = valid[-1] = False  # "everything moving" / "everything still" are no thresholds
+    if not np.any(valid):
+        raise ValueError("the labelled samples do not separate stationary from moving")
     best = correct[valid].max()
     ks = np.flatnonzero(valid & (correct == best))
     k = int(ks[len(ks) // 2])
-    lo_d = p2s[k - 1] if k > 0 else 0.0
-    hi_d = p2s[k] if k < p2s.size else 1.0
-    eta = float(0.5 * (lo_d + hi_d))
+    lo, hi = float(lds[k - 1]), float(lds[k])
+    eta = float(np.exp(0.5 * (lo + hi)))
     pred = prim.predict(V, eta=eta)
-    acc = float((pred[:, moving] == L[:, moving]).mean())
-    return eta, acc, prim
+    acc = float((pred[:, used] == L[:, used]).mean())
+    acc_far = float(best / lab.size)
+    return EtaFit(eta, float(np.exp(lo)), float(np.exp(hi)), acc, acc_far, used, prim)
 
 
 def read_labelled(path: str | Path) -> LabelledTrajectory:
@@ -210,29 +252,35 @@ def _is_float(c: str) -> bool:
 
 def calibrate_file(path: str | Path = LABELLED_FILE) -> CalibrationResult:
     """eta from a labelled file, for ``baxter-tutor calibrate LABELLED.csv``."""
-    from baxter_tutor.learning.segmentation import estimate_velocity, uniform
+    from baxter_tutor.learning.segmentation import VELOCITY_WINDOW, estimate_velocity, uniform
 
     lt = read_labelled(path)
     u = uniform(lt.trajectory)
-    # labels follow the samples onto the uniform grid (nearest earlier sample)
-    src = np.searchsorted(lt.trajectory.times, u.times, side="right") - 1
-    labels = lt.labels[np.clip(src, 0, lt.labels.shape[0] - 1)]
+    # labels follow the samples onto the uniform grid (nearest recorded sample)
+    t = lt.trajectory.times
+    nxt = np.clip(np.searchsorted(t, u.times), 0, t.size - 1)
+    prv = np.clip(nxt - 1, 0, t.size - 1)
+    src = np.where(np.abs(t[prv] - u.times) <= np.abs(t[nxt] - u.times), prv, nxt)
+    labels = lt.labels[src]
     V = estimate_velocity(u.positions, CONTROL_HZ)
+    guard = int(VELOCITY_WINDOW * CONTROL_HZ / 2) + 1
     try:
-        eta, acc, prim = calibrate_eta(V, labels)
+        fit = calibrate_eta(V, labels, guard=guard)
     except ValueError as exc:
         raise InputFileError(
             path, str(exc), hint="label at least one joint that moves (1 or 3 on some rows)"
         ) from None
-    pred = prim.predict(V, eta=eta)
+    pred = fit.primitives.predict(V, eta=fit.eta)
     per = {name: float((pred[:, j] == labels[:, j]).mean()) for j, name in enumerate(u.joint_names)}
     return CalibrationResult(
-        eta=eta,
-        accuracy=acc,
+        eta=fit.eta,
+        accuracy=fit.accuracy,
         n_samples=u.n_steps,
         joints=u.joint_names,
         per_joint_accuracy=per,
         path=str(path),
+        eta_range=(fit.eta_low, fit.eta_high),
+        accuracy_away_from_edges=fit.accuracy_away_from_edges,
     )
 
 

@@ -27,21 +27,21 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from baxter_tutor.learning._jit import njit
 from baxter_tutor.learning.dtw import band_cells, dtw_distance, dtw_path
 
 
-@njit()
-def _accumulate(path, x, sums, sumsq, counts):  # pragma: no cover - compiled
-    d = x.shape[1]
-    for p in range(path.shape[0]):
-        i = path[p, 0]
-        j = path[p, 1]
-        counts[i] += 1.0
-        for k in range(d):
-            v = x[j, k]
-            sums[i, k] += v
-            sumsq[i, k] += v * v
+def _accumulate(
+    path: np.ndarray, x: np.ndarray, sums: np.ndarray, sumsq: np.ndarray, counts: np.ndarray
+) -> None:
+    """Add the samples of ``x`` (m, d) matched by ``path`` (k, 2) to the per-barycenter-sample
+    ``sums``, ``sumsq`` (n, d) and ``counts`` (n,), in place (numpy ``bincount``: no JIT)."""
+    n = counts.shape[0]
+    i = path[:, 0]
+    xs = x[path[:, 1]]
+    counts += np.bincount(i, minlength=n)
+    for k in range(x.shape[1]):
+        sums[:, k] += np.bincount(i, weights=xs[:, k], minlength=n)
+        sumsq[:, k] += np.bincount(i, weights=xs[:, k] * xs[:, k], minlength=n)
 
 
 def _resample_rows(x: np.ndarray, src_hz: float, dst_hz: float) -> np.ndarray:
@@ -179,10 +179,13 @@ class DBA:
         *,
         sample_hz: float = 100.0,
         init_barycenter: np.ndarray | None = None,
+        distance_dims: int | None = None,
     ) -> DBA:
         """Average ``X``: a sequence of arrays shape ``(T_k, d)`` sampled at ``sample_hz``.
 
         ``init_barycenter`` (shape ``(T, d)`` at ``sample_hz``) replaces the medoid start.
+        ``distance_dims``: ``distances_`` over the first this many dimensions only (the
+        positions, when the series also carry weighted velocities); default all.
         """
         series = [np.ascontiguousarray(np.asarray(x, dtype=float)) for x in X]
         series = [x.reshape(-1, 1) if x.ndim == 1 else x for x in series]
@@ -223,7 +226,9 @@ class DBA:
         self.n_iter_ = done
         # the final alignment runs at the rate of the last iteration; at the low rate the
         # barycenter and spread are then up-sampled to the input rate
-        spread, dists, cost = self._final_alignment(work if low else series, bary)
+        spread, dists, cost = self._final_alignment(
+            work if low else series, bary, distance_dims or d
+        )
         if low:
             hz = float(self.downsample_hz)  # type: ignore[arg-type]
             bary = _upsample(bary, hz, sample_hz, full_len)
@@ -235,7 +240,7 @@ class DBA:
         return self
 
     def _final_alignment(
-        self, series: list[np.ndarray], bary: np.ndarray
+        self, series: list[np.ndarray], bary: np.ndarray, dims: int
     ) -> tuple[np.ndarray, np.ndarray, float]:
         sums = np.zeros_like(bary)
         sumsq = np.zeros_like(bary)
@@ -246,7 +251,12 @@ class DBA:
             path, c = dtw_path(bary, x, self.radius)
             self.cells_ += band_cells(bary.shape[0], x.shape[0], self.radius)
             _accumulate(path, x, sums, sumsq, counts)
-            dists[k] = np.sqrt(c / (path.shape[0] * bary.shape[1]))
+            if dims == bary.shape[1]:
+                sq = c
+            else:
+                diff = bary[path[:, 0], :dims] - x[path[:, 1], :dims]
+                sq = float(np.sum(diff * diff))
+            dists[k] = np.sqrt(sq / (path.shape[0] * dims))
             total += c
         mean = sums / counts[:, None]
         var = np.maximum(sumsq / counts[:, None] - mean**2, 0.0)

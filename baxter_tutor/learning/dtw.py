@@ -109,38 +109,6 @@ def _dtw_back(a, b, lo, hi, width):  # pragma: no cover - compiled
     return path[:k][::-1].copy(), cost
 
 
-@njit(fastmath=False)
-def _dtw_cost(a, b, lo, hi):  # pragma: no cover - compiled
-    n = a.shape[0]
-    m = b.shape[0]
-    d = a.shape[1]
-    inf = np.inf
-    prev = np.full(m + 1, inf)
-    cur = np.full(m + 1, inf)
-    prev[0] = 0.0
-    for i in range(n):
-        l0 = lo[i]
-        h0 = hi[i]
-        cur[l0] = inf
-        for j in range(l0, h0 + 1):
-            s = 0.0
-            for k in range(d):
-                t = a[i, k] - b[j, k]
-                s += t * t
-            best = prev[j]
-            up = prev[j + 1]
-            left = cur[j]
-            if up < best:
-                best = up
-            if left < best:
-                best = left
-            cur[j + 1] = s + best
-        tmp = prev
-        prev = cur
-        cur = tmp
-    return prev[m]
-
-
 def _as_2d(x: np.ndarray, name: str) -> np.ndarray:
     arr = np.ascontiguousarray(x, dtype=np.float64)
     if arr.ndim == 1:
@@ -182,9 +150,9 @@ def dtw_path(
 def dtw_distance(
     a: np.ndarray, b: np.ndarray, radius: float | None = None, *, r_samples: int | None = None
 ) -> float:
-    """The cost of :func:`dtw_path` without the path (less memory, a little faster)."""
-    a2, b2, lo, hi = _prepare(a, b, radius, r_samples)
-    return float(_dtw_cost(a2, b2, lo, hi))
+    """The cost of :func:`dtw_path` (one compiled kernel serves both: a fresh install JIT-
+    compiles less)."""
+    return dtw_path(a, b, radius, r_samples=r_samples)[1]
 
 
 def band_cells(n: int, m: int, radius: float | None) -> int:

@@ -77,3 +77,50 @@ def interior(times: Sequence[float] | np.ndarray, start: float, end: float) -> n
     """The boundary ``times`` strictly inside ``(start, end)`` (a recording cannot show others)."""
     t = np.asarray(times, dtype=float)
     return t[(t > start + 1e-9) & (t < end - 1e-9)]
+
+
+def map_boundaries(
+    source: np.ndarray,
+    target: np.ndarray,
+    starts: Sequence[int],
+    ends: Sequence[int],
+    *,
+    velocity_weight: float = 3.0,
+    hz: float = 100.0,
+    pad: float = 1.0,
+) -> np.ndarray:
+    """Boundaries of ``source`` (n, J) mapped onto ``target`` (m, J), as target times (s).
+
+    Used to score the learned motion L against the gold script's true input boundaries: the
+    gold is aligned to L by exact DTW on ``[q, velocity_weight * v]`` (the same cost the
+    averaging uses, so motion onsets meet onsets rather than positions that merely look
+    alike; ``v`` the Savitzky-Golay velocity). ``starts`` are sample indices where an input
+    starts in ``source`` (the last still sample before it moves), ``ends`` where one ends
+    (the first still sample after it). A start maps to the *last* target sample aligned with
+    it (a longer hold in the target is still a hold), an end to the *first*. Sorted result.
+
+    ``source`` is padded with ``pad`` seconds of its first and last pose before aligning: the
+    gold script starts moving at its first sample and stops at its last, while every
+    demonstration (and so L) holds still around the motion; without the padding DTW must
+    match L's final hold to the gold's last (moving) sample and pulls the last inputs out of
+    place.
+    """
+    from baxter_tutor.learning.dtw import dtw_path
+    from baxter_tutor.learning.segmentation import estimate_velocity
+
+    a = np.asarray(target, dtype=float)
+    b = np.asarray(source, dtype=float)
+    k = int(round(pad * hz))
+    b = np.vstack([np.repeat(b[:1], k, axis=0), b, np.repeat(b[-1:], k, axis=0)])
+    starts = [int(i) + k for i in starts]
+    ends = [int(i) + k for i in ends]
+    if velocity_weight > 0:
+        a = np.hstack([a, velocity_weight * estimate_velocity(a, hz)])
+        b = np.hstack([b, velocity_weight * estimate_velocity(b, hz)])
+    path, _ = dtw_path(a, b)
+    out = []
+    for idx in starts:
+        out.append(path[path[:, 1] == idx, 0].max())
+    for idx in ends:
+        out.append(path[path[:, 1] == idx, 0].min())
+    return np.sort(np.asarray(out, dtype=float)) / hz

@@ -1,10 +1,11 @@
 """Demonstrations -> learned motion L, its spread, outliers and segments; scoring against gold.
 
 :func:`learn_motion` is what ``baxter-tutor learn`` runs: check the demonstrations, put each
-on a uniform 100 Hz grid from t = 0, average them with DBA (``dba.py``), flag demonstrations
-far from the average, and segment L into subtasks (``segmentation.py``). :func:`score` is
-``baxter-tutor score``: both RMSE definitions of ``docs/metrics.md``, overall and per joint.
-"""
+on a uniform 100 Hz grid from t = 0, average them with DBA (``dba.py``) on their joint
+positions and weighted joint velocities (so the alignment meets motion onsets with onsets),
+flag demonstrations far from the average, and segment L by its own averaged velocities
+(``segmentation.py``). :func:`score` is ``baxter-tutor score``: both RMSE definitions of
+``docs/metrics.md``, overall and per joint."""
 
 from __future__ import annotations
 
@@ -17,7 +18,13 @@ from baxter_tutor.errors import LearningError
 from baxter_tutor.joints import CONTROL_HZ
 from baxter_tutor.learning.dba import DBA
 from baxter_tutor.learning.primitives import ActionPrimitives
-from baxter_tutor.learning.segmentation import MIN_DURATION, Segment, segment_trajectory, uniform
+from baxter_tutor.learning.segmentation import (
+    MIN_DURATION,
+    Segment,
+    estimate_velocity,
+    segment_trajectory,
+    uniform,
+)
 from baxter_tutor.trajectory import Trajectory
 
 #: A joint whose range over a recording is below this (rad) has not moved (encoder noise is
@@ -28,6 +35,9 @@ MIN_DEMO_DURATION = 1.0
 #: A demonstration whose DTW distance to L exceeds this multiple of the median of the
 #: others' is reported as an outlier.
 OUTLIER_RATIO = 2.5
+#: Weight (s) of the joint velocities in the DTW cost of the averaging: the demonstrations are
+#: aligned on ``[q, VELOCITY_WEIGHT * v]`` (docs/learning.md, "Why velocities in the DTW").
+VELOCITY_WEIGHT = 3.0
 
 
 @dataclass(frozen=True)
@@ -71,6 +81,9 @@ class LearnedMotion:
     excluded: list[str] = field(default_factory=list)
     medoid: int = 0
     n_iter: int = 0
+    #: L's joint velocities ``(n_steps, n_joints)`` (rad/s): the DBA average of the
+    #: demonstrations' velocities along the same alignment; what the segments come from.
+    velocity: np.ndarray | None = None
 
     def segments_json(self) -> list[dict[str, object]]:
         """The list ``learn --segments SEG.json`` writes (docs/cli.md)."""
@@ -205,6 +218,7 @@ def learn_motion(
     outlier_ratio: float = OUTLIER_RATIO,
     min_duration: float = MIN_DURATION,
     eta: float | None = None,
+    velocity_weight: float = VELOCITY_WEIGHT,
 ) -> LearnedMotion:
     """Learn L from ``demos`` (two or more recordings of one arm) and segment it.
 
@@ -213,7 +227,9 @@ def learn_motion(
     ``exclude_outliers`` the flagged demonstrations are dropped and L is learned again from
     the rest (at least two must remain). ``radius``, ``downsample_hz``, ``n_iter`` and
     ``refine_iter`` go to :class:`DBA`, ``eta`` to :class:`ActionPrimitives`,
-    ``min_duration`` to segmentation. Raises :class:`LearningError` for unusable input.
+    ``min_duration`` to segmentation. ``velocity_weight`` (s) weighs the joint velocities in
+    the DTW cost (0: positions only, L's velocity then estimated from L's positions).
+    Raises :class:`LearningError` for unusable input.
     """
     if arm not in ("left", "right"):
         raise LearningError(f"unknown arm {arm!r}", hint="use left or right")
@@ -222,11 +238,17 @@ def learn_motion(
         raise ValueError("names must have one entry per demonstration")
     prepared = check_demonstrations(demos, labels, arm, joints)
     used = list(range(len(prepared)))
+    n_j = prepared[0].n_joints
+    c = float(velocity_weight)
+    if c > 0:
+        series = [np.hstack([p.positions, c * estimate_velocity(p.positions)]) for p in prepared]
+    else:
+        series = [p.positions for p in prepared]
 
     def fit(idx: list[int]) -> DBA:
         return DBA(
             n_iter=n_iter, radius=radius, downsample_hz=downsample_hz, refine_iter=refine_iter
-        ).fit([prepared[i].positions for i in idx], sample_hz=CONTROL_HZ)
+        ).fit([series[i] for i in idx], sample_hz=CONTROL_HZ, distance_dims=n_j)
 
     model = fit(used)
     outliers = _outliers(model.distances_, labels, used, outlier_ratio)
@@ -243,15 +265,19 @@ def learn_motion(
         used = keep
         model = fit(used)
     jn = prepared[0].joint_names
-    bary = model.barycenter_
+    bary = model.barycenter_[:, :n_j]
     times = np.arange(bary.shape[0]) / CONTROL_HZ
     learned = Trajectory(times, bary, jn)
+    velocity = model.barycenter_[:, n_j:] / c if c > 0 else estimate_velocity(bary, CONTROL_HZ)
     segments = segment_trajectory(
-        learned, primitives=ActionPrimitives(eta=eta), min_duration=min_duration
+        learned,
+        primitives=ActionPrimitives(eta=eta),
+        min_duration=min_duration,
+        velocities=velocity,
     )
     return LearnedMotion(
         trajectory=learned,
-        spread=model.spread_,
+        spread=model.spread_[:, :n_j],
         distances=model.distances_,
         names=tuple(labels),
         used=tuple(used),
@@ -260,6 +286,7 @@ def learn_motion(
         excluded=excluded,
         medoid=used[model.medoid_index_],
         n_iter=model.n_iter_,
+        velocity=velocity,
     )
 
 

@@ -8,27 +8,35 @@ This is the paper's rule (section 3.1.1, equations 1 and 2), per joint ``j``:
    *counter-clockwise* (class 1) when their mean is positive and *clockwise* (class 3) when it
    is negative. Positive joint velocity is a counter-clockwise turn about the joint's +z axis
    by the right-hand rule (the URDF axis), hence class 1 = positive velocity;
-4. a sample is class 2 when its stationary density ``N(v | mu_j2, sigma_j2^2)`` exceeds the
-   noise threshold ``eta``, otherwise class 1 or 3, whichever Gaussian is the more likely.
+4. equation (2): a sample is class 2 when the stationary likelihood of equation (1), the
+   density ``p(r_j = 2 | v) = N(v | mu_j2, sigma_j2^2)``, exceeds the noise threshold ``eta``;
+   otherwise class 1 or 3, whichever moving Gaussian is the more likely.
 
-``eta`` is a density (unit: 1 / (rad/s)); :func:`calibrate_eta` computes it from a
-hand-labelled trajectory (the rule is in ``docs/learning.md``) and :data:`DEFAULT_ETA` is its
-value on the labelled demonstration shipped in ``learning/data/labelled.csv``.
+``eta`` is a density (unit: 1 / (rad/s)). A sample is stationary when its velocity is within
+``sigma_j2 * sqrt(-2 ln(eta sigma_j2 sqrt(2 pi)))`` of ``mu_j2``: the stationary cluster's
+spread sets the band, eta how far into its tails noise may reach. :func:`calibrate_eta`
+computes it from a hand-labelled trajectory (``docs/learning.md``) and :data:`DEFAULT_ETA`
+is its value on the demonstration shipped in ``learning/data/labelled.csv``.
 
-Two cases the paper leaves open:
+Cases the paper leaves open (``docs/learning.md``):
 
-* a cluster whose mean speed is below ``min_speed`` is noise, not motion: it joins the
-  stationary cluster (whose Gaussian is then fitted to the union). A joint that never moves
-  therefore has only a stationary class and is always 2, whatever ``eta``;
-* a joint that moves in one direction only keeps one moving class; when both remaining
-  clusters have the same sign they both vote for that class (its density is the larger of
-  the two).
+* k-means splits the noise of a joint that does not move into three clusters too. A cluster
+  is a direction of motion only if it is separated from the stationary one: Ashman's
+  ``D = sqrt(2) |mu_c - mu_s| / sqrt(sigma_c^2 + sigma_s^2)`` at least ``min_separation``
+  (4). Pure Gaussian noise split by 3-means gives D = 2.86 whatever its level; a held stick
+  gives D > 8 on the cohort. A cluster below that joins the stationary one (whose Gaussian
+  is fitted to the union); a joint left without a moving cluster is always 2;
+* a joint that moves in one direction only keeps one moving class;
+* a sample never moves against its own sign: a velocity above the stationary mean is never
+  clockwise, one below it never counter-clockwise (a wide moving Gaussian's tail cannot claim
+  a sample on the other side).
 
 k-means: in one dimension the clusters of an optimal k-means solution are contiguous runs of
-the sorted values, so the exact optimum is found by trying every pair of split points with
-prefix sums (numba, a few ms for 3000 samples). scikit-learn's ``KMeans`` reaches the same
-partition from its k-means++ starts on this kind of data (tested) but importing scikit-learn
-takes 1.4 s here, most of the 2 s budget for a first ``learn``; ``kmeans="sklearn"`` uses it.
+the sorted values, so the exact optimum is found from prefix sums (numba, a few ms for 3000
+samples). It is the default because importing scikit-learn costs 1.0 s of the 2 s budget of a
+first ``learn`` (measured in docs/performance.md); ``tests/test_primitives.py`` checks that
+``sklearn.cluster.KMeans`` gives the same clusters on every joint of the cohort, and
+``kmeans="sklearn"`` uses scikit-learn itself.
 """
 
 from __future__ import annotations
@@ -39,7 +47,7 @@ from baxter_tutor.learning._jit import njit
 
 #: Noise threshold (density, 1/(rad/s)) computed by :func:`calibrate_file` from the shipped
 #: ``learning/data/labelled.csv``; ``tests/test_primitives.py`` recomputes it.
-DEFAULT_ETA = 1.4051394286433002e-23
+DEFAULT_ETA = 0.14814269875733252
 
 CCW, STATIONARY, CW = 1, 2, 3
 
@@ -177,9 +185,10 @@ class ActionPrimitives:
     n_clusters : int
         k of k-means; the paper's 3.
     eta : float or None
-        Noise threshold on the stationary density; ``None`` uses :data:`DEFAULT_ETA`.
-    min_speed : float
-        Clusters whose mean speed (rad/s) is below this are noise and join the stationary one.
+        Noise threshold on the stationary density ``N(v | mu_2, sigma_2^2)`` (1/(rad/s));
+        ``None`` uses :data:`DEFAULT_ETA`.
+    min_separation : float
+        Ashman's D below which a cluster is noise and joins the stationary one.
     sigma_floor : float
         Smallest standard deviation (rad/s) of a cluster Gaussian, so a joint that is exactly
         still (a simulated recording without noise) has a finite density.
@@ -195,10 +204,12 @@ class ActionPrimitives:
         (NaN when a joint had fewer than three distinct velocity values).
     cluster_class_ : int array, shape ``(J, 3)``
         The class (1, 2, 3) each cluster stands for.
+    separation_ : array, shape ``(J, 3)``
+        Ashman's D of each cluster from the stationary one (0 for the stationary cluster).
     stationary_index_ : int array, shape ``(J,)``
-        The cluster nearest zero, whose Gaussian (refitted on every class-2 cluster's samples)
-        is the stationary one.
+        The cluster nearest zero.
     stationary_mean_, stationary_std_ : arrays, shape ``(J,)``
+        The stationary Gaussian (fitted on every class-2 cluster's samples).
     moving_ : bool array, shape ``(J,)``
         Whether the joint has any moving class.
     eta_ : float
@@ -209,20 +220,20 @@ class ActionPrimitives:
         self,
         n_clusters: int = 3,
         eta: float | None = None,
-        min_speed: float = 0.05,
+        min_separation: float = 4.0,
         sigma_floor: float = 1e-3,
         kmeans: str = "exact",
         random_state: int | None = 0,
     ) -> None:
         self.n_clusters = n_clusters
         self.eta = eta
-        self.min_speed = min_speed
+        self.min_separation = min_separation
         self.sigma_floor = sigma_floor
         self.kmeans = kmeans
         self.random_state = random_state
 
     def get_params(self, deep: bool = True) -> dict[str, object]:
-        names = ("n_clusters", "eta", "min_speed", "sigma_floor", "kmeans", "random_state")
+        names = ("n_clusters", "eta", "min_separation", "sigma_floor", "kmeans", "random_state")
         return {k: getattr(self, k) for k in names}
 
     def set_params(self, **params: object) -> ActionPrimitives:
@@ -252,6 +263,7 @@ class ActionPrimitives:
         J = V.shape[1]
         self.means_ = np.full((J, k), np.nan)
         self.stds_ = np.full((J, k), np.nan)
+        self.separation_ = np.zeros((J, k))
         self.cluster_class_ = np.full((J, k), STATIONARY, dtype=np.int64)
         self.stationary_index_ = np.zeros(J, dtype=np.int64)
         self.stationary_mean_ = np.zeros(J)
@@ -265,28 +277,34 @@ class ActionPrimitives:
                 vc = v[labels == c]
                 self.means_[j, c] = vc.mean()
                 self.stds_[j, c] = max(vc.std(), self.sigma_floor)
-            mu = self.means_[j]
+            mu, sd = self.means_[j], self.stds_[j]
             s = int(np.nanargmin(np.where(np.isnan(mu), np.inf, np.abs(mu))))
             self.stationary_index_[j] = s
-            still = np.zeros(v.size, dtype=bool)
+            still = labels == s
             for c in present:
-                if c == s or abs(mu[c]) < self.min_speed:
+                if c == s:
+                    continue
+                d = float(np.sqrt(2.0) * abs(mu[c] - mu[s]) / np.hypot(sd[c], sd[s]))
+                self.separation_[j, c] = d
+                if d < self.min_separation:
                     self.cluster_class_[j, c] = STATIONARY
                     still |= labels == c
                 else:
-                    self.cluster_class_[j, c] = CCW if mu[c] > 0 else CW
+                    self.cluster_class_[j, c] = CCW if mu[c] > mu[s] else CW
                     self.moving_[j] = True
             self.stationary_mean_[j] = v[still].mean()
             self.stationary_std_[j] = max(v[still].std(), self.sigma_floor)
         self.n_features_in_ = J
         self.eta_ = float(DEFAULT_ETA if self.eta is None else self.eta)
+        if not self.eta_ > 0:
+            raise ValueError(f"eta must be a positive density, got {self.eta_}")
         return self
 
     def log_densities(self, V: np.ndarray) -> np.ndarray:
         """``log N(v | mu, sigma^2)`` per class, shape ``(n, J, 3)`` for classes 1, 2, 3.
 
-        A moving class's density is the largest of its clusters' Gaussians (``-inf`` if it
-        has none). Logs, because far from a cluster the densities underflow.
+        Equation (1) in logs (far from a cluster the densities underflow). A moving class's
+        density is the largest of its clusters' Gaussians (``-inf`` if it has none).
         """
         V = self._check(V)
         n, J = V.shape
@@ -305,26 +323,19 @@ class ActionPrimitives:
         """The class densities of equation (1), shape ``(n, J, 3)`` (see :meth:`log_densities`)."""
         return np.exp(self.log_densities(V))
 
-    def stationary_probability(self, V: np.ndarray) -> np.ndarray:
-        """``p(r_j = 2 | v)``, shape ``(n, J)``: the stationary Gaussian's share of all three.
-
-        Equal priors: ``N_2(v) / (N_1(v) + N_2(v) + N_3(v))``, computed in logs. A sample
-        at least as fast as a moving cluster's mean (on that cluster's side) counts as moving
-        (probability 0) even where a wide stationary Gaussian's tail would win.
-        """
+    def log_stationary_density(self, V: np.ndarray) -> np.ndarray:
+        """``log p(r_j = 2 | v) = log N(v | mu_j2, sigma_j2^2)``, shape ``(n, J)``."""
         V = self._check(V)
-        lp = self.log_densities(V)
-        top = lp.max(axis=2, keepdims=True)
-        w = np.exp(lp - top)
-        prob = w[:, :, 1] / w.sum(axis=2)
-        for j in range(V.shape[1]):
-            for c in range(self.n_clusters):
-                mu = self.means_[j, c]
-                if self.cluster_class_[j, c] == STATIONARY or np.isnan(mu):
-                    continue
-                beyond = V[:, j] >= mu if mu > 0 else V[:, j] <= mu
-                prob[beyond, j] = 0.0
-        return prob
+        return _log_gauss(V, self.stationary_mean_, self.stationary_std_)
+
+    def stationary_band(self, eta: float | None = None) -> np.ndarray:
+        """Half-width (rad/s) of the stationary band around ``mu_j2`` at ``eta``, shape ``(J,)``.
+
+        0 where the stationary Gaussian's peak density is below ``eta`` (nothing is stationary).
+        """
+        e = self.eta_ if eta is None else float(eta)
+        arg = -2.0 * np.log(e * self.stationary_std_ * _SQRT_2PI)
+        return self.stationary_std_ * np.sqrt(np.maximum(arg, 0.0))
 
     def _check(self, V: np.ndarray) -> np.ndarray:
         V = np.asarray(V, dtype=float).reshape(len(V), -1)
@@ -332,18 +343,26 @@ class ActionPrimitives:
             raise ValueError(f"fitted on {self.n_features_in_} joints, got {V.shape[1]}")
         return V
 
+    def moving_class(self, V: np.ndarray) -> np.ndarray:
+        """The class each sample would get if it were not stationary, shape ``(n, J)``: 1 or 3
+        by the larger moving likelihood, never against the sample's own sign."""
+        V2 = self._check(V)
+        lp = self.log_densities(V2)
+        cls = np.where(lp[:, :, 0] > lp[:, :, 2], CCW, CW)
+        tie = lp[:, :, 0] == lp[:, :, 2]  # only when neither exists
+        above = V2 > self.stationary_mean_
+        cls = np.where(tie, np.where(above, CCW, CW), cls)
+        return np.where(above, np.where(cls == CW, CCW, cls), np.where(cls == CCW, CW, cls))
+
     def predict(self, V: np.ndarray, eta: float | None = None) -> np.ndarray:
         """Classes shape ``(n, J)`` in {1 ccw, 2 stationary, 3 cw} for velocities ``V`` (n, J).
 
-        Equation (2): 2 where ``p(r_j = 2 | v) > eta``, else the more likely of 1 and 3.
+        Equation (2): 2 where ``N(v | mu_j2, sigma_j2^2) > eta``, else the more likely of 1, 3.
         """
         V2 = self._check(V)
         eta_v = self.eta_ if eta is None else float(eta)
-        lp = self.log_densities(V2)
-        moving_cls = np.where(lp[:, :, 0] > lp[:, :, 2], CCW, CW)
-        tie = lp[:, :, 0] == lp[:, :, 2]  # only when neither exists
-        moving_cls = np.where(tie, np.where(V2 > 0, CCW, CW), moving_cls)
-        cls = np.where(self.stationary_probability(V2) > eta_v, STATIONARY, moving_cls)
+        log_eta = np.log(eta_v) if eta_v > 0 else -np.inf
+        cls = np.where(self.log_stationary_density(V2) > log_eta, STATIONARY, self.moving_class(V2))
         cls[:, ~self.moving_] = STATIONARY
         return cls.astype(np.int8)
 

@@ -94,7 +94,7 @@ def estimate_velocity(
     if x.ndim == 1:
         x = x.reshape(-1, 1)
     n = x.shape[0]
-    h = max(1, int(round(window * hz / 2)))
+    h = max(1, int(window * hz / 2 + 1e-9))
     if n < 2:
         return np.zeros_like(x)
     if n < 2 * h + 1:
@@ -163,23 +163,81 @@ def merge_chatter(
     return starts, vecs
 
 
+def reclassify(
+    starts: list[int],
+    vectors: list[tuple[int, ...]],
+    classes: np.ndarray,
+    positions: np.ndarray,
+    primitives: ActionPrimitives,
+    hz: float = CONTROL_HZ,
+) -> tuple[list[int], list[tuple[int, ...]]]:
+    """Class vectors of segments from their own samples and displacement; then equal
+    neighbours merge (repeated until nothing changes).
+
+    Per joint, a segment's class is the class most of its samples have (ties keep the current
+    one: a merge never overturns a tie). Then a joint called stationary whose mean velocity
+    over the segment (net displacement / duration, from ``positions`` (n, J)) is outside the
+    stationary band (:meth:`ActionPrimitives.stationary_band`: the eta rule applied to that
+    mean) takes the class of its sign, even for a joint without a moving cluster: no segment
+    is "still" in a joint that moved. ``classes`` (n, J) per sample.
+    """
+    starts = list(starts)
+    vecs = list(vectors)
+    n = classes.shape[0]
+    mu, band = primitives.stationary_mean_, primitives.stationary_band()
+    for _ in range(len(starts) + 1):
+        ends = [*starts[1:], n]
+        new = []
+        for s, e, v in zip(starts, ends, vecs, strict=True):
+            block = classes[s:e]
+            counts = np.stack([(block == c).sum(axis=0) for c in (1, 2, 3)])  # (3, J)
+            cur = np.asarray(v) - 1
+            best = counts.argmax(axis=0)
+            keep_cur = counts[cur, np.arange(len(v))] == counts.max(axis=0)
+            out = np.where(keep_cur, cur, best) + 1
+            last = min(e, n - 1)
+            mean_v = (positions[last] - positions[s]) / max(last - s, 1) * hz
+            off = mean_v - mu
+            mean_cls = np.where(off > band, 1, np.where(off < -band, 3, 2))
+            out = np.where((out == 2) & (mean_cls != 2), mean_cls, out)
+            new.append(tuple(int(c) for c in out))
+        merged_s, merged_v = [starts[0]], [new[0]]
+        for s, v in zip(starts[1:], new[1:], strict=True):
+            if v == merged_v[-1]:
+                continue
+            merged_s.append(s)
+            merged_v.append(v)
+        if merged_s == starts and merged_v == vecs:
+            break
+        starts, vecs = merged_s, merged_v
+    return starts, vecs
+
+
 def classify(
     traj: Trajectory,
     *,
     primitives: ActionPrimitives | None = None,
     velocity_window: float = VELOCITY_WINDOW,
-) -> tuple[Trajectory, np.ndarray, ActionPrimitives]:
+    velocities: np.ndarray | None = None,
+) -> tuple[Trajectory, np.ndarray, ActionPrimitives, np.ndarray]:
     """Per-sample classes of ``traj`` (all its joints) on a uniform 100 Hz grid.
 
-    Returns ``(uniform trajectory, classes (n, J), fitted primitives)``. ``primitives`` is
-    fitted on this motion's velocities unless it is already fitted.
+    Returns ``(uniform trajectory, classes (n, J), fitted primitives, velocities (n, J))``.
+    ``primitives`` is fitted on this motion's velocities unless it is already fitted.
+    ``velocities`` (n, J) on the uniform grid replace the Savitzky-Golay estimate (the
+    learned motion carries its own, see ``pipeline.py``).
     """
     u = uniform(traj)
-    V = estimate_velocity(u.positions, CONTROL_HZ, velocity_window)
+    if velocities is None:
+        V = estimate_velocity(u.positions, CONTROL_HZ, velocity_window)
+    else:
+        V = np.asarray(velocities, dtype=float)
+        if V.shape != u.positions.shape:
+            raise ValueError(f"velocities have shape {V.shape}, expected {u.positions.shape}")
     prim = primitives if primitives is not None else ActionPrimitives()
     if not hasattr(prim, "means_"):
         prim.fit(V)
-    return u, prim.predict(V), prim
+    return u, prim.predict(V), prim, V
 
 
 def segment_trajectory(
@@ -189,20 +247,31 @@ def segment_trajectory(
     min_duration: float = MIN_DURATION,
     joints: Sequence[str] | None = None,
     velocity_window: float = VELOCITY_WINDOW,
+    velocities: np.ndarray | None = None,
 ) -> list[Segment]:
     """Segments of ``traj`` over ``joints`` (default: all of its joints), in time order.
 
     ``primitives``: an :class:`ActionPrimitives` (fitted or not) to use instead of one fitted
-    on this motion. Times are ``traj``'s own; the last segment ends at ``traj.end``.
+    on this motion. ``velocities``: shape ``(n_steps, J)`` for ``traj`` on its uniform 100 Hz
+    grid (all of ``traj``'s joints; ``joints`` selects from them), instead of the
+    Savitzky-Golay estimate. Times are ``traj``'s own; the last segment ends at ``traj.end``.
     """
     sel = traj.select(list(joints)) if joints is not None else traj
     if sel.n_steps < 2:
         raise ValueError("cannot segment a trajectory of fewer than 2 samples")
-    u, classes, _ = classify(sel, primitives=primitives, velocity_window=velocity_window)
+    vel = None
+    if velocities is not None:
+        vel = np.asarray(velocities, dtype=float)
+        if joints is not None:
+            vel = vel[:, [traj.joint_names.index(j) for j in sel.joint_names]]
+    u, classes, prim, V = classify(
+        sel, primitives=primitives, velocity_window=velocity_window, velocities=vel
+    )
     n = u.n_steps
     starts, vecs = _runs(classes)
     min_len = max(1, int(round(min_duration * CONTROL_HZ)))
     starts, vecs = merge_chatter(starts, vecs, n, min_len)
+    starts, vecs = reclassify(starts, vecs, classes, u.positions, prim)
     segs = []
     ends = [*starts[1:], n - 1]
     for idx, (s, e, v) in enumerate(zip(starts, ends, vecs, strict=True)):

@@ -1,7 +1,8 @@
-"""Seeded joystick-like demonstrations with known control inputs, for tests and benchmarks.
+"""Seeded joystick-like demonstrations with known control inputs, for unit tests.
 
-A stand-in for the simulated experts when a test needs a motion whose every change point is
-known by construction: a sequence of inputs (which joints, which direction, how fast, for how
+A small stand-in for the simulated experts (``baxter_tutor.experts``, which the benchmarks and
+the cohort tests use) when a unit test needs a short motion whose every change point is known
+by construction: a sequence of inputs (which joints, which direction, how fast, for how
 long) separated by pauses; the arm follows each commanded velocity through a first-order lag
 (as a position-controlled arm following a held stick does) and the encoder adds white noise.
 """
@@ -102,26 +103,3 @@ def true_labels(times: np.ndarray, inputs: Sequence[SynthInput]) -> np.ndarray:
         m = (times >= inp.start) & (times < inp.end)
         lab[m] = np.asarray(inp.classes, dtype=np.int8)
     return lab
-
-
-def labelled_demonstration(seed: int = 7) -> tuple[Trajectory, np.ndarray]:
-    """The demonstration shipped as ``learning/data/labelled.csv`` and its labels (n, 7).
-
-    Sixteen inputs over the six task joints, both directions, some two joints at once,
-    w2 never moved; labels from the true inputs; times start at 0.5 s as recorder files do.
-    """
-    rng = np.random.default_rng(seed)
-    traj, inputs = simulate(random_script(rng, 16), seed=seed)
-    labels = true_labels(traj.times, inputs)
-    return traj.shifted(0.5), labels
-
-
-if __name__ == "__main__":  # regenerate the shipped file
-    from pathlib import Path
-
-    from baxter_tutor.learning.calibration import LABELLED_FILE, write_labelled
-
-    LABELLED_FILE.parent.mkdir(parents=True, exist_ok=True)
-    t, lab = labelled_demonstration()
-    write_labelled(LABELLED_FILE, t, lab)
-    print(f"wrote {Path(LABELLED_FILE)}: {t.n_steps} samples")
