@@ -24,7 +24,7 @@ import re
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
 
@@ -502,13 +502,63 @@ def _step_periods(script: ControlScript, hz: int) -> list[int]:
     return bounds
 
 
+@dataclass(frozen=True)
+class CollisionStop:
+    """Where a script run on an arm stopped because its next step would collide.
+
+    ``time`` is the trajectory time (s) of the last safe pose (the last sample kept),
+    ``line`` the script line whose step the arm refused, ``reason`` the arm's sentence
+    (``left hand would touch the torso; stopped``), ``where`` the script's name.
+    """
+
+    time: float
+    line: int
+    reason: str
+    where: str = "<control script>"
+
+    @property
+    def message(self) -> str:
+        return f"{self.where}, line {self.line}: {self.reason}"
+
+    def error(self) -> CollisionError:
+        """The :class:`~baxter_tutor.errors.CollisionError` a strict run raises."""
+        return CollisionError(
+            self.message,
+            hint="change that control input (direction or duration) so the arm "
+            "stays clear of the head and torso",
+        )
+
+
+@overload
 def run_control_script(
     script: ControlScript,
     *,
     arm: ports.Arm | None = None,
     hz: int = CONTROL_HZ,
     t0: float = 0.0,
-) -> tuple[Trajectory, list[InputSpan]]:
+    on_collision: Literal["raise"] = "raise",
+) -> tuple[Trajectory, list[InputSpan]]: ...
+
+
+@overload
+def run_control_script(
+    script: ControlScript,
+    *,
+    arm: ports.Arm | None = None,
+    hz: int = CONTROL_HZ,
+    t0: float = 0.0,
+    on_collision: Literal["stop"],
+) -> tuple[Trajectory, list[InputSpan], CollisionStop | None]: ...
+
+
+def run_control_script(
+    script: ControlScript,
+    *,
+    arm: ports.Arm | None = None,
+    hz: int = CONTROL_HZ,
+    t0: float = 0.0,
+    on_collision: Literal["raise", "stop"] = "raise",
+) -> tuple[Trajectory, list[InputSpan]] | tuple[Trajectory, list[InputSpan], CollisionStop | None]:
     """Integrate the script at ``hz`` into a trajectory of the script's arm.
 
     Each control period applies the line's joint velocities through
@@ -524,10 +574,20 @@ def run_control_script(
         ``(n_steps, 7)`` for ``<arm>_s0`` .. ``<arm>_w2``; gripper ``{arm: 100}`` (open).
     spans : list of InputSpan
         One per control input, in order: its trajectory start and end time.
+    stop : CollisionStop or None
+        Only with ``on_collision="stop"``: where the arm refused a step, or None when the
+        whole script ran.
 
-    Raises :class:`~baxter_tutor.errors.CollisionError` naming the script line when the arm
-    refuses a step because it would collide.
+    When the arm refuses a step because it would collide: with ``on_collision="raise"``
+    (the default) :class:`~baxter_tutor.errors.CollisionError` naming the script line is
+    raised; with ``"stop"`` the run ends there, as a person's demonstration does when the
+    simulator holds the arm: the trajectory holds the samples up to the last safe pose
+    (``n_steps = 1 +`` the periods run before the refused one; 1 when the very first was
+    refused), ``spans`` the inputs up to it (the interrupted one cut at the stop, left out
+    if it had not moved yet), and ``stop`` says where and why.
     """
+    if on_collision not in ("raise", "stop"):
+        raise ValueError(f"on_collision must be 'raise' or 'stop', not {on_collision!r}")
     if hz <= 0:
         raise ValueError("hz must be positive")
     dt = 1.0 / hz
@@ -548,6 +608,7 @@ def run_control_script(
     k = 0
     n_input = 0
     where = script.path or "<control script>"
+    stop: CollisionStop | None = None
     for step, count in zip(script.steps, periods, strict=True):
         v = np.zeros(7)
         if isinstance(step, ControlInput):
@@ -560,15 +621,14 @@ def run_control_script(
             else:
                 result = arm.jog(v)
                 if result.blocked:
-                    raise CollisionError(
-                        f"{where}, line {step.line}: {result.blocked}",
-                        hint="change that control input (direction or duration) so the arm "
-                        "stays clear of the head and torso",
-                    )
+                    stop = CollisionStop(t0 + k * dt, step.line, str(result.blocked), where)
+                    if on_collision == "raise":
+                        raise stop.error()
+                    break
                 q = np.array(result.positions, dtype=float)
             k += 1
             positions[k] = q
-        if isinstance(step, ControlInput):
+        if isinstance(step, ControlInput) and (stop is None or k > begin):
             spans.append(
                 InputSpan(
                     index=n_input,
@@ -580,6 +640,11 @@ def run_control_script(
                 )
             )
             n_input += 1
+        if stop is not None:
+            break
+    if stop is not None:
+        total = k
+        positions = positions[: total + 1]
     times = t0 + np.arange(total + 1) * dt
     traj = Trajectory(
         times=times,
@@ -587,6 +652,8 @@ def run_control_script(
         joint_names=tuple(joint_names(script.arm)),
         grippers={script.arm: np.full(total + 1, 100.0)},
     )
+    if on_collision == "stop":
+        return traj, spans, stop
     return traj, spans
 
 

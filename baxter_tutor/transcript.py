@@ -19,6 +19,12 @@ docs/transcripts.md is the user documentation; the rules in short:
   question. Answers the dialogue does not accept are not bad lines: the robot re-asks.
 - **end of input** before the session is finished: exit code 3 (INCOMPLETE), the session is
   saved and ``baxter-tutor resume NAME`` continues it.
+- **a collision** in an inline-script demonstration (simulator on) is not a bad line: the
+  demonstration stops at the last safe pose, a note says so, and the shortened one is fed to
+  the session, which carries on (``strict_collisions``: exit code 5 instead).
+
+The novice front end (:mod:`baxter_tutor.transcript_novice`) is this runner with its own
+wording, driven by the same :func:`drive_session`.
 
 Front end: may import pybullet (lazily, only when the simulator is on).
 """
@@ -70,6 +76,8 @@ __all__ = [
     "TranscriptItem",
     "TranscriptRunner",
     "auto_session_name",
+    "diag_to",
+    "drive_session",
     "iter_lines",
     "read_items",
     "run",
@@ -297,8 +305,22 @@ class TranscriptRunner:
     messages. ``verbose``: a stderr line per input once it is durably recorded.
     ``voice``: a :class:`~baxter_tutor.voice.Voice` (``--voice``) that speaks the robot's
     lines and, during playback, the label of a known motion; None: silent. Speech never
-    changes what is printed.
+    changes what is printed. ``strict_collisions``: an inline-script demonstration that
+    would collide stops the run (CollisionError, exit 5) instead of being kept up to its
+    last safe pose.
+
+    Subclasses (the novice runner) change the wording through the class attributes and
+    :meth:`_text` / :meth:`speech`.
     """
+
+    #: What a recording is called in "... was given, but the robot asked ...", and the hint.
+    DEMO_GIVEN = "a demonstration"
+    #: ... and in "Baxter (note): the <DEMO_NOUN> stopped at T s (line N): REASON".
+    DEMO_NOUN = "demonstration"
+    DEMO_HINT = (
+        "give 'demo FILE.csv' or a script ... end block only after 'no', when the "
+        "robot says 'Please show me the demonstration?'"
+    )
 
     def __init__(
         self,
@@ -313,6 +335,7 @@ class TranscriptRunner:
         source: str = "<stdin>",
         verbose: bool = False,
         voice: Any = None,
+        strict_collisions: bool = False,
     ) -> None:
         if not (speed > 0 and np.isfinite(speed)):
             raise BaxterTutorError(f"playback speed must be a positive number, got {speed!r}")
@@ -326,6 +349,7 @@ class TranscriptRunner:
         self.source = source
         self.verbose = verbose
         self.voice = voice
+        self.strict_collisions = strict_collisions
         self._request: RequestDemonstration | None = None
         self.consumed = 0  #: inputs fed in this run
 
@@ -435,10 +459,7 @@ class TranscriptRunner:
         if ask is None or ask.awaiting != "demonstration":
             asked = "nothing (the session is finished)" if ask is None else repr(ask.question)
             raise self._bad(
-                item,
-                f"a demonstration was given, but the robot asked {asked}",
-                "give 'demo FILE.csv' or a script ... end block only after 'no', when the "
-                "robot says 'Please show me the demonstration?'",
+                item, f"{self.DEMO_GIVEN} was given, but the robot asked {asked}", self.DEMO_HINT
             )
 
     def _demo_from_file(self, item: TranscriptItem) -> Trajectory:
@@ -486,8 +507,41 @@ class TranscriptRunner:
         if "arm" not in words and script.arm != self.session.side:
             script = dataclasses.replace(script, arm=self.session.side)
         arm = self.sim.arm if self.sim is not None else None
-        traj, _ = run_control_script(script, arm=arm)
+        if self.strict_collisions:
+            traj, _ = run_control_script(script, arm=arm)
+            return traj
+        traj, _, stop = run_control_script(script, arm=arm, on_collision="stop")
+        if stop is not None:
+            if traj.n_steps < 2:  # refused at once: nothing safe to keep
+                raise stop.error()
+            self._demonstration_stopped(stop)
         return traj
+
+    def _demonstration_stopped(self, stop: Any) -> None:
+        """Say that the simulator refused a step of an inline-script demonstration and that
+        what comes before it (up to the last safe pose) is what the session is given."""
+        if self.jsonl:
+            req = self._request
+            self._json(
+                {
+                    "kind": "collision",
+                    "during": "demonstration",
+                    "segment_index": None if req is None else req.segment_index,
+                    "line": stop.line,
+                    "time": stop.time,
+                    "reason": stop.reason,
+                }
+            )
+        else:
+            self._line(
+                f"Baxter (note): the {self.DEMO_NOUN} stopped at {_fmt_t(stop.time)} s "
+                f"(line {stop.line}): {stop.reason}"
+            )
+        self.diag(
+            f"warning: {stop.message}; the {self.DEMO_NOUN} was kept up to the last safe pose "
+            f"({_fmt_t(stop.time)} s), and the lines after it answer about the shortened one "
+            "(--strict-collisions stops the run there instead)"
+        )
 
     def feed(self, item: TranscriptItem) -> list[Effect]:
         """Feed one input to the session (journalled before this returns) and return its
@@ -601,6 +655,7 @@ def run(
     skip_answered: bool = False,
     verbose: bool = False,
     voice: bool = False,
+    strict_collisions: bool = False,
 ) -> int:
     """Run an expert session from transcript ``lines`` (what ``baxter-tutor expert`` and
     ``resume`` do when stdin is not a terminal, or with ``--script``).
@@ -610,8 +665,9 @@ def run(
     ``oracle``: the simulated expert answers instead of ``lines``. ``skip_answered``: the
     transcript is the whole one the session started with; inputs already journalled are
     skipped. ``voice``: speak the robot's lines with espeak-ng (one stderr message and no
-    speech when it is not installed). Returns 0 (finished) or 3 (input ended first; the
-    session is saved). Raises
+    speech when it is not installed). ``strict_collisions``: an inline-script demonstration
+    that would collide stops the run (exit 5) instead of being kept up to its last safe
+    pose. Returns 0 (finished) or 3 (input ended first; the session is saved). Raises
     :class:`BaxterTutorError` subclasses for everything else, after saving what was given.
     """
     from baxter_tutor.session.expert import ExpertSession
@@ -619,11 +675,7 @@ def run(
 
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
-
-    def diag(text: str) -> None:
-        err.write(f"baxter-tutor: {text}\n")
-        err.flush()
-
+    diag = diag_to(err)
     existing = name is not None and SessionFolder(root, name).exists()
     if resume or existing:
         if name is None:
@@ -645,37 +697,94 @@ def run(
         if learned is not None:
             for o in learned.outliers:
                 diag(f"warning: {o.message}")
+    items = None
+    if oracle:
+
+        def items(runner: TranscriptRunner) -> Iterator[TranscriptItem]:
+            return _oracle_items(_make_oracle(session), session, _echo(runner))
+
+    return drive_session(
+        session,
+        TranscriptRunner,
+        lines,
+        items=items,
+        again=f"baxter-tutor resume {session.name}",
+        done=[
+            f"session '{session.name}' finished: hierarchy, learned and semantic motions "
+            f"are in {session.folder.path}"
+        ],
+        out=out,
+        err=err,
+        source=source,
+        skip_answered=skip_answered,
+        voice=voice,
+        jsonl=jsonl,
+        sim=sim,
+        speed=speed,
+        base_dir=base_dir,
+        verbose=verbose,
+        strict_collisions=strict_collisions,
+    )
+
+
+def diag_to(err: IO[str]) -> Callable[[str], None]:
+    """A function writing ``baxter-tutor: TEXT`` lines on ``err`` (flushed)."""
+
+    def diag(text: str) -> None:
+        err.write(f"baxter-tutor: {text}\n")
+        err.flush()
+
+    return diag
+
+
+def drive_session(
+    session: Any,
+    runner_cls: type[TranscriptRunner],
+    lines: Iterable[bytes | str] | IO[bytes] | None,
+    *,
+    again: str,
+    done: Sequence[str],
+    out: IO[str],
+    err: IO[str],
+    source: str = "<stdin>",
+    items: Callable[[TranscriptRunner], Iterator[TranscriptItem]] | None = None,
+    skip_answered: bool = False,
+    voice: bool = False,
+    **runner_kw: Any,
+) -> int:
+    """Run an open ``session`` (expert or novice) as a transcript, then close it.
+
+    Shows the session's warnings, makes a ``runner_cls`` (the other options are its), feeds
+    it the inputs (``items(runner)`` when given, else ``lines`` parsed, with
+    ``skip_answered``), and says on stderr how it ended: a bad line (re-raised after the
+    message), input ended first (``again`` is the command that continues) or finished
+    (the ``done`` lines). Returns ExitCode.OK or ExitCode.INCOMPLETE.
+    """
+    diag = diag_to(err)
     for w in session.warnings:
         diag(f"warning: {w}")
     runner = None
     try:
-        runner = TranscriptRunner(
-            session,
-            out=out,
-            err=err,
-            jsonl=jsonl,
-            sim=sim,
-            speed=speed,
-            base_dir=base_dir,
-            source=source,
-            verbose=verbose,
-            voice=make_voice(voice, err),
+        runner = runner_cls(
+            session, out=out, err=err, source=source, voice=make_voice(voice, err), **runner_kw
         )
-        if oracle:
-            items = _oracle_items(_make_oracle(session), session, _echo(runner))
+        if items is not None:
+            inputs = items(runner)
         else:
-            items = read_items(iter_lines(lines if lines is not None else sys.stdin.buffer), source)
+            inputs = read_items(
+                iter_lines(lines if lines is not None else sys.stdin.buffer), source
+            )
             if skip_answered:
-                items = _skip_answered(items, session, source)
+                inputs = _skip_answered(inputs, session, source)
         try:
-            code = runner.run(items)
+            code = runner.run(inputs)
         except (TranscriptError, CollisionError) as exc:
             line = getattr(exc, "line", None)
             where = f"line {line}" if line is not None else "the bad input"
             diag(
                 f"stopped at {where}; everything before it is saved in session "
                 f"'{session.name}' ({session.n_inputs} inputs). Fix it and continue with "
-                f"`baxter-tutor resume {session.name}`"
+                f"`{again}`"
             )
             raise
         if code == ExitCode.INCOMPLETE:
@@ -685,12 +794,10 @@ def run(
                 f"({session.n_inputs} inputs). The robot is waiting for: "
                 f"{ask.question if ask else '-'}"
             )
-            diag(f"continue with `baxter-tutor resume {session.name}`")
+            diag(f"continue with `{again}`")
         else:
-            diag(
-                f"session '{session.name}' finished: hierarchy, learned and semantic motions "
-                f"are in {session.folder.path}"
-            )
+            for text in done:
+                diag(text)
         return code
     finally:
         if runner is not None:

@@ -21,20 +21,13 @@ from pathlib import Path
 from typing import IO, Any
 
 from baxter_tutor.dialogue.effects import Effect, Play, RequestDemonstration
-from baxter_tutor.errors import (
-    CollisionError,
-    ExitCode,
-    SessionError,
-    TranscriptError,
-)
+from baxter_tutor.errors import SessionError
 from baxter_tutor.transcript import (
     DEFAULT_SPEED,
     TranscriptItem,
     TranscriptRunner,
-    _skip_answered,
-    iter_lines,
-    make_voice,
-    read_items,
+    diag_to,
+    drive_session,
 )
 from baxter_tutor.tutoring.clock import Clock
 from baxter_tutor.tutoring.machine import TutoringError
@@ -52,6 +45,13 @@ def default_novice_name(participant: str) -> str:
 class NoviceTranscriptRunner(TranscriptRunner):
     """:class:`TranscriptRunner` with the novice session's wording for plays and attempts."""
 
+    DEMO_GIVEN = "an attempt"
+    DEMO_NOUN = "attempt"
+    DEMO_HINT = (
+        "give 'demo FILE.csv' or a script ... end block after 'practice' or "
+        "'perform', when the robot is ready to record"
+    )
+
     def _text(self, e: Effect) -> str | None:
         if isinstance(e, Play):
             n = (e.segment_index or 0) + 1
@@ -65,17 +65,6 @@ class NoviceTranscriptRunner(TranscriptRunner):
         if isinstance(e, Play):
             return None
         return super().speech(e)
-
-    def _need_demo_request(self, item: TranscriptItem) -> None:
-        ask = self.session.pending
-        if ask is None or ask.awaiting != "demonstration":
-            asked = "nothing (the session is finished)" if ask is None else repr(ask.question)
-            raise self._bad(
-                item,
-                f"an attempt was given, but the robot asked {asked}",
-                "give 'demo FILE.csv' or a script ... end block after 'practice' or "
-                "'perform', when the robot is ready to record",
-            )
 
     def feed(self, item: TranscriptItem) -> list[Effect]:
         try:
@@ -221,20 +210,18 @@ def run_novice(
     skip_answered: bool = False,
     clock: Clock | None = None,
     min_gap: float | None = None,
+    strict_collisions: bool = False,
 ) -> int:
     """Run a novice session (day 1 or retention) from transcript ``lines``.
 
     Returns 0 (finished) or 3 (input ended first; saved). Raises BaxterTutorError
     subclasses for everything else (TranscriptError naming the line for a bad one), after
-    saving what was given.
+    saving what was given. ``strict_collisions``: an inline-script attempt that would
+    collide stops the run (exit 5) instead of being kept up to its last safe pose.
     """
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
-
-    def diag(text: str) -> None:
-        err.write(f"baxter-tutor: {text}\n")
-        err.flush()
-
+    diag = diag_to(err)
     session = open_or_create(
         name=name,
         expert=expert,
@@ -248,61 +235,34 @@ def run_novice(
         min_gap=min_gap,
         diag=diag,
     )
-    for w in session.warnings:
-        diag(f"warning: {w}")
     again = (
         f"baxter-tutor novice --retention {session.participant}"
         if session.phase == "retention"
         else f"baxter-tutor novice --session {session.name}"
     )
-    runner = None
-    try:
-        runner = NoviceTranscriptRunner(
-            session,
-            out=out,
-            err=err,
-            jsonl=jsonl,
-            sim=sim,
-            speed=speed,
-            base_dir=base_dir,
-            source=source,
-            verbose=verbose,
-            voice=make_voice(voice, err),
+    done = [
+        f"session '{session.name}' finished: scores are in {session.folder.path / 'scores.json'}"
+    ]
+    if session.phase == "day1":
+        done.append(
+            "the retention test (at least two days later): "
+            f"`baxter-tutor novice --retention {session.participant}`"
         )
-        items = read_items(iter_lines(lines if lines is not None else sys.stdin.buffer), source)
-        if skip_answered:
-            items = _skip_answered(items, session, source)
-        try:
-            code = runner.run(items)
-        except (TranscriptError, CollisionError) as exc:
-            line = getattr(exc, "line", None)
-            where = f"line {line}" if line is not None else "the bad input"
-            diag(
-                f"stopped at {where}; everything before it is saved in session "
-                f"'{session.name}' ({session.n_inputs} inputs). Fix it and continue with "
-                f"`{again}`"
-            )
-            raise
-        if code == ExitCode.INCOMPLETE:
-            ask = session.pending
-            diag(
-                f"input ended before the session finished; session '{session.name}' is saved "
-                f"({session.n_inputs} inputs). The robot is waiting for: "
-                f"{ask.question if ask else '-'}"
-            )
-            diag(f"continue with `{again}`")
-        else:
-            diag(
-                f"session '{session.name}' finished: scores are in "
-                f"{session.folder.path / 'scores.json'}"
-            )
-            if session.phase == "day1":
-                diag(
-                    f"the retention test (at least two days later): "
-                    f"`baxter-tutor novice --retention {session.participant}`"
-                )
-        return code
-    finally:
-        if runner is not None:
-            runner.close()
-        session.close()
+    return drive_session(
+        session,
+        NoviceTranscriptRunner,
+        lines,
+        again=again,
+        done=done,
+        out=out,
+        err=err,
+        source=source,
+        skip_answered=skip_answered,
+        voice=voice,
+        jsonl=jsonl,
+        sim=sim,
+        speed=speed,
+        base_dir=base_dir,
+        verbose=verbose,
+        strict_collisions=strict_collisions,
+    )

@@ -296,6 +296,43 @@ def _unknown_answers_reasked(ctx: Ctx, res: subprocess.CompletedProcess) -> None
     assert res.stdout.count("Please answer yes, no or unimportant") >= 2
 
 
+#: What the simulator says, and where, when transcript_collision.in's script hits the torso.
+COLLISION = "inputs/transcript_collision.in, line 4: left hand would touch the torso; stopped"
+#: The last safe pose of that script: 27 control periods after its start.
+COLLISION_T = 0.27
+
+
+def _collision_kept_the_shortened_demonstration(ctx: Ctx, res: subprocess.CompletedProcess) -> None:
+    """The session went on: 'no', the demonstration cut at the last safe pose and the label
+    after it are journalled, and the robot asks about the next segment."""
+    from baxter_tutor.sdk_csv import read_sdk_csv
+
+    recs = [json.loads(x) for x in _journal_lines(ctx)]
+    assert [(r["type"], r.get("text")) for r in recs[4:]] == [
+        ("answer", "no"),
+        ("demonstration", None),
+        ("answer", "wave"),
+    ]
+    assert recs[5]["file"] == "recordings/rec_0002.csv"
+    demo = read_sdk_csv(ctx.s / "recordings" / "rec_0002.csv").arm("left")
+    # the script asks for 4 s; what is kept ends at the last pose the simulator allowed
+    assert demo.n_steps == round(COLLISION_T * 100) + 1
+    assert abs(demo.duration - COLLISION_T) < 1e-9
+    assert demo.positions[-1, 1] < demo.positions[0, 1]  # s1 went down before it stopped
+    lines = res.stdout.splitlines()
+    k = lines.index(
+        f"Baxter (note): the demonstration stopped at {COLLISION_T:.2f} s (line 4): "
+        "left hand would touch the torso; stopped"
+    )
+    assert lines[k + 1] == "Baxter: What is the name of this motion?"
+    assert lines[-1] == "Baxter: Is the motion correct?"
+    meta = json.loads((ctx.s / "meta.json").read_text())
+    assert meta["inputs"] == 7 and meta["pending"]["awaiting"] == "judgement"
+    hier = json.loads((ctx.s / "hierarchy.json").read_text())
+    node = next(n for n in hier["nodes"] if n.get("recording") == "recordings/rec_0002.csv")
+    assert node["source"] == "demonstration" and node["label"] == "wave"
+
+
 def _locked(ctx: Ctx) -> None:
     pass  # the lock is taken by the runner (see _run_case), by a live process
 
@@ -513,13 +550,34 @@ def _cases() -> list[Case]:
         Case(
             "transcript-collision",
             "transcript",
-            "an inline script that drives the arm into the body (simulator on)",
+            "an inline script that drives the arm into the body (simulator on): kept up to "
+            "the last safe pose, the session goes on",
             ("resume", "s", "--script", "inputs/transcript_collision.in"),
-            ExitCode.COLLISION,
+            ExitCode.INCOMPLETE,
             (
-                "inputs/transcript_collision.in, line 4: left hand would touch the torso; stopped",
-                "everything before it is saved",
+                f"warning: {COLLISION}; the demonstration was kept up to the last safe pose "
+                f"({COLLISION_T:.2f} s)",
+                "input ended before the session finished",
             ),
+            session=True,
+            stdout=(f"Baxter (note): the demonstration stopped at {COLLISION_T:.2f} s (line 4)",),
+            changes=(
+                ("sessions/s/journal.jsonl", "grows"),
+                ("sessions/s/meta.json", "meta"),
+                ("sessions/s/hierarchy.json", "derived"),
+                ("sessions/s/semantic.csv", "derived"),
+                ("sessions/s/motions/segment_*.csv", "derived"),
+            ),
+            creates=("sessions/s/recordings/rec_0002.csv",),
+            check=_collision_kept_the_shortened_demonstration,
+        ),
+        Case(
+            "transcript-collision-strict",
+            "transcript",
+            "the same with --strict-collisions: the run stops there",
+            ("resume", "s", "--strict-collisions", "--script", "inputs/transcript_collision.in"),
+            ExitCode.COLLISION,
+            (COLLISION, "everything before it is saved"),
             session=True,
             changes=(
                 ("sessions/s/journal.jsonl", "grows"),
@@ -1041,10 +1099,10 @@ def test_every_corpus_file_is_a_case():
     assert set(CTL_CASES) == {p.name for p in BAD.glob("*.ctl")}
 
 
-def test_collision_leaves_the_session_resumable_at_the_same_question(outcomes, tmp_path):
-    """After exit 5 the 'no' before the script is saved, the demonstration is still asked
-    for, and a fixed demonstration continues the session from there."""
-    o = outcomes["transcript-collision"]
+def test_strict_collision_leaves_the_session_resumable_at_the_same_question(outcomes, tmp_path):
+    """After exit 5 (--strict-collisions) the 'no' before the script is saved, the
+    demonstration is still asked for, and a fixed demonstration continues the session."""
+    o = outcomes["transcript-collision-strict"]
     root = o.ctx.root
     recs = [json.loads(x) for x in (o.ctx.s / "journal.jsonl").read_bytes().splitlines()]
     assert len(recs) == 5 and recs[-1]["text"] == "no"

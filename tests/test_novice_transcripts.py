@@ -37,6 +37,7 @@ def world(tmp_path_factory):
 def _run(world, text, *, at="2025-03-03T09:00:00Z", **kw):
     out, err = io.StringIO(), io.StringIO()
     fixed = parse_time(at)
+    kw.setdefault("sim", False)
     code = run_novice(
         text.splitlines(keepends=True),
         root=world,
@@ -44,7 +45,6 @@ def _run(world, text, *, at="2025-03-03T09:00:00Z", **kw):
         source="t.in",
         out=out,
         err=err,
-        sim=False,
         clock=lambda: fixed,
         **kw,
     )
@@ -251,3 +251,64 @@ def test_real_command_day1_and_retention_spelling(world, tmp_path):
     assert p.returncode == 0, p.stderr
     assert "warning: only 1.00 days" in p.stderr
     assert p.stdout.splitlines()[-1].startswith("Baxter (finished): retention test recorded")
+
+
+# From the start pose (untuck), s1 up with e1 bending drives the hand into the torso after a
+# third of a second; the script asks for 4 s.
+COLLIDING_ATTEMPT = "practice\nscript\ns1+1.5 e1+1.5 4s\nend\n"
+
+
+def test_a_colliding_script_attempt_is_kept_up_to_the_last_safe_pose(world):
+    """Issue 7: the simulator refusing a step leaves the session running; the attempt up to
+    the last safe pose is journalled and scored, and the robot says what happened."""
+    code, out, err = _run(
+        world,
+        COLLIDING_ATTEMPT,
+        expert=EXPERT_NAME,
+        participant="col1",
+        condition="control",
+        proficiency=3,
+        sim=True,
+    )
+    assert code == 3, err
+    lines = out.splitlines()
+    stopped = re.compile(
+        r"Baxter \(note\): the attempt stopped at (\d+\.\d\d) s \(line 3\): "
+        r"left hand would touch the torso; stopped"
+    )
+    k = next(i for i, ln in enumerate(lines) if stopped.fullmatch(ln))
+    t = float(stopped.fullmatch(lines[k]).group(1))
+    assert 0.0 < t < 1.0
+    assert lines[k - 1] == "Baxter (ready to record your attempt, from the start pose)"
+    assert lines[k + 1].startswith("Baxter (note): practice 1: ")
+    assert "t.in, line 3: left hand would touch the torso" in err and "--strict-collisions" in err
+    folder = world / "novice-col1"
+    recs = [json.loads(x) for x in (folder / "journal.jsonl").read_text().splitlines()]
+    assert [(r["type"], r.get("text")) for r in recs] == [
+        ("answer", "practice"),
+        ("demonstration", None),
+    ]
+    rows = (folder / recs[1]["file"]).read_text().splitlines()
+    assert len(rows) == 1 + round(t * 100) + 1  # header + the samples up to the stop
+    scores = json.loads((folder / "scores.json").read_text())
+    assert [a["file"] for a in scores["practice"]] == [recs[1]["file"]]
+    assert not scores["finished"]
+
+
+def test_strict_collisions_stop_a_novice_run(world):
+    from baxter_tutor.errors import CollisionError, ExitCode
+
+    with pytest.raises(CollisionError) as info:
+        _run(
+            world,
+            COLLIDING_ATTEMPT,
+            expert=EXPERT_NAME,
+            participant="col2",
+            condition="control",
+            proficiency=3,
+            sim=True,
+            strict_collisions=True,
+        )
+    assert info.value.exit_code == ExitCode.COLLISION
+    recs = (world / "novice-col2" / "journal.jsonl").read_text().splitlines()
+    assert [json.loads(r)["text"] for r in recs] == ["practice"]

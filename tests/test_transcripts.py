@@ -15,6 +15,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -25,8 +26,9 @@ import pytest
 from baxter_tutor import transcript
 from baxter_tutor.control_script import load_control_script, run_control_script
 from baxter_tutor.dialogue import Q_CORRECT, Q_DEMO, Q_NAME
-from baxter_tutor.errors import ExitCode, SessionError, TranscriptError
+from baxter_tutor.errors import CollisionError, ExitCode, SessionError, TranscriptError
 from baxter_tutor.joints import SHORT_NAMES
+from baxter_tutor.sdk_csv import read_sdk_csv
 from baxter_tutor.session import Journal, SessionFolder
 from baxter_tutor.session.expert import ExpertSession, StoredSegment
 from baxter_tutor.trajectory import Trajectory
@@ -96,7 +98,7 @@ class Run:
             code = transcript.run(
                 lines, name=self.name, resume=True, root=self.root, out=out, err=err, **kw
             )
-        except (TranscriptError, SessionError) as exc:
+        except (TranscriptError, SessionError, CollisionError) as exc:
             error = exc
         self.out, self.err, self.error = out.getvalue(), err.getvalue(), error
         return code
@@ -319,6 +321,64 @@ def test_script_demonstration_keeps_transcript_line_numbers(run):
     lines = [b"# c\n", b"no\n", b"script\n", b"s1+ 1s\n", b"e1+ 4000s\n", b"end\n"]
     assert run(lines) is None
     assert run.error.line == 5 and "inline control script" in str(run.error)
+
+
+# ------------------------------------------------------------------- collisions (issue 7)
+# From the fixture's first demonstration pose, s1 up with e1 bending drives the hand into the
+# torso after a third of a second; the script asks for 4 s.
+COLLIDING = [b"no\n", b"script\n", b"s1+1.5 e1+1.5 4s\n", b"end\n", b"lift\n"]
+_STOPPED = re.compile(
+    r"Baxter \(note\): the demonstration stopped at (\d+\.\d\d) s \(line 3\): "
+    r"left hand would touch the torso; stopped"
+)
+
+
+def test_a_colliding_script_demonstration_is_kept_up_to_the_last_safe_pose(run):
+    """The simulator refusing a step does not stop the session: the note says where, the
+    demonstration up to the last safe pose is journalled and named, and the dialogue goes on."""
+    assert run(COLLIDING, sim=True) == ExitCode.INCOMPLETE
+    lines = run.out.splitlines()
+    k = next(i for i, ln in enumerate(lines) if _STOPPED.fullmatch(ln))
+    t = float(_STOPPED.fullmatch(lines[k]).group(1))
+    assert 0.0 < t < 1.0
+    assert lines[k - 1].startswith("Baxter (ready to record a demonstration")
+    assert lines[k + 1] == f"Baxter: {Q_NAME}"
+    assert lines[-1] == f"Baxter: {Q_CORRECT}"
+    assert "line 3: left hand would touch the torso" in run.err
+    assert "--strict-collisions" in run.err
+    recs = run.records()
+    assert [r["type"] for r in recs] == ["answer", "demonstration", "answer"]
+    demo = read_sdk_csv(run.root / run.name / recs[1]["file"]).arm("left")
+    assert demo.duration == pytest.approx(t, abs=0.005) and demo.n_steps == round(t * 100) + 1
+    with run.session() as s:
+        node = s.hierarchy.node(s.hierarchy.find_label("lift"))
+        assert node["source"] == "demonstration" and node["recording"] == recs[1]["file"]
+        assert node["duration"] == pytest.approx(demo.duration)
+        assert s.pending.question == Q_CORRECT and s.n_inputs == 3
+
+
+def test_a_colliding_script_demonstration_in_jsonl(run):
+    assert run(COLLIDING, sim=True, jsonl=True) == ExitCode.INCOMPLETE
+    events = [json.loads(ln) for ln in run.out.splitlines()]
+    k = next(i for i, e in enumerate(events) if e["kind"] == "collision")
+    hit = events[k]
+    assert hit["during"] == "demonstration" and hit["line"] == 3
+    assert hit["reason"] == "left hand would touch the torso; stopped" and 0 < hit["time"] < 1
+    assert hit["segment_index"] == events[k - 1]["segment_index"]  # the request it answers
+    assert events[k - 1]["kind"] == "request_demonstration"
+    assert events[k + 1]["kind"] == "ask" and events[k + 1]["question"] == Q_NAME
+
+
+def test_strict_collisions_stop_the_run_with_nothing_of_the_demonstration_saved(run):
+    assert run(COLLIDING, sim=True, strict_collisions=True) is None
+    assert isinstance(run.error, CollisionError)
+    assert run.error.exit_code == ExitCode.COLLISION
+    assert "line 3: left hand would touch the torso" in str(run.error)
+    assert "everything before it is saved" in run.err
+    assert [r["text"] for r in run.records()] == ["no"]
+    assert "stopped" not in run.out  # no note: the run stopped instead
+    with run.session() as s:
+        assert s.pending.question == Q_DEMO
 
 
 def test_label_prompt_names_and_part_rules_in_transcript(run):

@@ -19,55 +19,104 @@ import click
 from baxter_tutor.cli import main
 from baxter_tutor.errors import ExitCode, InputFileError, SessionError
 
-_SESSIONS_DIR = click.option(
+# ----------------------------------------------------------------------------- options
+# Shared by the transcript commands here and in cli/tutor.py (each keeps its own help words
+# where they say something different).
+SESSIONS_DIR = click.option(
     "--sessions-dir",
     type=click.Path(file_okay=False, path_type=Path),
     default=None,
     help="Folder of saved sessions (default: $BAXTER_TUTOR_SESSIONS or ./sessions).",
 )
+_SESSIONS_DIR = SESSIONS_DIR
+JSONL = click.option("--jsonl", is_flag=True, help="Print one JSON object per event.")
+NO_SIM = click.option("--no-sim", is_flag=True, help="Do not simulate the arm.")
+SKIP_ANSWERED = click.option(
+    "--skip-answered",
+    is_flag=True,
+    help="The transcript is the whole one the session started with: skip the inputs "
+    "already saved (each is checked against the journal).",
+)
+STRICT_COLLISIONS = click.option(
+    "--strict-collisions",
+    is_flag=True,
+    help="Stop the run (exit code 5) when an inline-script demonstration would make the "
+    "simulated arm collide, instead of keeping it up to the last safe pose.",
+)
+
+
+def script_option(help: str) -> Any:
+    return click.option(
+        "--script",
+        "script",
+        type=click.Path(dir_okay=False, path_type=Path),
+        default=None,
+        help=help,
+    )
+
+
+def speed_option(help: str) -> Any:
+    return click.option("--speed", type=float, default=None, help=help)
+
+
+def verbose_option(help: str) -> Any:
+    return click.option("-v", "--verbose", is_flag=True, help=help)
+
+
+def voice_option(help: str) -> Any:
+    return click.option("--voice", is_flag=True, help=help)
+
+
+def apply_options(f: Any, options: list[Any]) -> Any:
+    """Decorate ``f`` with ``options``, the first shown first in --help."""
+    for opt in reversed(options):
+        f = opt(f)
+    return f
 
 
 def _transcript_options(f: Any) -> Any:
-    for opt in reversed(
+    return apply_options(
+        f,
         [
-            click.option(
-                "--script",
-                "script",
-                type=click.Path(dir_okay=False, path_type=Path),
-                default=None,
-                help="Read the answers from this transcript file instead of stdin.",
-            ),
-            click.option("--jsonl", is_flag=True, help="Print one JSON object per event."),
+            script_option("Read the answers from this transcript file instead of stdin."),
+            JSONL,
             click.option(
                 "--oracle",
                 is_flag=True,
                 help="Let the simulated expert answer (from the bundled gold standard).",
             ),
-            _SESSIONS_DIR,
-            click.option(
-                "--speed",
-                type=float,
-                default=None,
-                help="Playback speed of the simulated segments (default 4 in transcript mode).",
+            SESSIONS_DIR,
+            speed_option(
+                "Playback speed of the simulated segments (default 4 in transcript mode)."
             ),
-            click.option("--no-sim", is_flag=True, help="Do not simulate the arm."),
-            click.option(
-                "-v",
-                "--verbose",
-                is_flag=True,
-                help="A line on stderr for every input once it is saved.",
-            ),
-            click.option(
-                "--voice",
-                is_flag=True,
-                help="Speak the robot's lines with espeak-ng (if installed).",
-            ),
-        ]
-    ):
-        f = opt(f)
-    return f
+            NO_SIM,
+            verbose_option("A line on stderr for every input once it is saved."),
+            voice_option("Speak the robot's lines with espeak-ng (if installed)."),
+            STRICT_COLLISIONS,
+        ],
+    )
 
 
+def run_transcript_file(
+    run: Any, script: Path | None, speed: float | None, terminal_note: str | None = None, **kw: Any
+) -> int:
+    """``run(lines, **kw)`` (``transcript.run`` or ``run_novice``) on ``--script FILE`` (its
+    folder is where ``demo`` paths are taken from) or stdin, at ``--speed`` (default 4).
+    ``terminal_note`` goes to stderr first when the inputs come from a terminal."""
+    from baxter_tutor import transcript
+
+    if speed is not None and speed <= 0:
+        raise click.BadParameter("must be positive", param_hint="--speed")
+    kw["speed"] = transcript.DEFAULT_SPEED if speed is None else speed
+    if script is not None:
+        with transcript.read_transcript_file(script) as fh:
+            return run(fh, source=str(script), base_dir=script.parent, **kw)
+    if terminal_note is not None and sys.stdin.isatty():
+        click.echo(terminal_note, err=True)
+    return run(None, **kw)
+
+
+# ----------------------------------------------------------------------------- commands
 _TERMINAL_NOTE = "baxter-tutor: transcript mode on the terminal: type one answer per line"
 
 
@@ -98,18 +147,33 @@ def _demos_from(paths: tuple[Path, ...]) -> tuple[list[Any] | None, list[str] | 
     return [read_sdk_csv(f) for f in files], [f.stem for f in files]
 
 
-def _run_transcript(**kwargs: Any) -> int:
+def _run_transcript(
+    hook_name: str,
+    hook_kw: dict[str, Any],
+    *,
+    script: Path | None,
+    oracle: bool,
+    speed: float | None,
+    no_sim: bool,
+    sessions_dir: Path | None,
+    **kw: Any,
+) -> None:
+    """Hand a terminal over to the app's hook ``hook_name`` when it offers one; otherwise
+    (or for a script, the oracle, a pipe) run the session as a transcript with the
+    transcript options (``kw``: jsonl, verbose, voice, strict_collisions, and the command's
+    own). Exits."""
+    if script is None and not oracle and sys.stdin.isatty():
+        hook = _app_hook(hook_name)
+        if hook is not None:
+            sys.exit(int(hook(**hook_kw) or 0))
+        click.echo(_TERMINAL_NOTE, err=True)
     from baxter_tutor import transcript
 
-    script: Path | None = kwargs.pop("script")
-    speed = kwargs.pop("speed")
-    if speed is not None and speed <= 0:
-        raise click.BadParameter("must be positive", param_hint="--speed")
-    kwargs["speed"] = transcript.DEFAULT_SPEED if speed is None else speed
-    if script is not None:
-        with transcript.read_transcript_file(script) as fh:
-            return transcript.run(fh, source=str(script), base_dir=script.parent, **kwargs)
-    return transcript.run(None, **kwargs)
+    sys.exit(
+        run_transcript_file(
+            transcript.run, script, speed, oracle=oracle, sim=not no_sim, root=sessions_dir, **kw
+        )
+    )
 
 
 @main.command("expert")
@@ -136,14 +200,7 @@ def expert(
     task: str,
     parts: str,
     arm: str,
-    script: Path | None,
-    jsonl: bool,
-    oracle: bool,
-    sessions_dir: Path | None,
-    speed: float | None,
-    no_sim: bool,
-    verbose: bool,
-    voice: bool = False,
+    **options: Any,
 ) -> None:
     """Run an expert session: the robot learns from the demonstrations, then asks about
     each segment of the learned motion.
@@ -159,94 +216,48 @@ def expert(
 
         validate_session_name(name)
     trajs, names = _demos_from(demos)
-    if script is None and not oracle and sys.stdin.isatty():
-        hook = _app_hook("expert_in_app")
-        if hook is not None:
-            sys.exit(
-                int(
-                    hook(
-                        name=name,
-                        sessions_dir=sessions_dir,
-                        demos=trajs,
-                        task=task,
-                        parts=part_list,
-                        arm=arm,
-                    )
-                    or 0
-                )
-            )
-        click.echo(
-            "baxter-tutor: transcript mode on the terminal: type one answer per line", err=True
-        )
-    code = _run_transcript(
+    _run_transcript(
+        "expert_in_app",
+        dict(
+            name=name,
+            sessions_dir=options["sessions_dir"],
+            demos=trajs,
+            task=task,
+            parts=part_list,
+            arm=arm,
+        ),
         name=name,
         demos=trajs,
         demo_names=names,
         task=task,
         parts=part_list,
         arm=arm,
-        root=sessions_dir,
-        script=script,
-        jsonl=jsonl,
-        oracle=oracle,
-        speed=speed,
-        sim=not no_sim,
-        verbose=verbose,
-        voice=voice,
+        **options,
     )
-    sys.exit(code)
 
 
 @main.command("resume")
 @click.argument("name")
-@click.option(
-    "--skip-answered",
-    is_flag=True,
-    help="The transcript is the whole one the session started with: skip the inputs "
-    "already saved (each is checked against the journal).",
-)
+@SKIP_ANSWERED
 @_transcript_options
-def resume(
-    name: str,
-    skip_answered: bool,
-    script: Path | None,
-    jsonl: bool,
-    oracle: bool,
-    sessions_dir: Path | None,
-    speed: float | None,
-    no_sim: bool,
-    verbose: bool,
-    voice: bool = False,
-) -> None:
+def resume(name: str, skip_answered: bool, **options: Any) -> None:
     """Continue a saved session at its pending question."""
     from baxter_tutor.session.folder import SessionFolder
 
+    sessions_dir = options["sessions_dir"]
     folder = SessionFolder(sessions_dir, name)  # refuses a name that is not a plain name
     if not folder.path.is_dir():
         folder.open()  # SessionNotFound with the known names
     # (not open() on an existing session: it would remove the temp files of a killed writer
     # before the session reports them in its warnings)
-    if script is None and not oracle and sys.stdin.isatty():
-        hook = _app_hook("resume_in_app")
-        if hook is not None:
-            sys.exit(int(hook(name=name, sessions_dir=sessions_dir) or 0))
-        click.echo(
-            "baxter-tutor: transcript mode on the terminal: type one answer per line", err=True
-        )
-    code = _run_transcript(
+    _run_transcript(
+        "resume_in_app",
+        dict(name=name, sessions_dir=sessions_dir),
         name=name,
         resume=True,
-        root=sessions_dir,
-        script=script,
-        jsonl=jsonl,
-        oracle=oracle,
-        speed=speed,
-        sim=not no_sim,
-        verbose=verbose,
         skip_answered=skip_answered,
-        voice=voice,
+        **options,
     )
-    sys.exit(code)
 
 
 def _saved_hierarchy(name: str, sessions_dir: Path | None) -> tuple[Any, Any]:

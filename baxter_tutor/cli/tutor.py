@@ -16,14 +16,20 @@ from typing import Any
 import click
 
 from baxter_tutor.cli import main
-from baxter_tutor.cli.experiment import experiment
-
-_SESSIONS_DIR = click.option(
-    "--sessions-dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Folder of saved sessions (default: $BAXTER_TUTOR_SESSIONS or ./sessions).",
+from baxter_tutor.cli.dialogue import (
+    JSONL,
+    NO_SIM,
+    SESSIONS_DIR,
+    SKIP_ANSWERED,
+    STRICT_COLLISIONS,
+    apply_options,
+    run_transcript_file,
+    script_option,
+    speed_option,
+    verbose_option,
+    voice_option,
 )
+from baxter_tutor.cli.experiment import experiment
 
 
 def _clock(now: str | None) -> Any:
@@ -36,27 +42,21 @@ def _clock(now: str | None) -> Any:
 
 
 def _run_novice(script: Path | None, **kwargs: Any) -> int:
-    from baxter_tutor import transcript
     from baxter_tutor.transcript_novice import run_novice
 
-    speed = kwargs.pop("speed")
-    if speed is not None and speed <= 0:
-        raise click.BadParameter("must be positive", param_hint="--speed")
-    kwargs["speed"] = transcript.DEFAULT_SPEED if speed is None else speed
-    if script is not None:
-        with transcript.read_transcript_file(script) as fh:
-            return run_novice(fh, source=str(script), base_dir=script.parent, **kwargs)
-    if sys.stdin.isatty():
-        click.echo(
-            "baxter-tutor: transcript mode on the terminal: type one command per line "
-            "(help lists them)",
-            err=True,
-        )
-    return run_novice(None, **kwargs)
+    return run_transcript_file(
+        run_novice,
+        script,
+        kwargs.pop("speed"),
+        "baxter-tutor: transcript mode on the terminal: type one command per line "
+        "(help lists them)",
+        **kwargs,
+    )
 
 
 def _novice_options(f: Any) -> Any:
-    for opt in reversed(
+    return apply_options(
+        f,
         [
             click.option(
                 "--from",
@@ -105,38 +105,23 @@ def _novice_options(f: Any) -> Any:
                 help="Warn when the retention test comes sooner than this (default 2, or "
                 "$BAXTER_TUTOR_MIN_GAP_DAYS).",
             ),
-            click.option(
-                "--script",
-                type=click.Path(dir_okay=False, path_type=Path),
-                default=None,
-                help="Read the inputs from this transcript file instead of stdin.",
-            ),
-            click.option("--jsonl", is_flag=True, help="Print one JSON object per event."),
-            click.option(
-                "--voice",
-                is_flag=True,
-                help="Speak the robot's lines and the labels with espeak-ng (if installed).",
-            ),
-            _SESSIONS_DIR,
-            click.option("--speed", type=float, default=None, help="Playback speed (default 4)."),
-            click.option("--no-sim", is_flag=True, help="Do not simulate the arm."),
-            click.option(
-                "--skip-answered",
-                is_flag=True,
-                help="The transcript is the whole one the session started with: skip the "
-                "inputs already saved (each is checked against the journal).",
-            ),
-            click.option("-v", "--verbose", is_flag=True, help="A stderr line per saved input."),
+            script_option("Read the inputs from this transcript file instead of stdin."),
+            JSONL,
+            voice_option("Speak the robot's lines and the labels with espeak-ng (if installed)."),
+            SESSIONS_DIR,
+            speed_option("Playback speed (default 4)."),
+            NO_SIM,
+            SKIP_ANSWERED,
+            verbose_option("A stderr line per saved input."),
+            STRICT_COLLISIONS,
             click.option(
                 "--now",
                 default=None,
                 hidden=True,
                 help="Tests and simulations only: take this ISO time as the clock.",
             ),
-        ]
-    ):
-        f = opt(f)
-    return f
+        ],
+    )
 
 
 def _novice(retention_only: bool, **kw: Any) -> None:
@@ -160,6 +145,7 @@ def _novice(retention_only: bool, **kw: Any) -> None:
         skip_answered=kw["skip_answered"],
         clock=_clock(kw["now"]),
         min_gap=kw["min_gap"],
+        strict_collisions=kw["strict_collisions"],
     )
     sys.exit(code)
 

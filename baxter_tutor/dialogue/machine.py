@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Literal, Protocol
+from typing import Any, ClassVar, Literal, Protocol
 
 import numpy as np
 
@@ -111,12 +111,68 @@ class _Input:
     file: str | None = None
 
 
+class QuestionMachine:
+    """What the expert dialogue and the novice tutoring share: a ``_stage`` (``"new"``
+    before :meth:`start`, ``"finished"`` at the end) and one pending question ``_pending``.
+
+    Subclasses name their error type and the two sentences :meth:`_need_question` raises.
+    """
+
+    ERROR: ClassVar[type[SessionError]] = SessionError
+    NOT_STARTED: ClassVar[str] = "the conversation has not started"
+    FINISHED: ClassVar[str] = "the conversation is finished"
+    _stage: str
+    _pending: Ask | None
+
+    @property
+    def pending(self) -> Ask | None:
+        """The question waiting for an answer (``None`` before start and when finished)."""
+        return self._pending
+
+    @property
+    def awaiting(self) -> str | None:
+        """What the pending question waits for (its ``awaiting``), or ``None``."""
+        return None if self._pending is None else self._pending.awaiting
+
+    @property
+    def finished(self) -> bool:
+        return self._stage == "finished"
+
+    @property
+    def started(self) -> bool:
+        return self._stage != "new"
+
+    def _need_question(self) -> None:
+        if self._stage == "new":
+            raise self.ERROR(self.NOT_STARTED, hint="call start() first")
+        if self._stage == "finished":
+            raise self.ERROR(self.FINISHED)
+
+
+def check_recording(
+    traj: Trajectory,
+    wanted: Sequence[str],
+    *,
+    noun: str,
+    hint: str,
+    error: type[SessionError],
+) -> None:
+    """Refuse a recording (``noun``: "demonstration", "attempt") that lacks any joint of
+    ``wanted`` (``hint`` says how to record it) or has fewer than 2 samples over a positive
+    time, raising ``error``: what every machine and session checks before taking one."""
+    missing = [n for n in wanted if n not in traj.joint_names]
+    if missing:
+        raise error(f"the {noun} lacks the joints {missing}", hint=hint)
+    if traj.n_steps < 2 or traj.duration <= 0:
+        raise error(f"the {noun} needs at least 2 samples over a positive time")
+
+
 def trajectory_file_for(segment_index: int) -> str:
     """The session-relative CSV name of a kept subtask's trajectory."""
     return f"motions/segment_{segment_index:03d}.csv"
 
 
-class ExpertDialogue:
+class ExpertDialogue(QuestionMachine):
     """Query-driven learning over the segments of one learned motion.
 
     Parameters
@@ -132,6 +188,10 @@ class ExpertDialogue:
     still_threshold : float
         Segments in which no joint moves and that are shorter than this (s) are skipped.
     """
+
+    ERROR = DialogueError
+    NOT_STARTED = "the dialogue has not started"
+    FINISHED = "the dialogue is finished; no question is waiting"
 
     def __init__(
         self,
@@ -191,24 +251,8 @@ class ExpertDialogue:
         self._inputs: list[_Input] = []
         self._history: list[dict[str, Any]] = []
 
-    @property
-    def pending(self) -> Ask | None:
-        """The question waiting for an answer (``None`` before start and when finished)."""
-        return self._pending
-
-    @property
-    def awaiting(self) -> str | None:
-        """``"judgement"``, ``"label"``, ``"demonstration"`` or ``None``."""
-        return None if self._pending is None else self._pending.awaiting
-
-    @property
-    def finished(self) -> bool:
-        return self._stage == "finished"
-
-    @property
-    def started(self) -> bool:
-        return self._stage != "new"
-
+    # pending, awaiting (``"judgement"``, ``"label"``, ``"demonstration"`` or None),
+    # finished, started: QuestionMachine.
     @property
     def hierarchy(self) -> SemanticHierarchy:
         """The hierarchy built so far (live object: read it, do not edit it)."""
@@ -294,14 +338,13 @@ class ExpertDialogue:
                 f"no demonstration was asked for: the robot is waiting for a {self._stage}",
                 hint=f"answer the question: {self._pending.question}",
             )
-        missing = [n for n in self._names if n not in traj.joint_names]
-        if missing:
-            raise DialogueError(
-                f"the demonstration lacks the joints {missing}",
-                hint="record it with the same arm as the learned motion",
-            )
-        if traj.n_steps < 2 or traj.duration <= 0:
-            raise DialogueError("the demonstration needs at least 2 samples over a positive time")
+        check_recording(
+            traj,
+            self._names,
+            noun="demonstration",
+            hint="record it with the same arm as the learned motion",
+            error=DialogueError,
+        )
         self._inputs.append(_Input("demonstration", trajectory=traj, file=file))
         self._history.append(
             {
@@ -351,12 +394,6 @@ class ExpertDialogue:
         return out
 
     # ------------------------------------------------------------------ handlers
-    def _need_question(self) -> None:
-        if self._stage == "new":
-            raise DialogueError("the dialogue has not started", hint="call start() first")
-        if self._stage == "finished":
-            raise DialogueError("the dialogue is finished; no question is waiting")
-
     def _on_judgement(self, text: str) -> list[Effect]:
         ans = parse_answer(text, self._parts)
         seg = self._segments[self._pos]
@@ -646,6 +683,8 @@ __all__ = [
     "TRANSITION_SPEED_FRACTION",
     "DialogueError",
     "ExpertDialogue",
+    "QuestionMachine",
+    "check_recording",
     "SegmentLike",
     "trajectory_file_for",
 ]

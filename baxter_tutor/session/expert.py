@@ -28,11 +28,20 @@ from typing import Any
 
 from baxter_tutor.dialogue.effects import Effect, Note, Save
 from baxter_tutor.dialogue.machine import DEFAULT_STILL_THRESHOLD, DialogueError, ExpertDialogue
-from baxter_tutor.errors import BaxterTutorError, SessionError, SessionFileError
+from baxter_tutor.errors import BaxterTutorError, SessionFileError
 from baxter_tutor.sdk_csv import read_sdk_csv_text, sdk_csv_text
 from baxter_tutor.session.atomic import load_json
+from baxter_tutor.session.base import (
+    STATE_ASKING,
+    STATE_DEMONSTRATION,
+    STATE_FINISHED,
+    SessionBase,
+    create_locked,
+    new_session_folder,
+)
+from baxter_tutor.session.base import pending_json as _pending_json
+from baxter_tutor.session.base import state_of as _state_of
 from baxter_tutor.session.folder import SessionFolder
-from baxter_tutor.session.journal import Journal
 from baxter_tutor.session.lock import SessionLock
 from baxter_tutor.trajectory import Trajectory
 
@@ -48,10 +57,6 @@ __all__ = [
 
 #: Journal record types of an expert session.
 JOURNAL_TYPES = ("answer", "demonstration", "undo")
-#: meta.json ``state`` values.
-STATE_ASKING = "asking"
-STATE_DEMONSTRATION = "awaiting_demonstration"
-STATE_FINISHED = "finished"
 #: ``schema_version`` of segments.json.
 SEGMENTS_SCHEMA_VERSION = 1
 MOTIONS_DIR = "motions"
@@ -166,15 +171,7 @@ def _parse_segments(doc: Any, path: Path) -> tuple[str, list[StoredSegment]]:
     return side, out
 
 
-def _state_of(dialogue: ExpertDialogue) -> str:
-    if dialogue.finished:
-        return STATE_FINISHED
-    if dialogue.awaiting == "demonstration":
-        return STATE_DEMONSTRATION
-    return STATE_ASKING
-
-
-class ExpertSession:
+class ExpertSession(SessionBase):
     """One expert session: a locked session folder plus the dialogue rebuilt from its journal.
 
     Make one with :meth:`create` (learns from demonstrations and saves everything) or
@@ -192,6 +189,18 @@ class ExpertSession:
     ``None`` on a reopened one).
     """
 
+    KIND = "expert"
+    KIND_PHRASE = "an expert one"
+    JOURNAL_TYPES = JOURNAL_TYPES
+    ERROR = DialogueError
+    NOUN = "demonstration"
+    FINISHED_ANSWER = ExpertDialogue.FINISHED
+    FINISHED_RECORDING = "the dialogue is finished"
+    ARM_HINT_TAIL = ", as the learned motion"
+    REPLAY_FINISHED = "the dialogue had finished"
+    REPLAY_FINISHED_HINT = "the journal does not belong to this learned motion, or was edited"
+    REPLAY_MISMATCH_HINT = REPLAY_FINISHED_HINT
+
     def __init__(
         self,
         folder: SessionFolder,
@@ -203,20 +212,12 @@ class ExpertSession:
         learned: Any = None,
         warnings: Sequence[str] = (),
     ) -> None:
-        self.folder = folder
-        self.name = folder.name
+        super().__init__(folder, lock, dialogue, side, start_effects, warnings)
         self.dialogue = dialogue
-        self.side = side
         self.learned = learned
-        self.warnings: list[str] = list(warnings)
-        self._lock = lock
-        self._journal = folder.journal(JOURNAL_TYPES)
-        self._start_effects = start_effects
-        self._started = False
         self._written: dict[str, str] = {}  # relative file -> sha256 of what we last wrote
         self._written_traj: dict[str, Trajectory] = {}  # motions/ file -> trajectory written
         self._meta_state: str | None = None
-        self._n_records = 0
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -241,12 +242,7 @@ class ExpertSession:
         LearningError if the demonstrations cannot be learned from, DialogueError for a bad
         task or parts.
         """
-        folder = SessionFolder(root, name)
-        if folder.exists():
-            raise SessionError(
-                f"session '{folder.name}' already exists in {folder.root}",
-                hint=f"choose another name, or continue it with `baxter-tutor resume {name}`",
-            )
+        new_session_folder(root, name, f"baxter-tutor resume {name}")  # before learning
         if demos is None:
             from baxter_tutor.data import default_demos
 
@@ -302,12 +298,7 @@ class ExpertSession:
         learned motion independent of the pipeline. ``learned_info`` goes to meta.json's
         ``learned``; ``demos`` are saved under demos/.
         """
-        folder = SessionFolder(root, name)
-        if folder.exists():
-            raise SessionError(
-                f"session '{folder.name}' already exists in {folder.root}",
-                hint=f"choose another name, or continue it with `baxter-tutor resume {name}`",
-            )
+        folder = new_session_folder(root, name, f"baxter-tutor resume {name}")
         learned_text = sdk_csv_text(learned.arm(arm))
         stored = [StoredSegment.from_segment(s) for s in segments]
         seg_doc = _segments_doc(stored, arm)
@@ -345,9 +336,7 @@ class ExpertSession:
             "inputs": 0,
             "pending": _pending_json(dialogue),
         }
-        folder.create("expert", meta, files=files)
-        lock = folder.lock()
-        lock.acquire()
+        lock = create_locked(folder, "expert", meta, files)
         session = cls(folder, lock, dialogue, arm, start_effects)
         session._meta_state = meta["state"]
         return session
@@ -362,34 +351,20 @@ class ExpertSession:
         derived files. A journal that does not fit the learned motion (hand-edited, or from
         another session) raises SessionFileError naming the line.
         """
-        folder = SessionFolder(root, name).open()
-        meta = folder.read_meta()
-        if meta.get("kind") != "expert":
-            raise SessionError(
-                f"session '{folder.name}' is a {meta.get('kind')} session, not an expert one",
-                hint="open it with the command for its kind",
-            )
-        lock = folder.lock()
-        lock.acquire()
-        try:
-            warnings: list[str] = []
-            if lock.warning:
-                warnings.append(lock.warning)
-            if folder.removed_temps:
-                warnings.append(
-                    f"removed {len(folder.removed_temps)} unfinished temporary file(s) left by "
-                    "a process that was stopped while writing"
-                )
-            dialogue, side, start_effects = cls._build_dialogue(folder, meta)
-            result = Journal.read(folder.journal_path, types=JOURNAL_TYPES)
-            warnings.extend(f"journal.jsonl, {p}" for p in result.problems)
-            session = cls(folder, lock, dialogue, side, start_effects, warnings=warnings)
-            session._replay(result.records)
-            session._meta_state = meta.get("state")
-            session._persist(force=True)
-        except BaseException:
-            lock.release()
-            raise
+        return cls._open(name, root)
+
+    @classmethod
+    def _rebuild(
+        cls,
+        folder: SessionFolder,
+        lock: SessionLock,
+        meta: dict[str, Any],
+        warnings: list[str],
+        **kw: Any,
+    ) -> ExpertSession:
+        dialogue, side, start_effects = cls._build_dialogue(folder, meta)
+        session = cls(folder, lock, dialogue, side, start_effects, warnings=warnings)
+        session._meta_state = meta.get("state")
         return session
 
     @staticmethod
@@ -430,158 +405,17 @@ class ExpertSession:
             raise SessionFileError(folder.segments_path, exc.message) from None
         return dialogue, side, dialogue.start()
 
-    def _replay(self, records: list[dict[str, Any]]) -> None:
-        path = self.folder.journal_path
-        for rec in records:
-            line = int(rec["seq"])
-            kind = rec["type"]
-            pending = self.dialogue.pending
-            qid = rec.get("question_id")
-            if kind in ("answer", "demonstration"):
-                if pending is None:
-                    raise SessionFileError(
-                        path,
-                        f"a {kind} is recorded after the dialogue had finished",
-                        line=line,
-                        hint="the journal does not belong to this learned motion, or was edited",
-                    )
-                if qid != pending.question_id:
-                    raise SessionFileError(
-                        path,
-                        f"the record answers {qid!r} but the pending question is "
-                        f"{pending.question_id!r}",
-                        line=line,
-                        hint="the journal does not belong to this learned motion, or was edited",
-                    )
-            try:
-                if kind == "answer":
-                    text = rec.get("text")
-                    if not isinstance(text, str):
-                        raise SessionFileError(path, "the answer has no 'text'", line=line)
-                    self.dialogue.answer(text)
-                elif kind == "demonstration":
-                    rel = rec.get("file")
-                    if not isinstance(rel, str):
-                        raise SessionFileError(path, "the demonstration has no 'file'", line=line)
-                    traj = self._read_recording(rel, line)
-                    self.dialogue.demonstration(traj, rel)
-                else:
-                    self.dialogue.undo()
-            except DialogueError as exc:
-                raise SessionFileError(
-                    path, f"cannot be replayed: {exc.message}", line=line
-                ) from None
-            self._n_records += 1
-
-    def _read_recording(self, rel: str, line: int) -> Trajectory:
-        full = self.folder.file(rel, source=self.folder.journal_path, line=line)
-        try:
-            raw = full.read_bytes()
-        except OSError as exc:
-            raise SessionFileError(
-                self.folder.journal_path,
-                f"the recording {rel} cannot be read ({exc.strerror or exc})",
-                line=line,
-                hint="restore the recording; the demonstration it holds is needed to resume",
-            ) from None
-        try:
-            return read_sdk_csv_text(raw, full).arm(self.side)
-        except (BaxterTutorError, KeyError) as exc:
-            raise SessionFileError(
-                self.folder.journal_path, f"the recording {rel} is unusable: {exc}", line=line
-            ) from None
-
     # ------------------------------------------------------------------ state
-    @property
-    def pending(self) -> Any:
-        """The :class:`~baxter_tutor.dialogue.effects.Ask` waited on, or None."""
-        return self.dialogue.pending
-
-    @property
-    def finished(self) -> bool:
-        return self.dialogue.finished
-
-    @property
-    def state(self) -> str:
-        """``asking``, ``awaiting_demonstration`` or ``finished`` (as in meta.json)."""
-        return _state_of(self.dialogue)
-
-    @property
-    def n_inputs(self) -> int:
-        """Journal records so far (answers, demonstrations, undos)."""
-        return self._n_records
-
+    # pending, finished, state, n_inputs (answers, demonstrations, undos): SessionBase.
     @property
     def hierarchy(self) -> Any:
         return self.dialogue.hierarchy
 
     # ------------------------------------------------------------------ inputs
-    def start(self) -> list[Effect]:
-        """The effects that open the conversation: for a session with nothing journalled
-        yet, the dialogue's opening (skipped-segment notes, the first Play and Ask); for a
-        reopened one, what puts the pending question back (Play, Ask, RequestDemonstration).
-        A finished session gives one Note."""
-        self._need_open()
-        first = not self._started
-        self._started = True
-        if self.dialogue.finished:
-            if self._n_records == 0 and first:
-                return list(self._start_effects)
-            return [Note("this session is finished; nothing is left to ask")]
-        if self._n_records == 0:
-            return list(self._start_effects)
-        return self.dialogue.prompt_effects()
-
-    def feed_answer(self, text: str) -> list[Effect]:
-        """A typed answer: journalled and fsynced first, then fed to the dialogue, then the
-        derived files are rewritten. Returns the dialogue's effects."""
-        self._need_open()
-        pending = self.dialogue.pending
-        if pending is None:
-            raise DialogueError("the dialogue is finished; no question is waiting")
-        if not isinstance(text, str):
-            raise TypeError("an answer is a str")
-        self._journal.append({"type": "answer", "text": text, "question_id": pending.question_id})
-        self._n_records += 1
-        effects = self.dialogue.answer(text)
-        self._persist(effects)
-        return effects
-
-    def feed_demonstration(self, traj: Trajectory) -> list[Effect]:
-        """The recording asked for: saved as ``recordings/rec_NNNN.csv`` (atomically), then its
-        name journalled, then fed to the dialogue (as read back from the file, so a replay
-        sees the same numbers), then the derived files are rewritten.
-
-        Raises DialogueError (nothing written) if no demonstration is awaited or the
-        recording lacks the arm's joints; TrajectoryFileError if it cannot be saved as a
-        Baxter SDK CSV (fewer than 2 samples, NaN, angles past the limits).
-        """
-        self._need_open()
-        pending = self.dialogue.pending
-        if pending is None or pending.awaiting != "demonstration":
-            what = (
-                "the dialogue is finished" if pending is None else f"it asks {pending.question!r}"
-            )
-            raise DialogueError(f"no demonstration was asked for: {what}")
-        wanted = self.dialogue.learned_trajectory.joint_names
-        missing = [n for n in wanted if n not in traj.joint_names]
-        if missing:
-            raise DialogueError(
-                f"the demonstration lacks the joints {missing}",
-                hint=f"record it with the {self.side} arm, as the learned motion",
-            )
-        if traj.n_steps < 2 or traj.duration <= 0:
-            raise DialogueError("the demonstration needs at least 2 samples over a positive time")
-        text = sdk_csv_text(traj)
-        stored = read_sdk_csv_text(text).arm(self.side)
-        rel = self.folder.save_recording(text)
-        self._journal.append(
-            {"type": "demonstration", "file": rel, "question_id": pending.question_id}
-        )
-        self._n_records += 1
-        effects = self.dialogue.demonstration(stored, rel)
-        self._persist(effects)
-        return effects
+    # start(), feed_answer(text) / feed(text), feed_demonstration(traj) / feed_demo(traj):
+    # SessionBase (journal first, then the dialogue, then the derived files).
+    def _wanted_joints(self) -> Sequence[str]:
+        return self.dialogue.learned_trajectory.joint_names
 
     def undo(self) -> list[Effect]:
         """Take back the last input (journalled as an ``undo`` record, so it survives a
@@ -589,21 +423,12 @@ class ExpertSession:
         self._need_open()
         if not self.dialogue.history:
             return [Note("nothing to undo")]
-        self._journal.append({"type": "undo"})
-        self._n_records += 1
+        self._append({"type": "undo"})
         effects = self.dialogue.undo()
         self._persist(effects, force=True)
         return effects
 
-    # The TUI's driver calls these names (baxter_tutor/tui/driver.py).
-    feed = feed_answer
-    feed_demo = feed_demonstration
-
     # ------------------------------------------------------------------ files
-    def _need_open(self) -> None:
-        if not self._lock.held:
-            raise SessionError(f"session '{self.name}' is closed", hint="open it again")
-
     def _write_if_changed(self, rel: str, text: str) -> None:
         digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
         if self._written.get(rel) == digest and self.folder.file(rel).exists():
@@ -654,22 +479,9 @@ class ExpertSession:
         self._meta_state = state
 
     # ------------------------------------------------------------------ closing
-    def close(self) -> None:
-        """Release the lock (idempotent). Everything is already on disk."""
-        self._lock.release()
-
+    # close() and the context manager: SessionBase.
     def __enter__(self) -> ExpertSession:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
     def __repr__(self) -> str:
         return f"ExpertSession({self.name!r}, state={self.state!r}, inputs={self._n_records})"
-
-
-def _pending_json(dialogue: ExpertDialogue) -> dict[str, Any] | None:
-    ask = dialogue.pending
-    if ask is None:
-        return None
-    return {"question": ask.question, "awaiting": ask.awaiting, "question_id": ask.question_id}

@@ -33,7 +33,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from baxter_tutor.dialogue.effects import Effect, Note, Save
+from baxter_tutor.dialogue.effects import Effect, Save
 from baxter_tutor.errors import (
     BaxterTutorError,
     SessionError,
@@ -42,6 +42,16 @@ from baxter_tutor.errors import (
 )
 from baxter_tutor.sdk_csv import read_sdk_csv_text, sdk_csv_text
 from baxter_tutor.session.atomic import load_json
+from baxter_tutor.session.base import (  # noqa: F401 - the STATE_* stay importable from here
+    STATE_ASKING,
+    STATE_DEMONSTRATION,
+    STATE_FINISHED,
+    SessionBase,
+    create_locked,
+    new_session_folder,
+)
+from baxter_tutor.session.base import pending_json as _pending_json
+from baxter_tutor.session.base import state_of as _state_of
 from baxter_tutor.session.folder import SessionFolder, list_sessions
 from baxter_tutor.session.journal import Journal
 from baxter_tutor.session.lock import SessionLock
@@ -70,9 +80,6 @@ __all__ = [
 ]
 
 JOURNAL_TYPES = ("answer", "demonstration")
-STATE_ASKING = "asking"
-STATE_DEMONSTRATION = "awaiting_demonstration"
-STATE_FINISHED = "finished"
 SUBTASKS = "subtasks.json"
 SUBTASKS_DIR = "subtasks"
 SCORES = "scores.json"
@@ -104,21 +111,6 @@ def _gold() -> tuple[Trajectory, list[Any]]:
     from baxter_tutor.study.scoring import subtasks_from_spans
 
     return gold_trajectory(), subtasks_from_spans(gold_spans())
-
-
-def _state_of(t: NoviceTutoring) -> str:
-    if t.finished:
-        return STATE_FINISHED
-    if t.awaiting == "demonstration":
-        return STATE_DEMONSTRATION
-    return STATE_ASKING
-
-
-def _pending_json(t: NoviceTutoring) -> dict[str, Any] | None:
-    ask = t.pending
-    if ask is None:
-        return None
-    return {"question": ask.question, "awaiting": ask.awaiting, "question_id": ask.question_id}
 
 
 # ----------------------------------------------------------------------------- expert side
@@ -279,7 +271,7 @@ def _novice_metas(root: str | Path | None) -> list[tuple[str, dict[str, Any]]]:
 
 
 # ----------------------------------------------------------------------------- the session
-class NoviceSession:
+class NoviceSession(SessionBase):
     """One novice session: a locked session folder plus the tutoring rebuilt from its journal.
 
     Make one with :meth:`create` (day 1, from a finished expert session), :meth:`create_retention`
@@ -293,6 +285,18 @@ class NoviceSession:
     below the minimum), ``meta`` (meta.json as read at open/creation).
     """
 
+    KIND = "novice"
+    KIND_PHRASE = "a novice one"
+    JOURNAL_TYPES = JOURNAL_TYPES
+    ERROR = TutoringError
+    NOUN = "attempt"
+    FINISHED_ANSWER = NoviceTutoring.FINISHED
+    FINISHED_RECORDING = "the session is finished"
+    ARM_HINT_TAIL = ""
+    REPLAY_FINISHED = "the session finished"
+    REPLAY_FINISHED_HINT = None
+    REPLAY_MISMATCH_HINT = "the journal does not belong to this session, or was edited"
+
     def __init__(
         self,
         folder: SessionFolder,
@@ -304,21 +308,15 @@ class NoviceSession:
         clock: Clock | None = None,
         warnings: Sequence[str] = (),
     ) -> None:
-        self.folder = folder
-        self.name = folder.name
+        super().__init__(
+            folder, lock, tutoring, str(meta.get("arm", "left")), start_effects, warnings
+        )
         self.meta = dict(meta)
         self.tutoring = tutoring
-        self.side = str(meta.get("arm", "left"))
         self.participant = str(meta["participant"])
         self.condition = str(meta["condition"])
         self.phase = str(meta["phase"])
-        self.warnings: list[str] = list(warnings)
-        self._lock = lock
-        self._journal = folder.journal(JOURNAL_TYPES)
-        self._start_effects = start_effects
-        self._started = False
         self._clock: Clock = clock or clock_now
-        self._n_records = 0
         self._clocks: list[str] = []  # clock of each applied record
         self._meta_state = meta.get("state")
         self._meta_proficiency = meta.get("proficiency")
@@ -351,13 +349,7 @@ class NoviceSession:
         clock: Clock | None,
         warnings: Sequence[str] = (),
     ) -> NoviceSession:
-        folder = SessionFolder(root, name)
-        if folder.exists():
-            raise SessionError(
-                f"session '{folder.name}' already exists in {folder.root}",
-                hint="choose another name, or continue it with "
-                f"`baxter-tutor novice --session {name}`",
-            )
+        folder = new_session_folder(root, name, f"baxter-tutor novice --session {name}")
         tutoring = cls._machine(meta, subtasks)
         start_effects = tutoring.start()
         meta = {
@@ -368,9 +360,7 @@ class NoviceSession:
             "proficiency": tutoring.proficiency,
             "replays": 0,
         }
-        folder.create("novice", meta, files=files)
-        lock = folder.lock()
-        lock.acquire()
+        lock = create_locked(folder, "novice", meta, files)
         session = cls(
             folder,
             lock,
@@ -520,106 +510,43 @@ class NoviceSession:
         cls, name: str, root: str | Path | None = None, *, clock: Clock | None = None
     ) -> NoviceSession:
         """Reopen a saved novice session at its pending question (replays the journal)."""
-        folder = SessionFolder(root, name).open()
-        meta = folder.read_meta()
-        if meta.get("kind") != "novice":
-            raise SessionError(
-                f"session '{folder.name}' is a {meta.get('kind')} session, not a novice one",
-                hint="open it with the command for its kind",
-            )
+        return cls._open(name, root, clock=clock)
+
+    @classmethod
+    def _check_meta(cls, folder: SessionFolder, meta: dict[str, Any]) -> None:
         for key in ("participant", "condition", "phase"):
             if not isinstance(meta.get(key), str):
                 raise SessionFileError(folder.meta_path, f"'{key}' is missing or not a string")
-        lock = folder.lock()
-        lock.acquire()
-        try:
-            warnings: list[str] = []
-            if lock.warning:
-                warnings.append(lock.warning)
-            if folder.removed_temps:
-                warnings.append(
-                    f"removed {len(folder.removed_temps)} unfinished temporary file(s) left by "
-                    "a process that was stopped while writing"
-                )
-            subtasks = _read_subtasks(folder, str(meta.get("arm", "left")))
-            try:
-                tutoring = cls._machine(meta, subtasks)
-            except TutoringError as exc:
-                raise SessionFileError(folder.meta_path, exc.message) from None
-            start_effects = tutoring.start()
-            result = Journal.read(folder.journal_path, types=JOURNAL_TYPES)
-            warnings.extend(f"journal.jsonl, {p}" for p in result.problems)
-            session = cls(
-                folder, lock, meta, tutoring, start_effects, clock=clock, warnings=warnings
-            )
-            session._replay(result.records)
-            session._persist(force=True)
-        except BaseException:
-            lock.release()
-            raise
-        return session
 
-    def _replay(self, records: list[dict[str, Any]]) -> None:
-        path = self.folder.journal_path
-        for rec in records:
-            line = int(rec["seq"])
-            pending = self.tutoring.pending
-            if pending is None:
-                raise SessionFileError(
-                    path, f"a {rec['type']} is recorded after the session finished", line=line
-                )
-            if rec.get("question_id") != pending.question_id:
-                raise SessionFileError(
-                    path,
-                    f"the record answers {rec.get('question_id')!r} but the pending question is "
-                    f"{pending.question_id!r}",
-                    line=line,
-                    hint="the journal does not belong to this session, or was edited",
-                )
-            try:
-                if rec["type"] == "answer":
-                    text = rec.get("text")
-                    if not isinstance(text, str):
-                        raise SessionFileError(path, "the answer has no 'text'", line=line)
-                    self.tutoring.answer(text)
-                else:
-                    rel = rec.get("file")
-                    if not isinstance(rel, str):
-                        raise SessionFileError(path, "the attempt has no 'file'", line=line)
-                    self.tutoring.demonstration(self._read_recording(rel, line), rel)
-            except TutoringError as exc:
-                raise SessionFileError(
-                    path, f"cannot be replayed: {exc.message}", line=line
-                ) from None
-            self._clocks.append(str(rec.get("clock") or rec.get("time")))
-            self._n_records += 1
-
-    def _read_recording(self, rel: str, line: int) -> Trajectory:
-        full = self.folder.file(rel, source=self.folder.journal_path, line=line)
+    @classmethod
+    def _rebuild(
+        cls,
+        folder: SessionFolder,
+        lock: SessionLock,
+        meta: dict[str, Any],
+        warnings: list[str],
+        **kw: Any,
+    ) -> NoviceSession:
+        subtasks = _read_subtasks(folder, str(meta.get("arm", "left")))
         try:
-            return read_sdk_csv_text(full.read_bytes(), full).arm(self.side)  # type: ignore[arg-type]
-        except (OSError, BaxterTutorError, KeyError) as exc:
-            raise SessionFileError(
-                self.folder.journal_path, f"the recording {rel} is unusable: {exc}", line=line
-            ) from None
+            tutoring = cls._machine(meta, subtasks)
+        except TutoringError as exc:
+            raise SessionFileError(folder.meta_path, exc.message) from None
+        start_effects = tutoring.start()
+        return cls(
+            folder, lock, meta, tutoring, start_effects, clock=kw["clock"], warnings=warnings
+        )
+
+    def _replayed(self, rec: dict[str, Any]) -> None:
+        self._clocks.append(str(rec.get("clock") or rec.get("time")))
+
+    def _unreadable_recording(self, rel: str, line: int, exc: OSError) -> SessionFileError:
+        return SessionFileError(
+            self.folder.journal_path, f"the recording {rel} is unusable: {exc}", line=line
+        )
 
     # ------------------------------------------------------------------ state
-    @property
-    def pending(self) -> Any:
-        return self.tutoring.pending
-
-    @property
-    def finished(self) -> bool:
-        return self.tutoring.finished
-
-    @property
-    def state(self) -> str:
-        return _state_of(self.tutoring)
-
-    @property
-    def n_inputs(self) -> int:
-        return self._n_records
-
+    # pending, finished, state, n_inputs: SessionBase.
     @property
     def subtasks(self) -> tuple[TeachingSubtask, ...]:
         return self.tutoring.subtasks
@@ -657,82 +584,21 @@ class NoviceSession:
         return self.subtasks[index].caption(self.condition)
 
     # ------------------------------------------------------------------ inputs
-    def start(self) -> list[Effect]:
-        """The opening effects of a new session, or the re-prompt of a reopened one; a
-        Note when it is finished."""
-        self._need_open()
-        first = not self._started
-        self._started = True
-        if self.tutoring.finished:
-            if self._n_records == 0 and first:
-                return list(self._start_effects)
-            return [Note("this session is finished; nothing is left to ask")]
-        if self._n_records == 0:
-            return list(self._start_effects)
-        return self.tutoring.prompt_effects()
-
+    # start(), feed_answer(text) / feed(text), feed_demonstration(traj) / feed_demo(traj):
+    # SessionBase (journal first, then the tutoring, then the derived files; an attempt is
+    # scored as read back from its file, so a replay sees the same numbers).
     def prompt_effects(self) -> list[Effect]:
         """What puts the pending question back (the Ask, and the recording request)."""
         return self.tutoring.prompt_effects()
 
-    def feed_answer(self, text: str) -> list[Effect]:
-        """A typed line: journalled and fsynced first, then fed to the tutoring, then the
-        derived files are rewritten. Returns the effects."""
-        self._need_open()
-        pending = self.tutoring.pending
-        if pending is None:
-            raise TutoringError("the session is finished; nothing is asked any more")
-        if not isinstance(text, str):
-            raise TypeError("an answer is a str")
-        stamp = format_time(self._clock())
-        self._journal.append(
-            {"type": "answer", "text": text, "question_id": pending.question_id, "clock": stamp}
-        )
-        self._n_records += 1
-        self._clocks.append(stamp)
-        effects = self.tutoring.answer(text)
-        self._persist(effects)
-        return effects
+    def _wanted_joints(self) -> Sequence[str]:
+        return self.tutoring.gold.joint_names
 
-    def feed_demonstration(self, traj: Trajectory) -> list[Effect]:
-        """The attempt asked for: saved as ``recordings/rec_NNNN.csv`` (atomically), its name
-        journalled, then scored (as read back from the file, so a replay sees the same
-        numbers). Raises TutoringError (nothing written) if no attempt is awaited or the
-        recording lacks the arm's joints; TrajectoryFileError if it cannot be saved."""
-        self._need_open()
-        pending = self.tutoring.pending
-        if pending is None or pending.awaiting != "demonstration":
-            what = "the session is finished" if pending is None else f"it asks {pending.question!r}"
-            raise TutoringError(f"no attempt was asked for: {what}")
-        wanted = self.tutoring.gold.joint_names
-        missing = [n for n in wanted if n not in traj.joint_names]
-        if missing:
-            raise TutoringError(
-                f"the attempt lacks the joints {missing}",
-                hint=f"record it with the {self.side} arm",
-            )
-        if traj.n_steps < 2 or traj.duration <= 0:
-            raise TutoringError("the attempt needs at least 2 samples over a positive time")
-        text = sdk_csv_text(traj)
-        stored = read_sdk_csv_text(text).arm(self.side)  # type: ignore[arg-type]
-        rel = self.folder.save_recording(text)
+    def _append(self, record: dict[str, Any]) -> None:
+        # Every record carries the session clock's time, so a replay sees the same times.
         stamp = format_time(self._clock())
-        self._journal.append(
-            {
-                "type": "demonstration",
-                "file": rel,
-                "question_id": pending.question_id,
-                "clock": stamp,
-            }
-        )
-        self._n_records += 1
+        super()._append({**record, "clock": stamp})
         self._clocks.append(stamp)
-        effects = self.tutoring.demonstration(stored, rel)
-        self._persist(effects)
-        return effects
-
-    feed = feed_answer
-    feed_demo = feed_demonstration
 
     # Convenience for front ends (the TUI's novice screen).
     def replay(self, index: int) -> list[Effect]:
@@ -760,10 +626,6 @@ class NoviceSession:
         return last.feedback or ""
 
     # ------------------------------------------------------------------ files
-    def _need_open(self) -> None:
-        if not self._lock.held:
-            raise SessionError(f"session '{self.name}' is closed", hint="open it again")
-
     def scores(self) -> dict[str, Any]:
         """The scores.json document (JSON-ready)."""
         t = self.tutoring
@@ -829,15 +691,9 @@ class NoviceSession:
             self._meta_proficiency = t.proficiency
 
     # ------------------------------------------------------------------ closing
-    def close(self) -> None:
-        """Release the lock (idempotent). Everything is already on disk."""
-        self._lock.release()
-
+    # close() and the context manager: SessionBase.
     def __enter__(self) -> NoviceSession:
         return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
     def __repr__(self) -> str:
         return (

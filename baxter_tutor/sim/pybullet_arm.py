@@ -59,6 +59,7 @@ def _import_pybullet():
         os.dup2(saved, 1)
         os.close(saved)
 
+
 from baxter_tutor.trajectory import Trajectory  # noqa: E402
 
 p = _import_pybullet()

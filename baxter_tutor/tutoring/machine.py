@@ -57,6 +57,7 @@ from baxter_tutor.dialogue.effects import (
     Save,
     Say,
 )
+from baxter_tutor.dialogue.machine import QuestionMachine, check_recording
 from baxter_tutor.errors import SessionError
 from baxter_tutor.study.scoring import AttemptScore, Subtask, feedback, score_attempt
 from baxter_tutor.trajectory import Trajectory
@@ -254,7 +255,7 @@ class Attempt:
 
 
 # ---------------------------------------------------------------------------- machine
-class NoviceTutoring:
+class NoviceTutoring(QuestionMachine):
     """Teaching one novice: day 1 (demonstration, replays, practice, performance) or the
     retention test (instructions, one performance).
 
@@ -277,6 +278,10 @@ class NoviceTutoring:
     gap_days : float, optional
         Retention only: days since the day-1 performance, said in the welcome.
     """
+
+    ERROR = TutoringError
+    NOT_STARTED = "the tutoring has not started"
+    FINISHED = "the session is finished; nothing is asked any more"
 
     def __init__(
         self,
@@ -334,25 +339,10 @@ class NoviceTutoring:
         self.history: list[dict[str, Any]] = []
 
     # ------------------------------------------------------------------ state
-    @property
-    def pending(self) -> Ask | None:
-        return self._pending
-
-    @property
-    def awaiting(self) -> str | None:
-        return None if self._pending is None else self._pending.awaiting
-
+    # pending, awaiting, finished, started: QuestionMachine.
     @property
     def stage(self) -> str:
         return self._stage
-
-    @property
-    def finished(self) -> bool:
-        return self._stage == "finished"
-
-    @property
-    def started(self) -> bool:
-        return self._stage != "new"
 
     @property
     def total_replays(self) -> int:
@@ -497,14 +487,13 @@ class NoviceTutoring:
                 "no attempt was asked for",
                 hint=f"answer the question first: {self._pending.question}",
             )
-        missing = [n for n in self.gold.joint_names if n not in traj.joint_names]
-        if missing:
-            raise TutoringError(
-                f"the attempt lacks the joints {missing}",
-                hint="record it with the arm the task is taught on",
-            )
-        if traj.n_steps < 2 or traj.duration <= 0:
-            raise TutoringError("the attempt needs at least 2 samples over a positive time")
+        check_recording(
+            traj,
+            self.gold.joint_names,
+            noun="attempt",
+            hint="record it with the arm the task is taught on",
+            error=TutoringError,
+        )
         assert self._pending is not None
         self.history.append(
             {"type": "demonstration", "file": file, "question_id": self._pending.question_id}
@@ -531,12 +520,6 @@ class NoviceTutoring:
         return out
 
     # ------------------------------------------------------------------ handlers
-    def _need_question(self) -> None:
-        if self._stage == "new":
-            raise TutoringError("the tutoring has not started", hint="call start() first")
-        if self._stage == "finished":
-            raise TutoringError("the session is finished; nothing is asked any more")
-
     def _on_proficiency(self, text: str) -> list[Effect]:
         value = parse_proficiency(text)
         if value is None:
