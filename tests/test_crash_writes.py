@@ -272,11 +272,18 @@ def test_sigkill_during_large_recording_writes_loses_nothing(world):
     plan = _plan(world["marks"], KILLS, rng)
     results = []
     for i, (trigger, delay) in enumerate(plan):
-        name = f"w{i:03d}"
-        shutil.copytree(root / "template", root / name)
-        cmd = [CLI, "resume", name, "--no-sim", "-v", "--script", str(world["transcript"])]
-        acked, killed = _kill_at(cmd, env, root / name, trigger, delay)
-        out = _check(world, name, acked)
+        # On a loaded machine the process can finish before its kill moment; then the same
+        # kill is tried again on a fresh copy, sooner (a bounded number of times), so the
+        # count of kills does not depend on the machine's load.
+        for attempt in range(4):
+            name = f"w{i:03d}" + (f"-{attempt}" if attempt else "")
+            shutil.copytree(root / "template", root / name)
+            cmd = [CLI, "resume", name, "--no-sim", "-v", "--script", str(world["transcript"])]
+            acked, killed = _kill_at(cmd, env, root / name, trigger, delay)
+            out = _check(world, name, acked)
+            if killed:
+                break
+            delay /= 2
         out.update(name=name, killed=killed, delay=delay, trigger=trigger)
         results.append(out)
     # One killed session (the first with the demonstration still to give, else the first) is
