@@ -102,8 +102,63 @@ def expert_in_app(
 
 
 def resume_in_app(*, name: str, sessions_dir: Path | None, **_: object) -> int:
-    """``baxter-tutor resume NAME`` in a terminal: the app opened on that session."""
+    """``baxter-tutor resume NAME`` in a terminal: the app opened on that session, on the
+    screen of its kind (expert or novice)."""
     from baxter_tutor.tui.app import BaxterTutorApp
 
     BaxterTutorApp(sessions_dir=sessions_dir, start=("resume", name)).run()
+    return int(ExitCode.OK)
+
+
+def novice_in_app(
+    *,
+    sessions_dir: Path | None,
+    name: str | None = None,
+    expert: str | None = None,
+    participant: str | None = None,
+    condition: str | None = None,
+    proficiency: int | None = None,
+    retention: str | None = None,
+    day1: str | None = None,
+    **_: object,
+) -> int:
+    """``baxter-tutor novice`` in a terminal: the app opened on the novice screen.
+
+    ``retention`` (a participant id): that participant's retention test; otherwise a new
+    day-1 session taught from ``expert`` (named ``name`` or ``novice-<participant>``), or the
+    existing session of that name resumed. Missing options are a usage error (exit code 2).
+    """
+    from baxter_tutor.tui.app import BaxterTutorApp
+
+    if retention is not None:
+        start: tuple[str, str | None] = ("retention", retention)
+        options: dict[str, object] = {"day1": day1}
+    else:
+        from baxter_tutor.tui.driver import sessions_root
+
+        session = name or (f"novice-{participant}" if participant else None)
+        base = Path(sessions_dir) if sessions_dir is not None else sessions_root()
+        if session is not None and (base / session).is_dir():
+            start, options = ("resume", session), {}
+        else:
+            missing = [
+                opt
+                for opt, value in (
+                    ("--from", expert),
+                    ("--participant", participant),
+                    ("--condition", condition),
+                )
+                if not value
+            ]
+            if missing or session is None:
+                click.echo(f"baxter-tutor: novice needs {', '.join(missing)}", err=True)
+                return int(ExitCode.BAD_INPUT)
+            start = ("novice", session)
+            options = {
+                "expert": expert,
+                "participant": participant,
+                "condition": condition,
+                "proficiency": proficiency,
+            }
+    BaxterTutorApp(sessions_dir=sessions_dir, start=start, start_options=options).run()
     return int(ExitCode.OK)

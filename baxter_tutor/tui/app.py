@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from textual import work
 from textual.app import App, SystemCommand
 from textual.screen import Screen
 
@@ -21,9 +20,9 @@ from baxter_tutor.tui.driver import (
     PARTS,
     TASK,
     SessionRow,
+    finished_experts,
     list_saved,
     next_free_name,
-    novice_from_learned,
     sessions_root,
 )
 from baxter_tutor.tui.simhost import SimHost
@@ -40,7 +39,12 @@ class BaxterTutorApp(App[None]):
     ``gamepad`` True starts the pygame reader when the gamepad package has one;
     ``task``/``parts`` (kept as ``session_task``/``session_parts``) for new expert
     sessions; ``start`` opens a screen at once: ``("expert", name or None)`` a new expert
-    session, ``("resume", name)`` a saved one.
+    session, ``("resume", name)`` a saved one (the expert or the novice screen, by its kind),
+    ``("novice", name)`` a new day-1 novice session with ``start_options`` (``expert``,
+    ``participant``, ``condition``, ``proficiency``), ``("retention", participant)`` that
+    participant's retention test (``start_options``: ``day1``);
+    ``clock`` the time source of novice sessions (default the session layer's:
+    ``$BAXTER_TUTOR_NOW`` or the real clock; tests pass their own).
     """
 
     CSS_PATH = str(Path(__file__).with_name("styles.tcss"))
@@ -60,8 +64,12 @@ class BaxterTutorApp(App[None]):
         task: str = TASK,
         parts: Sequence[str] = PARTS,
         start: tuple[str, str | None] | None = None,
+        start_options: dict[str, Any] | None = None,
+        clock: Callable[[], Any] | None = None,
     ) -> None:
         super().__init__()
+        self.clock = clock
+        self._start_options = dict(start_options or {})
         self.session_task = task
         self.session_parts = tuple(parts)
         self._start = start
@@ -86,7 +94,11 @@ class BaxterTutorApp(App[None]):
         if self._start is not None:
             what, name = self._start
             if what == "resume" and name:
-                self.open_expert(name, resume=True)
+                self.resume_name(name)
+            elif what == "novice" and name:
+                self.open_novice(name, options=self._start_options or None)
+            elif what == "retention" and name:
+                self.open_retention(name, self._start_options.get("day1"))
             else:
                 self.open_expert(name or next_free_name("expert", self.sessions_dir))
 
@@ -152,59 +164,95 @@ class BaxterTutorApp(App[None]):
         self.push_screen(screen)
         return screen
 
-    def resume_session(self, row: SessionRow) -> None:
+    def resume_name(self, name: str) -> None:
+        """Open the saved session ``name`` on the screen of its kind."""
+        for row in list_saved(self.sessions_dir):
+            if row.name == name:
+                self.resume_session(row, ask_retention=False)
+                return
+        self.open_expert(name, resume=True)  # shows why it cannot be opened
+
+    def resume_session(self, row: SessionRow, *, ask_retention: bool = True) -> None:
+        """Resume ``row`` on the screen of its kind; a finished day-1 novice session offers
+        its participant's retention test first."""
         if row.problem:
             self.notify(f"{row.name}: {row.problem}", severity="error", timeout=8)
             return
         if row.kind == "expert":
             self.open_expert(row.name, resume=True)
+        elif row.kind == "novice":
+            if row.offers_retention and ask_retention:
+                self.retention_for(row)
+            else:
+                self.open_novice(row.name)
         else:
-            self.notify(f"resuming {row.kind} sessions comes with the tutoring work", timeout=6)
+            self.notify(f"{row.name}: a {row.kind} session cannot be opened here", timeout=6)
+
+    def retention_for(self, row: SessionRow) -> None:
+        """The retention test of the participant of the finished day-1 session ``row``: a
+        dialog with the gap since day 1 (warned below the minimum), then the novice screen."""
+        from baxter_tutor.tui.driver import retention_info
+        from baxter_tutor.tui.home import RetentionDialog
+
+        if row.kind != "novice" or row.phase != "day1":
+            self.notify("choose a participant's day-1 novice session", severity="warning")
+            return
+        if not row.finished:
+            self.notify(
+                f"{row.participant} has not finished day 1: resume {row.name} first",
+                severity="warning",
+            )
+            return
+        try:
+            info = retention_info(row.name, root=self.sessions_dir, clock=self.clock)
+        except Exception as err:  # noqa: BLE001 - shown, not a crash
+            self.notify(f"{row.name}: {err}", severity="error", timeout=8)
+            return
+
+        def chosen(what: str | None) -> None:
+            if what == "retention":
+                self.open_retention(info.participant, row.name)
+            elif what == "view":
+                self.open_novice(row.name)
+
+        self.push_screen(RetentionDialog(info), chosen)
 
     def action_new_novice(self) -> None:
-        """Ask participant and condition, then open the novice screen."""
-        from baxter_tutor.tui.home import NoviceDialog
+        """Ask for the expert session, participant, condition and proficiency, then open
+        the novice screen on a new NoviceSession."""
+        from baxter_tutor.tui.home import NoviceDialog, _shown_path
 
-        experts = [
-            r.name
-            for r in list_saved(self.sessions_dir)
-            if r.kind == "expert" and r.state.startswith("finished")
-        ]
-
-        def chosen(answer: dict[str, str] | None) -> None:
+        def chosen(answer: dict[str, Any] | None) -> None:
             if answer:
-                self._build_novice(answer)
+                self.open_novice(answer["name"], options=answer)
 
-        self.push_screen(NoviceDialog(experts), chosen)
+        self.push_screen(
+            NoviceDialog(
+                finished_experts(self.sessions_dir),
+                where=_shown_path(self.sessions_dir),
+                root=self.sessions_dir,
+            ),
+            chosen,
+        )
 
-    @work(thread=True, exclusive=True, group="novice-setup")
-    def _build_novice(self, answer: dict[str, str]) -> None:
-        """Learning (or reading the expert session) runs off the UI loop."""
-        from baxter_tutor.tui.driver import novice_from_expert
-
-        try:
-            if answer["source"] == "-":
-                from baxter_tutor.data import default_demos
-                from baxter_tutor.learning.pipeline import learn_motion
-
-                learned = learn_motion(self.demos or default_demos())
-                driver = novice_from_learned(learned, answer["participant"], answer["condition"])
-            else:
-                driver = novice_from_expert(
-                    answer["source"],
-                    answer["participant"],
-                    answer["condition"],
-                    root=self.sessions_dir,
-                )
-        except Exception as err:  # noqa: BLE001 - shown, not a crash
-            self.call_from_thread(self.notify, f"cannot start: {err}", severity="error")
-            return
-        self.call_from_thread(self.open_novice, driver)
-
-    def open_novice(self, driver: Any) -> Screen:
+    def open_novice(self, name: str, *, options: dict[str, Any] | None = None) -> Screen:
+        """Push the novice screen: a new session with ``options`` (see
+        :class:`~baxter_tutor.tui.novice.NoviceScreen`) or the saved session ``name``."""
         from baxter_tutor.tui.novice import NoviceScreen
 
-        screen = NoviceScreen(driver)
+        screen = NoviceScreen(name, mode="create" if options else "open", options=options)
+        self.push_screen(screen)
+        return screen
+
+    def open_retention(self, participant: str, day1: str | None = None) -> Screen:
+        """Push the novice screen on ``participant``'s retention test (new or unfinished)."""
+        from baxter_tutor.tui.novice import NoviceScreen
+
+        screen = NoviceScreen(
+            f"{day1 or participant}-retention",
+            mode="retention",
+            options={"participant": participant, "day1": day1},
+        )
         self.push_screen(screen)
         return screen
 
@@ -227,7 +275,7 @@ class BaxterTutorApp(App[None]):
         if home is not None:
             yield SystemCommand("Resume session", "Resume the selected session", home.action_resume)
         for row in list_saved(self.sessions_dir)[:20]:
-            if row.kind == "expert" and not row.problem:
+            if row.kind in ("expert", "novice") and not row.problem:
                 yield SystemCommand(
                     f"Resume {row.name}",
                     f"{row.kind} session, {row.state}",

@@ -1,26 +1,27 @@
 """The one place where the TUI meets the session core.
 
-The screens only talk to :class:`ExpertDriver` and :class:`NoviceDriver`. An expert driver
-wraps, in order of preference:
+The expert screen talks to :class:`ExpertDriver`, which wraps, in order of preference:
 
 1. ``baxter_tutor.session.expert.ExpertSession`` (the persisted session: journal, lock,
    atomic files) when it is importable, through :class:`_SessionBackend`;
 2. otherwise ``baxter_tutor.dialogue.machine.ExpertDialogue`` directly (nothing is saved),
    through :class:`_DialogueBackend`.
 
-What the TUI needs from the session object is written down as :class:`ExpertSessionLike`;
-swapping in a different session class means touching only this module.
+The novice screen uses ``baxter_tutor.session.novice.NoviceSession`` itself (made by
+:func:`create_novice`, :func:`create_retention` or :func:`open_novice` here); what it needs
+from it is written down as :class:`NoviceSessionLike`. What the TUI needs from the expert
+session object is :class:`ExpertSessionLike`. Swapping in a different session class means
+touching only this module.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from datetime import datetime
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
-
-import numpy as np
 
 from baxter_tutor.trajectory import Trajectory
 
@@ -85,6 +86,27 @@ class SessionRow:
     state: str
     updated: str
     problem: str | None = None
+    #: novice sessions: ``day1`` or ``retention``, the participant id and the condition
+    phase: str = ""
+    participant: str = ""
+    condition: str = ""
+
+    @property
+    def about(self) -> str:
+        """The table's "about" cell: who and what (``P01 · semantic · day 1``)."""
+        if self.kind != "novice" or self.problem:
+            return ""
+        phase = {"day1": "day 1", "retention": "retention"}.get(self.phase, self.phase)
+        return " · ".join(x for x in (self.participant, self.condition, phase) if x)
+
+    @property
+    def finished(self) -> bool:
+        return self.state.startswith("finished")
+
+    @property
+    def offers_retention(self) -> bool:
+        """A finished day-1 novice session: its participant's retention test can start."""
+        return self.kind == "novice" and self.phase == "day1" and self.finished
 
 
 def list_saved(root: Path | None = None) -> list[SessionRow]:
@@ -103,17 +125,34 @@ def list_saved(root: Path | None = None) -> list[SessionRow]:
         state = str(getattr(info, "state", "") or "")
         if getattr(info, "in_use", None) is not None:
             state = f"{state} (in use)"
+        kind = str(getattr(info, "kind", "") or "?")
+        extra: dict[str, str] = {}
+        if kind == "novice" and not info.problem:
+            extra = _novice_details(root, str(info.name))
         rows.append(
             SessionRow(
                 name=str(info.name),
-                kind=str(getattr(info, "kind", "") or "?"),
+                kind=kind,
                 state=state if not info.problem else "unreadable",
                 updated=str(updated)[:19].replace("T", " "),
                 problem=getattr(info, "problem", None),
+                **extra,
             )
         )
     rows.sort(key=lambda r: r.updated, reverse=True)
     return rows
+
+
+def _novice_details(root: Path, name: str) -> dict[str, str]:
+    """Phase, participant and condition from a novice session's meta.json ({} if unreadable)."""
+    from baxter_tutor.errors import BaxterTutorError
+    from baxter_tutor.session.folder import SessionFolder
+
+    try:
+        meta = SessionFolder(root, name).read_meta()
+    except (BaxterTutorError, OSError):
+        return {}
+    return {k: str(meta.get(k) or "") for k in ("phase", "participant", "condition")}
 
 
 def next_free_name(prefix: str = "expert", root: Path | None = None) -> str:
@@ -315,141 +354,166 @@ class ExpertDriver:
 
 
 # --------------------------------------------------------------------------- novice
-@dataclass(frozen=True)
-class Subtask:
-    """One subtask the novice is shown: its label (semantic condition), the joints to move
-    (control condition), and the motion, shape ``(n, 7)`` in ``trajectory``."""
+@runtime_checkable
+class NoviceSessionLike(Protocol):
+    """What the novice screen uses of ``baxter_tutor.session.novice.NoviceSession``.
 
-    index: int
-    label: str
-    part: str
-    instruction: str
-    trajectory: Trajectory
-
-
-@dataclass
-class NoviceDriver:
-    """The minimal novice session the screen needs (issue 6 fills in scoring and the study).
-
-    ``replays`` counts the requests to see a subtask again, per subtask index; ``attempts``
-    keeps the novice's recordings in order.
+    ``start()`` gives the opening effects (or the re-prompt of a reopened session);
+    ``feed_answer`` (a typed line or command: ``replay N``, ``practice``, ``perform``,
+    ``cancel``, the proficiency) and ``feed_demonstration`` (the recorded attempt, scored)
+    journal the input first and return the tutoring's effects. Also read: ``name``,
+    ``participant``, ``condition``, ``phase``, ``semantic``, ``task``, ``subtasks``
+    (``TeachingSubtask``: ``index``, ``label``, ``part``, ``instruction``, ``trajectory``),
+    ``pending``, ``finished``, ``replays``, ``total_replays``, ``warnings`` and ``tutoring``
+    (``practice_attempts``, ``performance``, ``offered_replay``, ``proficiency``).
     """
 
+    name: str
     participant: str
     condition: str
-    subtasks: list[Subtask]
-    task: str = TASK
-    replays: dict[int, int] = field(default_factory=dict)
-    attempts: list[Trajectory] = field(default_factory=list)
+    phase: str
+
+    def start(self) -> list[Any]: ...
+
+    def feed_answer(self, text: str) -> list[Any]: ...
+
+    def feed_demonstration(self, traj: Trajectory) -> list[Any]: ...
+
+    def close(self) -> None: ...
+
+
+Clock = Callable[[], datetime]
+
+
+def novice_name(participant: str) -> str:
+    """The day-1 session's name, ``novice-<participant>`` (as ``baxter-tutor novice``)."""
+    return f"novice-{participant.strip()}"
+
+
+def finished_experts(root: Path | None = None) -> list[str]:
+    """Names of the finished expert sessions under ``root`` (newest first): what a novice
+    session can be taught from."""
+    return [r.name for r in list_saved(root) if r.kind == "expert" and not r.problem and r.finished]
+
+
+def create_novice(
+    name: str,
+    *,
+    expert: str,
+    participant: str,
+    condition: str,
+    proficiency: int | None,
+    root: Path | None = None,
+    clock: Clock | None = None,
+) -> Any:
+    """A new day-1 ``NoviceSession`` taught from the finished expert session ``expert``
+    (reads the expert's files, may replay its journal: call it from a thread worker)."""
+    from baxter_tutor.session.novice import NoviceSession
+
+    return NoviceSession.create(
+        name,
+        expert=expert,
+        participant=participant,
+        condition=condition,
+        proficiency=proficiency,
+        root=root,
+        clock=clock,
+    )
+
+
+def open_novice(name: str, *, root: Path | None = None, clock: Clock | None = None) -> Any:
+    """Reopen a saved ``NoviceSession`` (replays and re-scores its journal: a worker's job)."""
+    from baxter_tutor.session.novice import NoviceSession
+
+    return NoviceSession.open(name, root=root, clock=clock)
+
+
+def create_retention(
+    participant: str,
+    *,
+    day1: str | None = None,
+    root: Path | None = None,
+    clock: Clock | None = None,
+) -> Any:
+    """The retention test of ``participant`` (new, or the unfinished one); its ``warnings``
+    carry the gap warning when it comes sooner than the minimum."""
+    from baxter_tutor.session.novice import NoviceSession
+
+    return NoviceSession.create_retention(participant, root=root, day1=day1, clock=clock)
+
+
+@dataclass(frozen=True)
+class RetentionInfo:
+    """What the home screen says before a retention test: the day-1 session, when its
+    performance was recorded, the gap until now and the minimum (days)."""
+
+    day1: str
+    participant: str
+    condition: str
+    performed_at: str | None
+    gap_days: float | None
+    min_gap_days: float
 
     @property
-    def semantic(self) -> bool:
-        return self.condition == "semantic"
-
-    def caption(self, index: int) -> str:
-        """What is shown beside the playback of subtask ``index``."""
-        sub = self.subtasks[index]
-        if self.semantic:
-            return f"{sub.part} › {sub.label}"
-        return f"move {sub.instruction}"
-
-    def replay(self, index: int) -> Subtask:
-        """A replay on request: counted."""
-        self.replays[index] = self.replays.get(index, 0) + 1
-        return self.subtasks[index]
-
-    @property
-    def total_replays(self) -> int:
-        return sum(self.replays.values())
-
-    def record_attempt(self, trajectory: Trajectory) -> str:
-        """Keep an attempt; returns the line to show (scoring comes with issue 6)."""
-        self.attempts.append(trajectory)
-        return f"attempt {len(self.attempts)} recorded ({trajectory.duration:.1f} s)"
+    def too_soon(self) -> bool:
+        return self.gap_days is not None and self.gap_days < self.min_gap_days
 
 
-def _instruction(segment: Any) -> str:
-    desc = str(getattr(segment, "description", "") or "")
-    if desc:
-        return desc
-    moving = getattr(segment, "moving", ())
-    return ", ".join(moving) if moving else "hold still"
+def retention_info(
+    day1: str, *, root: Path | None = None, clock: Clock | None = None
+) -> RetentionInfo:
+    """Read the finished day-1 session's files (no lock, nothing written) for the gap."""
+    import json
 
+    from baxter_tutor.session.folder import SessionFolder
+    from baxter_tutor.session.novice import SCORES, min_gap_days
+    from baxter_tutor.tutoring.clock import days_between
+    from baxter_tutor.tutoring.clock import now as clock_now
 
-def novice_from_hierarchy(
-    hierarchy: Any, participant: str = "P01", condition: str = "semantic"
-) -> NoviceDriver:
-    """Subtasks from a finished expert session's hierarchy: its motions in order."""
-    subtasks: list[Subtask] = []
-    for k, m in enumerate(hierarchy.motions_in_order()):
-        traj = getattr(m, "trajectory", None)
-        if traj is None and isinstance(m, dict):
-            traj = m.get("trajectory")
-        get = (
-            (lambda key, m=m: m.get(key))
-            if isinstance(m, dict)
-            else (lambda key, m=m: getattr(m, key, None))
-        )
-        subtasks.append(
-            Subtask(
-                index=k,
-                label=str(get("label") or f"motion {k + 1}"),
-                part=str(get("part") or TASK),
-                instruction=str(get("description") or get("instruction") or ""),
-                trajectory=traj,
-            )
-        )
-    return NoviceDriver(participant=participant, condition=condition, subtasks=subtasks)
-
-
-def novice_from_learned(
-    learned: Any, participant: str = "P01", condition: str = "semantic"
-) -> NoviceDriver:
-    """Subtasks straight from a learned motion's segments (labels ``motion 1``...): what the
-    screen shows before any expert session is finished, and in the snapshot test."""
-    subtasks = []
-    parts = PARTS
-    n = len(learned.segments)
-    for k, seg in enumerate(learned.segments):
-        sl = learned.trajectory.slice(float(seg.start), float(seg.end))
-        subtasks.append(
-            Subtask(
-                index=k,
-                label=f"motion {k + 1}",
-                part=parts[0] if k < (n + 1) // 2 else parts[1],
-                instruction=_instruction(seg),
-                trajectory=sl,
-            )
-        )
-    return NoviceDriver(participant=participant, condition=condition, subtasks=subtasks)
-
-
-def hold_still(q: np.ndarray, names: Sequence[str], seconds: float = 0.5) -> Trajectory:
-    """A trajectory that holds pose ``q`` (shape ``(7,)``) for ``seconds`` at 100 Hz."""
-    n = max(2, int(round(seconds * 100)) + 1)
-    t = np.arange(n) / 100.0
-    return Trajectory(t, np.tile(np.asarray(q, dtype=float), (n, 1)), tuple(names))
-
-
-def novice_from_expert(
-    name: str, participant: str = "P01", condition: str = "semantic", *, root: Path | None = None
-) -> NoviceDriver:
-    """Subtasks of a finished expert session ``name``: labels, parts, motions, in order."""
-    expert = ExpertDriver.open(name, root=root)
+    folder = SessionFolder(root, day1)
+    meta = folder.read_meta()
+    performed_at: str | None = None
     try:
-        subtasks = []
-        for k, node in enumerate(expert.hierarchy.motions_in_order()):
-            moving = node.get("joints_moving") or []
-            subtasks.append(
-                Subtask(
-                    index=k,
-                    label=str(node["label"]),
-                    part=str(node.get("part", TASK)),
-                    instruction=str(node.get("description") or ", ".join(moving) or "hold still"),
-                    trajectory=expert.dialogue.trajectory_of(str(node["id"])),
-                )
-            )
-        task = str(expert.hierarchy.task)
-    finally:
-        expert.close()
-    return NoviceDriver(participant=participant, condition=condition, subtasks=subtasks, task=task)
+        doc = json.loads((folder.path / SCORES).read_text(encoding="utf-8"))
+        performed_at = (doc.get("performance") or {}).get("recorded_at")
+    except (OSError, ValueError, AttributeError):
+        performed_at = None
+    gap = None
+    if performed_at:
+        try:
+            gap = days_between(str(performed_at), (clock or clock_now)())
+        except Exception:  # noqa: BLE001 - an unreadable time only loses the estimate
+            gap = None
+    try:
+        minimum = min_gap_days()
+    except Exception:  # noqa: BLE001 - a bad $BAXTER_TUTOR_MIN_GAP_DAYS is reported later
+        minimum = 2.0
+    return RetentionInfo(
+        day1=day1,
+        participant=str(meta.get("participant", "")),
+        condition=str(meta.get("condition", "")),
+        performed_at=None if performed_at is None else str(performed_at),
+        gap_days=gap,
+        min_gap_days=minimum,
+    )
+
+
+def make_oracle_expert(name: str, *, root: Path | None = None) -> str:
+    """A finished expert session ``name`` on the bundled demonstrations, answered by the
+    simulated expert (what ``baxter-tutor expert --oracle`` does; a second or two, no
+    simulator). Returns its name."""
+    import io
+
+    from baxter_tutor import transcript
+    from baxter_tutor.errors import SessionError
+
+    err = io.StringIO()
+    code = transcript.run(
+        None, name=name, oracle=True, root=root, sim=False, out=io.StringIO(), err=err
+    )
+    if code != 0:
+        raise SessionError(
+            f"the simulated expert did not finish session '{name}'",
+            hint=err.getvalue().strip().splitlines()[-1] if err.getvalue().strip() else None,
+        )
+    return name

@@ -166,6 +166,7 @@ class ExpertScreen(MotionRunner, Screen):
                     realtime=bool(self.app.realtime),  # type: ignore[attr-defined]
                     on_tick=self._recording_tick,
                     on_pause=self._recording_paused,
+                    fps=float(self.app.fps),  # type: ignore[attr-defined]
                     pad=self.app.pad_velocities if self.app.pad is not None else None,  # type: ignore[attr-defined]
                 )
                 motions.append(Motion("goto", pose=effect.start_pose))

@@ -24,6 +24,7 @@ MENU = [
     ("new_expert", "New expert session", "e"),
     ("new_novice", "New novice session", "n"),
     ("resume", "Resume the selected session", "r"),
+    ("retention", "Retention test (selected day 1)", "t"),
     ("demo", "Watch the bundled demo", "d"),
     ("quit", "Quit", "q"),
 ]
@@ -58,18 +59,43 @@ class NameDialog(ModalScreen[str | None]):
         self.dismiss(None)
 
 
-class NoviceDialog(ModalScreen[dict[str, str] | None]):
-    """Participant id, condition and the expert session to learn from."""
+NO_EXPERT = (
+    "A novice session teaches what a finished expert session taught the robot, and there is "
+    "none in {where} yet. Make one with `baxter-tutor expert --oracle` (the simulated expert "
+    "answers on the bundled demonstrations, a few seconds), run one here (e on the home "
+    'screen), or choose "make one now" below.'
+)
+ORACLE = "+oracle"
+PROFICIENCY = [
+    ("1 · never used a gamepad", "1"),
+    ("2", "2"),
+    ("3", "3"),
+    ("4", "4"),
+    ("5 · very well", "5"),
+    ("Baxter asks at the start", "ask"),
+]
+
+
+class NoviceDialog(ModalScreen[dict[str, Any] | None]):
+    """A new day-1 novice session: the finished expert session it teaches from, the
+    participant id, the condition and the self-reported gamepad proficiency (1-5)."""
 
     BINDINGS = [Binding("escape", "cancel", "cancel")]
 
-    def __init__(self, experts: list[str]) -> None:
+    def __init__(self, experts: list[str], *, where: str = "sessions", root: Path | None = None):
         super().__init__()
         self.experts = experts
+        self.where = where
+        self.root = root
 
     def compose(self) -> ComposeResult:
         with Vertical(id="dialog"):
             yield Label("New novice session", id="dialog-title")
+            if not self.experts:
+                yield Static(NO_EXPERT.format(where=self.where), id="no-expert")
+            options = [(f"teach from expert session {e}", e) for e in self.experts]
+            options.append(("make one now: the simulated expert on the bundled demos", ORACLE))
+            yield Select(options, value=options[0][1], allow_blank=False, id="expert")
             yield Input(value="P01", id="participant", placeholder="participant id")
             yield Select(
                 [("semantic: labels and tree", "semantic"), ("control: joints only", "control")],
@@ -77,23 +103,98 @@ class NoviceDialog(ModalScreen[dict[str, str] | None]):
                 allow_blank=False,
                 id="condition",
             )
-            options = [(f"expert session {e}", e) for e in self.experts]
-            options.append(("bundled demonstrations (unlabelled)", "-"))
-            yield Select(options, value=options[0][1], allow_blank=False, id="source")
-            yield Static("Enter in the id field starts · Escape cancels", id="dialog-help")
+            yield Select(
+                PROFICIENCY, prompt="self-reported gamepad proficiency (1-5)", id="proficiency"
+            )
+            yield Static(
+                "Tab moves between fields · Enter in the id field starts · Escape cancels",
+                id="dialog-help",
+            )
+
+    def on_mount(self) -> None:
+        self.query_one("#participant", Input).focus()
+
+    def answer(self) -> dict[str, Any] | str:
+        """The chosen options, or why they cannot start a session."""
+        from baxter_tutor.tui.driver import novice_name
+
+        participant = self.query_one("#participant", Input).value.strip()
+        if not participant:
+            return "type the participant's id"
+        name = novice_name(participant)
+        problem = check_name(name)
+        if problem:
+            return f"the id must make a plain session name ({name}): {problem}"
+        if self.root is not None and (Path(self.root) / name).exists():
+            return f"session {name} exists already: resume it from the table (Escape)"
+        select = self.query_one("#proficiency", Select)
+        prof = select.value
+        if select.is_blank():
+            return "choose the self-reported gamepad proficiency (1 to 5)"
+        return {
+            "name": name,
+            "participant": participant,
+            "condition": str(self.query_one("#condition", Select).value),
+            "expert": str(self.query_one("#expert", Select).value),
+            "proficiency": None if prof == "ask" else int(str(prof)),
+        }
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         event.stop()
-        self.dismiss(
-            {
-                "participant": event.value.strip() or "P01",
-                "condition": str(self.query_one("#condition", Select).value),
-                "source": str(self.query_one("#source", Select).value),
-            }
-        )
+        result = self.answer()
+        if isinstance(result, str):
+            self.query_one("#dialog-help", Static).update(Text(result, style="bold red"))
+            return
+        self.dismiss(result)
 
     def action_cancel(self) -> None:
         self.dismiss(None)
+
+
+class RetentionDialog(ModalScreen[str | None]):
+    """Before a retention test: who, when day 1 was, the gap so far (warned when it is
+    below the minimum). Dismissed with ``"retention"``, ``"view"`` (day 1) or None."""
+
+    BINDINGS = [
+        Binding("enter", "choose('retention')", "retention test"),
+        Binding("t", "choose('retention')", "retention test", show=False),
+        Binding("v", "choose('view')", "view day 1"),
+        Binding("escape", "choose('')", "cancel"),
+    ]
+
+    def __init__(self, info: Any) -> None:
+        super().__init__()
+        self.info = info
+
+    def compose(self) -> ComposeResult:
+        i = self.info
+        text = Text()
+        text.append(
+            f"Participant {i.participant} ({i.condition} condition) finished day 1 "
+            f"in session {i.day1}."
+        )
+        if i.gap_days is not None:
+            text.append(f"\nThe day-1 performance was recorded {i.gap_days:.1f} days ago.")
+        if i.too_soon:
+            text.append(
+                f"\nWarning: that is less than the minimum of {i.min_gap_days:g} days (the "
+                "paper's retention test came at least two days later). The test can run; the "
+                "real gap is recorded.",
+                style="bold red",
+            )
+        text.append(
+            "\n\nThe retention test shows the instructions only and records one performance."
+        )
+        with Vertical(id="dialog"):
+            yield Label("Retention test", id="dialog-title")
+            yield Static(text, id="retention-text")
+            yield Static(
+                "Enter starts the retention test · v views day 1 · Escape cancels",
+                id="dialog-help",
+            )
+
+    def action_choose(self, what: str) -> None:
+        self.dismiss(what or None)
 
 
 class HomeScreen(Screen):
@@ -103,6 +204,7 @@ class HomeScreen(Screen):
         Binding("e", "app.new_expert", "new expert"),
         Binding("n", "app.new_novice", "new novice"),
         Binding("r", "resume", "resume"),
+        Binding("t", "retention", "retention test"),
         Binding("d", "app.demo", "demo"),
         Binding("f5", "refresh", "refresh"),
         Binding("q", "app.quit", "quit"),
@@ -128,7 +230,7 @@ class HomeScreen(Screen):
 
     def on_mount(self) -> None:
         table = self.query_one("#sessions", DataTable)
-        table.add_columns("name", "kind", "state", "last change")
+        table.add_columns("name", "kind", "about", "state", "last change")
         self.sub_title = "home"
         self.action_refresh()
         self.query_one("#menu", OptionList).focus()
@@ -146,7 +248,8 @@ class HomeScreen(Screen):
         table = self.query_one("#sessions", DataTable)
         table.clear()
         for row in self._rows:
-            table.add_row(row.name, row.kind, row.state, row.updated or "—", key=row.name)
+            state = f"{row.state} · t: retention test" if row.offers_retention else row.state
+            table.add_row(row.name, row.kind, row.about, state, row.updated or "—", key=row.name)
         note = self.query_one("#sessions-note", Static)
         where = _shown_path(app.sessions_dir)
         if not self._rows:
@@ -174,6 +277,13 @@ class HomeScreen(Screen):
             return
         self.app.resume_session(row)  # type: ignore[attr-defined]
 
+    def action_retention(self) -> None:
+        row = self.selected_row()
+        if row is None:
+            self.notify("no saved session selected", severity="warning")
+            return
+        self.app.retention_for(row)  # type: ignore[attr-defined]
+
     def on_data_table_row_selected(self, event: DataTable.RowSelected) -> None:
         event.stop()
         self.action_resume()
@@ -183,6 +293,8 @@ class HomeScreen(Screen):
         action = event.option.id
         if action == "resume":
             self.action_resume()
+        elif action == "retention":
+            self.action_retention()
         elif action == "quit":
             self.app.exit()
         else:

@@ -65,6 +65,15 @@ class MotionDone(Message):
         self.stopped = stopped
 
 
+class MotionStarted(Message):
+    """A motion of the batch begins (posted from the worker): the novice screen moves its
+    highlight to the subtask being played (``motion.tag``)."""
+
+    def __init__(self, motion: Motion) -> None:
+        super().__init__()
+        self.motion = motion
+
+
 class CaptionChanged(Message):
     """The caption beside the robot view changes (posted from the worker)."""
 
@@ -120,6 +129,7 @@ class MotionRunner:
             for motion in motions:
                 if worker.is_cancelled:
                     break
+                self.post_message(MotionStarted(motion))  # type: ignore[attr-defined]
                 if motion.caption:
                     self.post_message(CaptionChanged(motion.caption))  # type: ignore[attr-defined]
                 result: Trajectory | None = None

@@ -57,6 +57,9 @@ class Recorder:
     optional callable returning gamepad velocities (shape ``(7,)``) or None when unplugged:
     a pad that goes away mid-recording pauses it (``on_pause(True)``; nothing recorded is
     lost, time does not advance) until it is back or a key moves the arm.
+
+    ``start_on_motion`` (novice attempts): nothing is recorded before the first key or stick
+    movement, so the time the novice takes to get ready is not part of the attempt.
     """
 
     def __init__(
@@ -70,6 +73,7 @@ class Recorder:
         on_tick: Callable[[np.ndarray, tuple[str, ...], float], None] | None = None,
         fps: float = 20.0,
         on_pause: Callable[[bool], None] | None = None,
+        start_on_motion: bool = False,
     ) -> None:
         self.host = host
         self.side = side
@@ -88,6 +92,11 @@ class Recorder:
         self._pad_seen = False
         self.paused = False
         self.on_pause = on_pause
+        self.start_on_motion = start_on_motion
+        self.started = not start_on_motion
+        self.n_samples = 0
+        #: the newest recorded pose, shape ``(7,)`` (None before the recording starts)
+        self.q: np.ndarray | None = None
 
     # ---- UI thread
     def press(self, key: str) -> bool:
@@ -111,6 +120,12 @@ class Recorder:
     def elapsed(self) -> float:
         return self._sim_time
 
+    def wait_for(self, predicate: Callable[[Recorder], bool], timeout: float) -> bool:
+        """Block (a test's or a benchmark's thread, never the UI) until ``predicate(self)``
+        holds, re-checked after every recorded sample and pause change; False on timeout."""
+        with self._cond:
+            return self._cond.wait_for(lambda: predicate(self), timeout)
+
     # ---- worker thread
     def run(self, cancelled: Callable[[], bool] = lambda: False) -> Trajectory:
         """The control loop; returns the recording, shape ``(n, 7)`` at 100 Hz from t = 0."""
@@ -118,6 +133,10 @@ class Recorder:
         q = self.host.positions()
         times = [0.0]
         rows = [q.copy()]
+        with self._cond:
+            self.n_samples = 1
+            self.q = q.copy()
+            self._cond.notify_all()
         wall0 = time.perf_counter()
         last_tick = -1.0
         k = 0
@@ -140,25 +159,39 @@ class Recorder:
                     v = v + np.asarray(pv, dtype=float)
                 paused = pv is None and self._pad_seen and not np.any(v)
                 if paused != self.paused:
-                    self.paused = paused
+                    with self._cond:
+                        self.paused = paused
+                        self._cond.notify_all()
                     if self.on_pause is not None:
                         self.on_pause(paused)
                 if paused:  # unplugged mid-recording: keep what we have, record nothing
                     with self._cond:
                         if not self._stop:
                             self._cond.wait(timeout=dt)
+                    wall0 = time.perf_counter() - k * dt  # no catching up after the pause
                     continue
+            if not self.started:
+                if not np.any(v):  # not moving yet: wait for the first key or stick input
+                    with self._cond:
+                        if not self._stop:
+                            self._cond.wait(timeout=dt)
+                    wall0 = time.perf_counter() - k * dt
+                    continue
+                self.started = True
             result = self.host.jog(v)
             if latency_due:
                 stamp = time.perf_counter()
                 self.command_times.extend([stamp] * latency_due)
             k += 1
-            with self._cond:
-                self._sim_time = k * dt
             q = result.positions
             limited = result.limited
             times.append(k * dt)
             rows.append(np.asarray(q, dtype=float).copy())
+            with self._cond:
+                self._sim_time = k * dt
+                self.n_samples = len(rows)
+                self.q = rows[-1]
+                self._cond.notify_all()
             if self.on_tick is not None and (
                 self._sim_time - last_tick >= 1.0 / self.fps or last_tick < 0
             ):
