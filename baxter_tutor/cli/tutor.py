@@ -127,6 +127,24 @@ def _novice_options(f: Any) -> Any:
 def _novice(retention_only: bool, **kw: Any) -> None:
     del retention_only
     script = kw.pop("script")
+    if script is None and not kw["jsonl"] and sys.stdin.isatty():
+        # A person at a terminal gets the app's novice screen on the same session object.
+        from baxter_tutor.cli.dialogue import _app_hook
+
+        hook = _app_hook("novice_in_app")
+        if hook is not None:
+            sys.exit(
+                hook(
+                    sessions_dir=kw["sessions_dir"],
+                    name=kw["name"],
+                    expert=kw["expert"],
+                    participant=kw["participant"],
+                    condition=kw["condition"],
+                    proficiency=kw["proficiency"],
+                    retention=kw["retention"],
+                    day1=kw["day1"],
+                )
+            )
     code = _run_novice(
         script,
         name=kw["name"],
