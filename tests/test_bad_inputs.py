@@ -1136,7 +1136,9 @@ def render_table() -> str:
         "|---|---|---|---|---|---|",
     ]
     for i, c in enumerate(CASES, 1):
-        cmd = "baxter-tutor " + " ".join(c.argv)
+        # Paths inside the checkout are shown relative to it, so the table is the same
+        # wherever the repository is cloned.
+        cmd = "baxter-tutor " + " ".join(c.argv).replace(f"{REPO}/", "")
         if c.stdin:
             cmd += " < (stdin)"
         msg = (
