@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
 
-from baxter_tutor.errors import CollisionError, ControlScriptError, ExitCode
+from baxter_tutor.errors import CollisionError, ControlScriptError, open_user_file
 from baxter_tutor.joints import (
     CONTROL_HZ,
     LOWER,
@@ -462,20 +462,15 @@ def parse_control_script(text: str, path: str | Path | None = None) -> ControlSc
 def load_control_script(path: str | Path) -> ControlScript:
     """Read and parse a control script file (UTF-8 text)."""
     p = Path(path)
-    try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        err = ControlScriptError(p, "no such file", hint="check the path of the control script")
-        err.exit_code = ExitCode.NOT_FOUND
-        raise err from None
-    except IsADirectoryError:
-        raise ControlScriptError(
-            p, "is a directory, not a control script", hint="give the path of one script file"
-        ) from None
-    except OSError as exc:
-        raise ControlScriptError(
-            p, f"cannot be read ({exc.strerror or exc})", hint="check the file's permissions"
-        ) from None
+    with open_user_file(
+        p,
+        ControlScriptError,
+        what="a control script",
+        missing_hint="check the path of the control script",
+        directory_hint="give the path of one script file",
+        read_hint="check the file's permissions",
+    ) as fh:
+        raw = fh.read()
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:

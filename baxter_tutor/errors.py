@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from enum import IntEnum
 from pathlib import Path
+from typing import BinaryIO
 
 
 class ExitCode(IntEnum):
@@ -101,3 +102,31 @@ class CollisionError(BaxterTutorError):
 
 class DeviceError(BaxterTutorError):
     exit_code = ExitCode.DEVICE
+
+
+def open_user_file(
+    path: str | Path,
+    error: type[InputFileError],
+    *,
+    what: str,
+    missing_hint: str | None = None,
+    directory_hint: str | None = None,
+    read_hint: str | None = None,
+) -> BinaryIO:
+    """Open a file the user named, for binary reading, with every OS failure as ``error``.
+
+    One place says what a missing file (exit code NOT_FOUND), a directory or an unreadable
+    file means, so the CSV reader, the control-script reader and the transcript reader
+    report them alike. ``what`` completes "is a directory, not ...". The caller closes it.
+    """
+    p = Path(path)
+    try:
+        return open(p, "rb")  # noqa: SIM115 - the caller closes it
+    except FileNotFoundError:
+        err = error(p, "no such file", hint=missing_hint)
+        err.exit_code = ExitCode.NOT_FOUND
+        raise err from None
+    except IsADirectoryError:
+        raise error(p, f"is a directory, not {what}", hint=directory_hint) from None
+    except OSError as exc:
+        raise error(p, f"cannot be read ({exc.strerror or exc})", hint=read_hint) from None

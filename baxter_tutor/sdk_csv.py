@@ -22,7 +22,7 @@ from typing import NoReturn
 
 import numpy as np
 
-from baxter_tutor.errors import ExitCode, TrajectoryFileError
+from baxter_tutor.errors import TrajectoryFileError, open_user_file
 from baxter_tutor.joints import ARMS, LOWER, POSES, SHORT_NAMES, UPPER, Side, joint_names
 from baxter_tutor.trajectory import Trajectory
 
@@ -75,20 +75,15 @@ def read_sdk_csv(path: str | Path, *, limit_tolerance: float = LIMIT_TOLERANCE) 
     Raises :class:`TrajectoryFileError` for a missing, unreadable or malformed file.
     """
     p = Path(path)
-    try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        err = TrajectoryFileError(p, "no such file", hint="check the path; recordings end in .csv")
-        err.exit_code = ExitCode.NOT_FOUND
-        raise err from None
-    except IsADirectoryError:
-        raise TrajectoryFileError(
-            p, "is a directory, not a CSV file", hint="give the path of one .csv recording"
-        ) from None
-    except OSError as exc:
-        raise TrajectoryFileError(
-            p, f"cannot be read ({exc.strerror or exc})", hint="check the file's permissions"
-        ) from None
+    with open_user_file(
+        p,
+        TrajectoryFileError,
+        what="a CSV file",
+        missing_hint="check the path; recordings end in .csv",
+        directory_hint="give the path of one .csv recording",
+        read_hint="check the file's permissions",
+    ) as fh:
+        raw = fh.read()
     return read_sdk_csv_text(raw, p, limit_tolerance=limit_tolerance)
 
 

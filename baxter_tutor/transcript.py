@@ -66,6 +66,7 @@ from baxter_tutor.errors import (
     SessionError,
     TrajectoryFileError,
     TranscriptError,
+    open_user_file,
 )
 from baxter_tutor.joints import LOWER, UPPER
 from baxter_tutor.trajectory import Trajectory
@@ -846,17 +847,9 @@ def run_stdin(sessions_dir: str | Path | None = None) -> int:
 
 def read_transcript_file(path: str | Path) -> IO[bytes]:
     """Open a transcript file for :func:`run` (TranscriptError if it cannot be read)."""
-    p = Path(path)
-    try:
-        return open(p, "rb")  # noqa: SIM115 - the caller closes it
-    except FileNotFoundError:
-        exc = TranscriptError(p, "no such file", hint="check the path of the transcript")
-        exc.exit_code = ExitCode.NOT_FOUND
-        raise exc from None
-    except IsADirectoryError:
-        raise TranscriptError(p, "is a directory, not a transcript") from None
-    except OSError as e:
-        raise TranscriptError(p, f"cannot be read ({e.strerror or e})") from None
+    return open_user_file(
+        path, TranscriptError, what="a transcript", missing_hint="check the path of the transcript"
+    )
 
 
 # An in-memory text stream type for tests that call run(out=...).
