@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import math
+import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -558,9 +559,12 @@ def _box_text(d: Mapping[str, Any]) -> str:
     if kind in ("task", "part"):
         return str(d["label"])
     mark = " (demo)" if d.get("source") == "demonstration" else ""
+    # Labels wrap at about 16 characters so that neighbouring boxes (1.5 inch apart) do not
+    # run into each other.
+    label = textwrap.fill(str(d["label"]), width=16, break_long_words=True)
     if kind == "repeat":
-        return f"{d['label']}\n#{d['segment_index']}{mark} repeat"
-    return f"{d['label']}\n#{d['segment_index']}{mark}"
+        return f"{label}\n#{d['segment_index']}{mark} repeat"
+    return f"{label}\n#{d['segment_index']}{mark}"
 
 
 def _subtask_attrs(args: Mapping[str, Any]) -> dict[str, Any]:
