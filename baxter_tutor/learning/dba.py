@@ -27,6 +27,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from baxter_tutor.learning._params import ParamsMixin
 from baxter_tutor.learning.dtw import band_cells, dtw_distance, dtw_path
 
 
@@ -74,7 +75,7 @@ def medoid_index(X: Sequence[np.ndarray], radius: float | None = 0.1) -> int:
     return int(np.argmin(totals))
 
 
-class DBA:
+class DBA(ParamsMixin):
     """DTW barycenter averaging estimator (scikit-learn conventions).
 
     Parameters
@@ -128,24 +129,6 @@ class DBA:
         self.downsample_hz = downsample_hz
         self.refine_iter = refine_iter
         self.random_state = random_state
-
-    # scikit-learn style parameter access without importing scikit-learn here
-    def get_params(self, deep: bool = True) -> dict[str, object]:
-        return {
-            k: getattr(self, k)
-            for k in ("n_iter", "radius", "tol", "downsample_hz", "refine_iter", "random_state")
-        }
-
-    def set_params(self, **params: object) -> DBA:
-        for k, v in params.items():
-            if k not in self.get_params():
-                raise ValueError(f"unknown parameter {k!r}")
-            setattr(self, k, v)
-        return self
-
-    def __repr__(self) -> str:
-        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
-        return f"DBA({args})"
 
     # ------------------------------------------------------------------ fitting
     def _iterate(

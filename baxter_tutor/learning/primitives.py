@@ -44,6 +44,7 @@ from __future__ import annotations
 import numpy as np
 
 from baxter_tutor.learning._jit import njit
+from baxter_tutor.learning._params import ParamsMixin
 
 #: Noise threshold (density, 1/(rad/s)) computed by :func:`calibrate_file` from the shipped
 #: ``learning/data/labelled.csv``; ``tests/test_primitives.py`` recomputes it.
@@ -177,7 +178,7 @@ def kmeans_1d(
     return labels
 
 
-class ActionPrimitives:
+class ActionPrimitives(ParamsMixin):
     """Per-joint direction classes of velocity samples (scikit-learn conventions).
 
     Parameters
@@ -231,24 +232,6 @@ class ActionPrimitives:
         self.sigma_floor = sigma_floor
         self.kmeans = kmeans
         self.random_state = random_state
-
-    def get_params(self, deep: bool = True) -> dict[str, object]:
-        names = ("n_clusters", "eta", "min_separation", "sigma_floor", "kmeans", "random_state")
-        return {k: getattr(self, k) for k in names}
-
-    def set_params(self, **params: object) -> ActionPrimitives:
-        for k, v in params.items():
-            if k not in self.get_params():
-                raise ValueError(f"unknown parameter {k!r}")
-            setattr(self, k, v)
-        return self
-
-    def __repr__(self) -> str:
-        return (
-            "ActionPrimitives("
-            + ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
-            + ")"
-        )
 
     def fit(self, V: np.ndarray, y: None = None) -> ActionPrimitives:
         """Learn the per-joint clusters from velocities ``V`` shape ``(n_samples, J)`` (rad/s)."""
