@@ -86,7 +86,7 @@ def bench_in_process() -> dict[str, float]:
     from baxter_tutor.session.expert import ExpertSession
 
     with tempfile.TemporaryDirectory() as tmp:
-        ExpertSession.create("warm", None, root=tmp).close()  # numba caches, imports
+        ExpertSession.create("warm", None, root=tmp).close()  # imports, first-use costs
         t0 = time.perf_counter()
         ExpertSession.create("s", None, root=tmp).close()
         learn = time.perf_counter() - t0
@@ -148,7 +148,7 @@ def report(proc: dict[str, list[float]], inproc: dict[str, float]) -> str:
         "fsync, rename, directory fsync) of meta.json, hierarchy.json and, once a motion is "
         "kept, semantic.csv and the new motions/ file: on this disk one fsync takes about "
         "3 ms, so durability is most of the per-input cost. A process start (imports of numpy, "
-        "scipy, networkx, click) and learning (numba-compiled DTW loaded from its cache) make "
+        "scipy, networkx, click, scikit-learn) and learning (DTW in dtaidistance's C code) make "
         "most of the rest.",
     ]
     return "\n".join(lines)

@@ -12,12 +12,13 @@ Run: ``.venv/bin/python benchmarks/bench_learning.py [--write]`` (``--write`` up
     eta sensitivity (the cohort F1 with eta scaled by 0.01 ... 100);
 (b) demonstrations -> L + segments for 4 and 10 simulated demonstrations of about 30 s at
     100 Hz against tslearn's ``dtw_barycenter_averaging`` with default settings, each in its
-    own subprocess, RMSE against the gold in the same run; peak memory = tracemalloc's peak
-    during the call (numpy reports its buffers to tracemalloc) plus, for ours, the largest
-    numba-allocated DTW back-pointer table, which tracemalloc cannot see;
+    own subprocess, RMSE against the gold in the same run; peak memory = the peak resident
+    size during the call above the resident size before it (Linux ``VmHWM``, reset through
+    ``/proc/self/clear_refs`` just before the call), so C allocations (dtaidistance's DTW
+    table) count as well as numpy's;
 (c) first call in a fresh process (``learn`` of the 4 bundled CSVs: interpreter, imports,
-    numba cache load or JIT), with the numba cache as it is and with an empty cache
-    directory (a fresh CI clone); scikit-learn import time.
+    reading, learning, segmentation; nothing is JIT-compiled), and the import time of
+    scikit-learn's ``KMeans`` within it.
 """
 
 from __future__ import annotations
@@ -28,7 +29,6 @@ import platform
 import re
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -165,44 +165,51 @@ def speed_demos(n: int):
 
 
 WORKER = r"""
-import json, sys, time, tracemalloc, warnings
+import json, sys, time, warnings
 warnings.filterwarnings("ignore")
 import numpy as np
 sys.path.insert(0, {repo!r})
 from benchmarks.bench_learning import speed_demos
 from baxter_tutor.trajectory import Trajectory
+
+
+def status_kb(key):
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith(key):
+                return int(line.split()[1])
+
+
 which, n = sys.argv[1], int(sys.argv[2])
 demos, gold = speed_demos(n)
-if which == "tslearn":
+init = None
+if which.startswith("tslearn"):
     from tslearn.barycenters import dtw_barycenter_averaging
     dtw_barycenter_averaging([d.positions[:50] for d in demos[:2]], max_iter=1)  # JIT
+    if which == "tslearn_medoid":  # tslearn from the start our DBA uses (same length)
+        from baxter_tutor.learning.pipeline import learn_motion
+        init = demos[learn_motion(demos).medoid].positions
 else:
     from baxter_tutor.learning.pipeline import learn_motion
     from baxter_tutor.learning.dba import DBA
-    from baxter_tutor.learning.dtw import band_limits, band_samples
-    learn_motion([d.slice(0, 3.0) for d in demos[:2]])  # JIT / cache load
-tracemalloc.start()
+    learn_motion([d.slice(0, 3.0) for d in demos[:2]])  # imports, first-use costs
+with open("/proc/self/clear_refs", "w") as f:
+    f.write("5")  # reset the peak resident size to the current one
+rss0 = status_kb("VmRSS")
 t = time.perf_counter()
-if which == "tslearn":
-    bary = dtw_barycenter_averaging([d.positions for d in demos])
+if which.startswith("tslearn"):
+    bary = dtw_barycenter_averaging([d.positions for d in demos], init_barycenter=init)
     elapsed = time.perf_counter() - t
-    peak = tracemalloc.get_traced_memory()[1]
     L = Trajectory(np.arange(len(bary)) / 100, bary, demos[0].joint_names)
-    cells = None
     segs = None
 else:
     lm = learn_motion(demos, velocity_weight=3.0 if which == "ours" else 0.0)
     elapsed = time.perf_counter() - t
-    peak = tracemalloc.get_traced_memory()[1]
     L = lm.trajectory
     segs = len(lm.segments)
-    m = L.n_steps
-    peak += max(
-        m * int((lambda lh: (lh[1] - lh[0]).max() + 1)(
-            band_limits(m, d.n_steps, band_samples(m, d.n_steps, 0.1)))) + 16 * d.n_steps
-        for d in demos)
-tracemalloc.stop()
-if which != "tslearn":  # DTW throughput of the averaging alone (positions + velocities)
+peak = (status_kb("VmHWM") - rss0) * 1024
+cells = None
+if not which.startswith("tslearn"):  # DTW throughput of the averaging alone
     from baxter_tutor.learning.segmentation import estimate_velocity
     X = [np.hstack([d.positions, 3.0 * estimate_velocity(d.positions)]) for d in demos]
     t2 = time.perf_counter()
@@ -233,55 +240,30 @@ FIRST_CALL = (
 )
 
 
-def first_call(empty_cache: bool, runs: int = 3) -> list[float]:
+def first_call(runs: int = 5) -> list[float]:
     """Wall times of fresh interpreters that read the 4 bundled demos and learn them."""
     from baxter_tutor.data import default_demo_paths
 
     paths = [str(p) for p in default_demo_paths()]
     times = []
     for _ in range(runs):
-        env = dict(os.environ)
-        with tempfile.TemporaryDirectory() as tmp:
-            if empty_cache:
-                env["NUMBA_CACHE_DIR"] = tmp
-            t = time.perf_counter()
-            subprocess.run([PY, "-c", FIRST_CALL, *paths], check=True, cwd=REPO, env=env)
-            times.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        subprocess.run([PY, "-c", FIRST_CALL, *paths], check=True, cwd=REPO)
+        times.append(time.perf_counter() - t)
     return times
 
 
 def sklearn_import(runs: int = 5) -> list[float]:
+    """What ``from sklearn.cluster import KMeans`` adds to a process that imports numpy."""
     out = []
     for _ in range(runs):
         t = time.perf_counter()
-        subprocess.run([PY, "-c", "import numpy, numba"], check=True)
+        subprocess.run([PY, "-c", "import numpy"], check=True)
         base = time.perf_counter() - t
         t = time.perf_counter()
-        subprocess.run(
-            [PY, "-c", "import numpy, numba; from sklearn.cluster import KMeans"], check=True
-        )
+        subprocess.run([PY, "-c", "import numpy; from sklearn.cluster import KMeans"], check=True)
         out.append(time.perf_counter() - t - base)
     return out
-
-
-def first_call_sklearn(runs: int = 3) -> list[float]:
-    """The first call with ``kmeans="sklearn"`` (scikit-learn imported and used)."""
-    from baxter_tutor.data import default_demo_paths
-
-    code = FIRST_CALL.replace(
-        "from baxter_tutor.learning.pipeline import learn_motion\n",
-        "from baxter_tutor.learning.pipeline import learn_motion\n"
-        "import baxter_tutor.learning.primitives as P\n"
-        "P.ActionPrimitives.__init__.__defaults__ = "
-        "(3, None, 4.0, 1e-3, 'sklearn', 0)\n",
-    )
-    paths = [str(p) for p in default_demo_paths()]
-    times = []
-    for _ in range(runs):
-        t = time.perf_counter()
-        subprocess.run([PY, "-c", code, *paths], check=True, cwd=REPO)
-        times.append(time.perf_counter() - t)
-    return times
 
 
 # ------------------------------------------------------------------------------ report
@@ -411,23 +393,31 @@ def speed_text(sp: dict, fc: dict) -> str:
         srows,
     )
     fmt = lambda v: ", ".join(f"{x:.2f}" for x in v)  # noqa: E731
+    med = "; ".join(
+        f"{n} demonstrations: DTW-RMSE {sp[n]['tslearn_medoid']['dtw_rmse']:.4f} "
+        f"(ours {sp[n]['ours']['dtw_rmse']:.4f}), time-normalised "
+        f"{sp[n]['tslearn_medoid']['time_rmse']:.4f} (ours {sp[n]['ours']['time_rmse']:.4f}), "
+        f"{sp[n]['tslearn_medoid']['time']:.1f} s"
+        for n in (4, 10)
+    )
     return (
-        f"{table}\n\nData: simulated expert (skill {SPEED_SKILL}, seed {SPEED_SEED}) demonstrating "
+        f"{table}\n\ntslearn started from the medoid demonstration, the start the issue "
+        f"prescribes and ours uses (L then has the medoid's length, as ours): {med}.\n\n"
+        f"Data: simulated expert (skill {SPEED_SKILL}, seed {SPEED_SEED}) demonstrating "
         "the gold standard; RMSE against the gold, all methods in the same run. *ours (default)* "
         "aligns on positions and velocities (`velocity_weight=3`), *positions only* is "
-        "`velocity_weight=0`, plain DBA like tslearn's (docs/learning.md, \"Why velocities in "
-        'the DTW"). Cells/s: DTW cells of the averaging per second; each cell is a 14-column '
+        '`velocity_weight=0` (both with one vote per demonstration; docs/learning.md, "Why '
+        'velocities in the DTW"). Peak memory: the peak resident size during the call above '
+        "the resident size before it (Linux VmHWM), so the C code's DTW tables count. "
+        "Cells/s: DTW cells of the averaging per second; each cell is a 14-column "
         "(7 positions, 7 weighted velocities) squared distance; the 1.7e8 cells/s reference "
         "is a plain compiled loop on 6 columns.\n\n"
         "First call in a fresh process (`learn_motion` of the 4 bundled SDK CSVs: interpreter "
-        "start, imports, reading, numba cache load, learning and segmentation), wall seconds:\n\n"
-        f"* numba cache present: **{np.median(fc['warm']):.2f} s** median ({fmt(fc['warm'])})\n"
-        f"* numba cache directory empty (a fresh clone; every function JIT-compiled, then "
-        f"cached): **{np.median(fc['cold']):.2f} s** median ({fmt(fc['cold'])})\n"
-        f'* with `kmeans="sklearn"` (cache present): {np.median(fc["sklearn"]):.2f} s median '
-        f"({fmt(fc['sklearn'])}); `from sklearn.cluster import KMeans` alone adds "
-        f"{np.median(fc['sk_import']):.2f} s ({fmt(fc['sk_import'])}) to a process that "
-        "already imports numpy and numba\n"
+        "start, imports, reading, learning and segmentation; the DTW is dtaidistance's "
+        "compiled C, so nothing is JIT-compiled and a fresh clone is as fast as a used one), "
+        f"wall seconds: **{np.median(fc['first']):.2f} s** median of {len(fc['first'])} "
+        f"({fmt(fc['first'])}). Of this, `from sklearn.cluster import KMeans` is "
+        f"{np.median(fc['sk_import']):.2f} s ({fmt(fc['sk_import'])}, on top of numpy).\n"
     )
 
 
@@ -436,14 +426,12 @@ def main(write: bool) -> None:
     q = quality()
     qt = quality_text(q)
     print(qt)
-    sp = {n: {w: _worker(w, n) for w in ("ours", "ours_positions", "tslearn")} for n in (4, 10)}
-    first_call(False, runs=1)  # (re)fill the numba cache after an edit
-    fc = {
-        "warm": first_call(False),
-        "cold": first_call(True),
-        "sklearn": first_call_sklearn(),
-        "sk_import": sklearn_import(),
+    sp = {
+        n: {w: _worker(w, n) for w in ("ours", "ours_positions", "tslearn", "tslearn_medoid")}
+        for n in (4, 10)
     }
+    first_call(runs=1)  # the byte-code cache after an edit, as an installed package has it
+    fc = {"first": first_call(), "sk_import": sklearn_import()}
     st = speed_text(sp, fc)
     print(st)
     print(json.dumps({"speed": sp, "first_call": fc}, default=str))

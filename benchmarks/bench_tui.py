@@ -4,7 +4,8 @@ All three run the real app headless under Textual's Pilot at 160 x 48 cells:
 
 * **launch to first question**: from constructing :class:`BaxterTutorApp` on a new expert
   session to the moment "Is the motion correct?" is on screen (learning on the bundled
-  demonstrations in a thread worker included; the first run also pays numba's cache load);
+  demonstrations in a thread worker included; the first run also pays the imports of the
+  learning code, scikit-learn among them);
 * **robot view frames per second** during a real-time playback of the gold standard: pictures
   drawn by the widget per wall second, with the render (worker thread) and the half-block
   conversion (UI thread) timed per frame;
@@ -177,7 +178,7 @@ async def main_async(args: argparse.Namespace) -> str:
         "|---|---|---|",
         f"| launch to the first question (first run) | {launches[0]:.2f} s | "
         'App() to "Is the motion correct?" on screen; learning on the 4 bundled demos '
-        "in a thread worker, numba cache load included |",
+        "in a thread worker, first imports (scikit-learn) included |",
         f"| launch to the first question (median of the next {len(launches) - 1}) | "
         f"{statistics.median(launches[1:]):.2f} s | same, warm process |",
         f"| robot view, frames drawn per second during playback | {fps['fps_shown']:.1f} fps | "

@@ -10,11 +10,11 @@ against the gold's mapped onto L (``evaluation.map_boundaries``), as bench_learn
 
 Variants:
 
-* ``vw=c``: ``learn_motion(velocity_weight=c)`` (aligned on ``[q, c v]``);
+* ``vw=c``: ``learn_motion(velocity_weight=c)`` (aligned on ``[q, c v]``, one vote per
+  demonstration);
+* ``vw=c, sample votes``: the same with ``weighting="samples"`` (Petitjean's update);
 * ``vw=3+pos k``: velocity-aware DBA (c = 3), then ``k`` plain (positions-only) DBA
   iterations of L's positions from it at 100 Hz; segments from the velocity-aware velocity;
-* ``vw=3 + pos x1 within +-w``: one positions-only update whose DTW is confined to +-w
-  samples around each demonstration's velocity-aware alignment path;
 * ``two runs``: positions from a position-only DBA (from the same medoid), segments from the
   velocity-aware one;
 * ``..., velocity re-aligned``: L's segmentation velocity re-averaged along a velocity-aware
@@ -53,6 +53,9 @@ def learn_variant(demos, kind: str, arg: float):
     if kind == "vw":
         lm = learn_motion(demos, velocity_weight=arg)
         return lm.trajectory, lm.segments
+    if kind == "vws":  # Petitjean's update (every matched sample one vote), as tslearn
+        lm = learn_motion(demos, velocity_weight=arg, weighting="samples")
+        return lm.trajectory, lm.segments
     lm = learn_motion(demos, velocity_weight=3.0)
     names = [f"demo {i + 1}" for i in range(len(demos))]
     prepared = check_demonstrations(demos, names, "left", None)
@@ -65,30 +68,6 @@ def learn_variant(demos, kind: str, arg: float):
         model = DBA(n_iter=int(arg), downsample_hz=25.0, refine_iter=1).fit(
             X, sample_hz=CONTROL_HZ, init_barycenter=lm.trajectory.positions
         )
-    elif kind == "window":  # one positions-only update, DTW within +-arg samples of the
-        # velocity-aware alignment path (the private kernel takes any monotone band)
-        from baxter_tutor.learning.dba import _accumulate
-        from baxter_tutor.learning.dtw import _dtw_back, dtw_path
-        from baxter_tutor.learning.segmentation import estimate_velocity
-
-        q = np.ascontiguousarray(lm.trajectory.positions)
-        target = np.hstack([q, 3.0 * lm.velocity])
-        sums, sq, cnt = np.zeros_like(q), np.zeros_like(q), np.zeros(q.shape[0])
-        for p in prepared:
-            x = np.hstack([p.positions, 3.0 * estimate_velocity(p.positions)])
-            path, _ = dtw_path(target, x, 0.1)
-            n, m = q.shape[0], x.shape[0]
-            lo, hi = np.full(n, m, np.int64), np.zeros(n, np.int64)
-            np.minimum.at(lo, path[:, 0], path[:, 1])
-            np.maximum.at(hi, path[:, 0], path[:, 1])
-            lo = np.maximum.accumulate(np.maximum(0, lo - int(arg)))
-            hi = np.maximum.accumulate(np.minimum(m - 1, hi + int(arg)))
-            pp, _ = _dtw_back(
-                q, np.ascontiguousarray(p.positions), lo, hi, int((hi - lo).max()) + 1
-            )
-            _accumulate(pp, p.positions, sums, sq, cnt)
-        model = DBA()
-        model.barycenter_ = sums / cnt[:, None]
     elif kind == "two":  # plain DBA from the same medoid (same time base length)
         model = DBA().fit(X, sample_hz=CONTROL_HZ, init_barycenter=X[lm.medoid])
     else:
@@ -116,21 +95,20 @@ def learn_variant(demos, kind: str, arg: float):
 
 
 VARIANTS = [
+    ("vws", 0.0),
+    ("vws", 3.0),
     ("vw", 0.0),
     ("vw", 0.5),
     ("vw", 1.0),
     ("vw", 2.0),
     ("vw", 3.0),
+    ("vw", 5.0),
     ("refine", 1),
     ("refine", 2),
     ("refine", 3),
     ("refine", 30),
     ("refine25", 30),
     ("two", 0),
-    ("window", 5),
-    ("window", 10),
-    ("window", 20),
-    ("window", 40),
     ("refine+v", 1),
     ("two+v", 0),
 ]
@@ -144,10 +122,10 @@ def label(kind: str, arg: float) -> str:
         return label(kind.removesuffix("+v"), arg) + ", velocity re-aligned"
     if kind == "vw":
         return f"vw={arg:g}"
+    if kind == "vws":
+        return f"vw={arg:g}, sample votes"
     if kind == "refine":
         return f"vw=3 + pos x{int(arg)} (100 Hz)"
-    if kind == "window":
-        return f"vw=3 + pos x1 within +-{int(arg)} samples of the vw=3 path"
     if kind == "refine25":
         return f"vw=3 + pos <= {int(arg)} (25 Hz) + 1 (100 Hz)"
     return "two runs (pos-only positions)"
@@ -160,19 +138,21 @@ def cohort_quality(kind: str, arg: float) -> dict:
 
     gold = gold_trajectory().arm("left")
     gs, ge = gold_boundary_indices()
-    segs, f1s, rm = [], [], []
+    segs, f1s, rm, step = [], [], [], []
     for rec in cohort():
         L, sg = learn_variant([d.trajectory for d in rec.demos], kind, arg)
         mapped = map_boundaries(gold.positions, L.positions, gs, ge)
         f1s.append(change_point_f1(change_points(sg), interior(mapped, L.start, L.end), TOL).f1)
         segs.append(len(sg))
         rm.append(float(L.dtw_rmse(gold)))
+        step.append(float(np.abs(np.diff(L.positions, axis=0)).max() * 100))
     return {
         "seg_mean": float(np.mean(segs)),
         "seg_min": int(min(segs)),
         "seg_max": int(max(segs)),
         "f1": float(np.mean(f1s)),
         "cohort_dtw_rmse": float(np.mean(rm)),
+        "max_step_speed": float(max(step)),
     }
 
 
@@ -220,9 +200,10 @@ def main() -> None:
     print(
         "| variant | 4: time s (speed-up) | 4: DTW-RMSE ours/tslearn | 4: time-norm. | "
         "10: time s (speed-up) | 10: DTW-RMSE ours/tslearn | 10: time-norm. | "
-        "cohort segments mean (min-max) | cohort F1 of L | cohort L DTW-RMSE | meets |"
+        "cohort segments mean (min-max) | cohort F1 of L | cohort L DTW-RMSE | "
+        "largest one-sample step of L (rad/s) | meets |"
     )
-    print("|" + "---|" * 11)
+    print("|" + "---|" * 12)
     out = []
     for kind, arg in VARIANTS:
         s = {n: speed(kind, arg, n, data[n]) for n in (4, 10)}
@@ -244,7 +225,7 @@ def main() -> None:
             f"| {label(kind, arg)} | "
             + " | ".join(cells)
             + f" | {q['seg_mean']:.1f} ({q['seg_min']}-{q['seg_max']}) | {q['f1']:.3f} | "
-            f"{q['cohort_dtw_rmse']:.4f} | {'yes' if ok else 'no'} |",
+            f"{q['cohort_dtw_rmse']:.4f} | {q['max_step_speed']:.1f} | {'yes' if ok else 'no'} |",
             flush=True,
         )
         out.append({"variant": label(kind, arg), "speed": s, "cohort": q, "meets": ok})

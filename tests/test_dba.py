@@ -35,7 +35,7 @@ def _walks(rng, lengths, d=3):
 
 def test_equals_tslearn_on_different_lengths_full_dtw():
     X = _walks(np.random.default_rng(1), (40, 52, 47, 45))
-    m = DBA(n_iter=5, radius=None, downsample_hz=None, tol=0.0).fit(X)
+    m = DBA(n_iter=5, radius=None, downsample_hz=None, tol=0.0, weighting="samples").fit(X)
     ref = _tslearn_dba(X, X[m.medoid_index_], 5)
     assert m.n_iter_ == 5
     np.testing.assert_allclose(m.barycenter_, ref, atol=TSLEARN_TOL, rtol=0)
@@ -43,9 +43,29 @@ def test_equals_tslearn_on_different_lengths_full_dtw():
 
 def test_equals_tslearn_with_a_band():
     X = _walks(np.random.default_rng(2), (50, 50, 50, 50))
-    m = DBA(n_iter=4, radius=0.1, downsample_hz=None, tol=0.0).fit(X)
+    m = DBA(n_iter=4, radius=0.1, downsample_hz=None, tol=0.0, weighting="samples").fit(X)
     ref = _tslearn_dba(X, X[m.medoid_index_], 4, r=5)  # ceil(0.1 * 50)
     np.testing.assert_allclose(m.barycenter_, ref, atol=TSLEARN_TOL, rtol=0)
+
+
+def test_one_vote_per_series_keeps_a_lingering_series_from_setting_a_sample():
+    """Three demonstrations hold a joint at 0 while another joint moves; the fourth makes an
+    extra excursion of the first joint (up to 0.5 and back) there. DTW matches the whole
+    excursion to a few samples of the average: with Petitjean's update (tslearn's) that one
+    series sets those samples, a spike; with one vote per series it moves them by at most a
+    quarter of its mean there."""
+    t = np.linspace(0, 1, 200)
+    base = np.column_stack([np.zeros_like(t), t])
+    bump = 0.5 * np.sin(np.linspace(0, np.pi, 60))
+    odd = np.vstack([base[:100], np.column_stack([bump, np.full(60, t[100])]), base[100:]])
+    X = [base, base.copy(), base.copy(), odd]
+    kw = {"radius": None, "downsample_hz": None, "tol": 0.0, "n_iter": 5}
+    samples = DBA(weighting="samples", **kw).fit(X, init_barycenter=base).barycenter_
+    series = DBA(weighting="series", **kw).fit(X, init_barycenter=base).barycenter_
+    assert samples[:, 0].max() > 0.2  # the spike
+    assert series[:, 0].max() <= 0.5 / 4 + 1e-12
+    with pytest.raises(ValueError, match="weighting"):
+        DBA(weighting="mean").fit(X)
 
 
 def test_medoid_minimises_the_summed_dtw_cost():
@@ -91,7 +111,8 @@ def test_downsampled_average_is_close_to_the_full_rate_one_and_keeps_the_rate():
     assert low.barycenter_.shape == full.barycenter_.shape == X[low.medoid_index_].shape
     path, c = dtw_path(low.barycenter_, full.barycenter_)
     assert np.sqrt(c / (path.shape[0] * 2)) < 0.01
-    assert low.cells_ < full.cells_ / 4  # 10 iterations at 1/16 the cells + 2 full passes
+    # iterations at 1/16 the cells, then one refinement and the final alignment at full rate
+    assert low.cells_ < full.cells_ / 2
 
 
 def test_deterministic_and_validates_input():

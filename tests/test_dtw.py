@@ -1,4 +1,4 @@
-"""DTW: exact against tslearn, band handling, cache fallback."""
+"""DTW: exact against tslearn, band handling, no JIT in the learning path."""
 
 from __future__ import annotations
 
@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 from tslearn.metrics import dtw_path as ts_dtw_path
 
-from baxter_tutor.learning import _jit
 from baxter_tutor.learning.dtw import band_cells, band_limits, dtw_distance, dtw_path
 from baxter_tutor.trajectory import Trajectory
 
@@ -71,22 +70,20 @@ def test_bad_shapes_raise():
         dtw_path(np.zeros((0, 2)), np.zeros((3, 2)))
 
 
-def test_unwritable_package_cache_falls_back_to_a_temp_dir(monkeypatch, tmp_path):
-    import numba
+def test_learning_path_compiles_nothing_at_run_time():
+    """The first ``learn`` in a fresh process pays no JIT (docs/performance.md): learning
+    the bundled demonstrations imports neither numba nor llvmlite."""
+    import subprocess
+    import sys
 
-    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
-    monkeypatch.setattr(_jit.tempfile, "gettempdir", lambda: str(tmp_path))
-    real = _jit._cache_dir_usable
-    monkeypatch.setattr(
-        _jit, "_cache_dir_usable", lambda p: False if p.name == "__pycache__" else real(p)
+    code = (
+        "import sys\n"
+        "from baxter_tutor.data import default_demo_paths\n"
+        "from baxter_tutor.sdk_csv import read_sdk_csv\n"
+        "from baxter_tutor.learning.pipeline import learn_motion\n"
+        "lm = learn_motion([read_sdk_csv(p) for p in default_demo_paths()[:2]])\n"
+        "assert len(lm.segments) > 1\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('numba', 'llvmlite')))\n"
     )
-    monkeypatch.setattr(numba.config, "CACHE_DIR", numba.config.CACHE_DIR)
-    assert _jit._configure_cache() is True
-    assert str(tmp_path) in numba.config.CACHE_DIR
-    # and with nowhere to write, compilation still works, uncached
-    monkeypatch.setattr(_jit, "_cache_dir_usable", lambda p: False)
-    monkeypatch.setattr(_jit, "_CACHE_OK", None)
-    assert _jit._configure_cache() is False
-    monkeypatch.setattr(_jit, "_CACHE_OK", False)
-    f = _jit.njit()(lambda x: x + 1)
-    assert f(1) == 2
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -16,8 +16,6 @@ from baxter_tutor.learning.calibration import (
 from baxter_tutor.learning.primitives import (
     DEFAULT_ETA,
     ActionPrimitives,
-    _kmeans3_brute,
-    _kmeans3_sorted,
     kmeans_1d,
 )
 
@@ -43,68 +41,63 @@ def _joystick_velocities(rng, n=3000):
     return v + rng.normal(0, 0.01, v.size)
 
 
-def _sklearn_labels(v):
-    from sklearn.cluster import KMeans
-
-    km = KMeans(n_clusters=3, n_init=10, random_state=0).fit(v.reshape(-1, 1))
-    order = np.argsort(km.cluster_centers_.ravel())
-    rank = np.empty(3, dtype=int)
-    rank[order] = np.arange(3)
-    return rank[km.labels_]
+def _inertia(v, labels):
+    return sum(((v[labels == c] - v[labels == c].mean()) ** 2).sum() for c in np.unique(labels))
 
 
-def test_exact_kmeans_is_optimal():
+def _optimal_inertia(v):
+    """The exact 3-means optimum of 1-D ``v`` by trying every split of the sorted values
+    (optimal 1-D clusters are contiguous runs of them), vectorised over all pairs."""
+    x = np.sort(v)
+    n = x.size
+    s1 = np.concatenate([[0.0], np.cumsum(x)])
+    s2 = np.concatenate([[0.0], np.cumsum(x * x)])
+
+    def cost(i, j):
+        m = s1[j] - s1[i]
+        return (s2[j] - s2[i]) - m * m / (j - i)
+
+    a = np.arange(1, n - 1)[:, None]
+    b = np.arange(2, n)[None, :]
+    ok = b > a
+    total = cost(0, a) + np.where(ok, cost(a, np.where(ok, b, a + 1)), np.inf) + cost(b, n)
+    return float(np.min(np.where(ok, total, np.inf)))
+
+
+def test_kmeans_finds_the_optimum_on_small_inputs():
     rng = np.random.default_rng(0)
     for _ in range(20):
         parts = [rng.normal(0, 0.02, 80), rng.normal(0.4, 0.05, 30)]
         parts.append(rng.normal(-0.3, 0.05, int(rng.integers(1, 40))))
-        x = np.sort(np.concatenate(parts))
-        assert _kmeans3_sorted(x) == _kmeans3_brute(x)
+        v = rng.permutation(np.concatenate(parts))
+        labels = kmeans_1d(v)
+        assert _inertia(v, labels) == pytest.approx(_optimal_inertia(v), rel=1e-9)
+        means = [v[labels == c].mean() for c in range(3)]
+        assert means == sorted(means)  # clusters numbered by increasing mean
     v = _joystick_velocities(rng)
-    np.testing.assert_array_equal(kmeans_1d(v), _sklearn_labels(v))
-    np.testing.assert_array_equal(kmeans_1d(v, method="sklearn"), kmeans_1d(v))
+    np.testing.assert_array_equal(kmeans_1d(v), kmeans_1d(v, random_state=7))
 
 
-def test_exact_kmeans_gives_scikit_learns_clusters_on_the_cohort(cohort_velocities):
-    """Why the exact 1-D k-means may replace scikit-learn's (docs/learning.md): on every joint
-    of the 36 cohort demonstrations and 9 learned motions its partition is a fixed point of
-    scikit-learn's KMeans, never of higher inertia than what KMeans(n_init=10) finds, and the
-    classes and segments it leads to are the same."""
-    from sklearn.cluster import KMeans
-
-    from baxter_tutor.learning.segmentation import change_points, segment_trajectory
+def test_kmeans_seed_moves_no_boundary_by_more_than_a_few_samples(cohort_velocities):
+    """scikit-learn's k-means++ runs can end in different local optima of a joint's
+    velocities (a few samples near a cluster edge change sides). On the 36 cohort
+    demonstrations and 9 learned motions another seed gives the same segments with the same
+    class vectors, every boundary within 0.05 s (a quarter of the F1 tolerance)."""
+    from baxter_tutor.learning.segmentation import segment_trajectory
     from baxter_tutor.trajectory import Trajectory
 
-    def inertia(v, lab):
-        return sum(((v[lab == c] - v[lab == c].mean()) ** 2).sum() for c in np.unique(lab))
-
-    n_same = n_total = n_samples_diff = 0
+    names = tuple(f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2"))
+    moved = []
     for V in cohort_velocities:
-        for j in range(V.shape[1]):
-            v = V[:, j]
-            ours = kmeans_1d(v)
-            centers = np.array([v[ours == c].mean() for c in range(3)]).reshape(-1, 1)
-            fixed = KMeans(3, init=centers, n_init=1, tol=0).fit(v.reshape(-1, 1)).labels_
-            np.testing.assert_array_equal(fixed, ours)
-            ref = _sklearn_labels(v)
-            assert inertia(v, ours) <= inertia(v, ref) * (1 + 1e-12)
-            n_same += int(np.array_equal(ours, ref))
-            n_total += 1
-            n_samples_diff += int((ours != ref).sum())
-    assert n_total == 45 * 7 and n_same >= 0.75 * n_total
-    assert n_samples_diff < 1e-3 * sum(V.size for V in cohort_velocities)
-    # and the segments of a demonstration where the two partitions differ most are equal
-    V = cohort_velocities[10]
-    t = np.arange(V.shape[0]) / 100
-    pos = np.cumsum(V, axis=0) / 100
-    traj = Trajectory(
-        t, pos, tuple(f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2"))
-    )
-    cps = [
-        change_points(segment_trajectory(traj, primitives=ActionPrimitives(kmeans=k), velocities=V))
-        for k in ("exact", "sklearn")
-    ]
-    np.testing.assert_array_equal(cps[0], cps[1])
+        traj = Trajectory(np.arange(V.shape[0]) / 100, np.cumsum(V, axis=0) / 100, names)
+        a, b = (
+            segment_trajectory(traj, primitives=ActionPrimitives(random_state=r), velocities=V)
+            for r in (0, 11)
+        )
+        assert [s.classes for s in a] == [s.classes for s in b]
+        moved += [abs(x.start - y.start) for x, y in zip(a, b, strict=True)]
+    assert max(moved) <= 0.05
+    assert np.mean(np.asarray(moved) == 0) > 0.9
 
 
 def test_directions_follow_the_sign_of_the_cluster_mean():

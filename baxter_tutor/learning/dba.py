@@ -16,9 +16,14 @@ What makes this fast enough for a conversation (measurements in ``docs/learning.
 * initialisation from the medoid demonstration (Petitjean's recommendation), so the result is
   deterministic and keeps the medoid's time base.
 
-With ``downsample_hz=None`` and ``refine_iter=0`` this is plain DBA and agrees with tslearn's
-``dtw_barycenter_averaging`` given the same initial barycenter, band and iteration count
-(tested to 1e-10 rad).
+* each demonstration has one vote per sample of the average (``weighting="series"``): where
+  DTW matches many samples of one demonstration to a single sample of the average (it lingers
+  where the others move on), Petitjean's update lets that one demonstration set the sample,
+  which left single-sample spikes of up to 46 rad/s in the learned motions of the cohort.
+
+With ``downsample_hz=None``, ``refine_iter=0`` and ``weighting="samples"`` this is plain DBA
+and agrees with tslearn's ``dtw_barycenter_averaging`` given the same initial barycenter,
+band and iteration count (tested to 1e-10 rad).
 """
 
 from __future__ import annotations
@@ -32,17 +37,36 @@ from baxter_tutor.learning.dtw import band_cells, dtw_distance, dtw_path
 
 
 def _accumulate(
-    path: np.ndarray, x: np.ndarray, sums: np.ndarray, sumsq: np.ndarray, counts: np.ndarray
+    path: np.ndarray,
+    x: np.ndarray,
+    sums: np.ndarray,
+    sumsq: np.ndarray,
+    counts: np.ndarray,
+    per_series: bool = False,
 ) -> None:
     """Add the samples of ``x`` (m, d) matched by ``path`` (k, 2) to the per-barycenter-sample
-    ``sums``, ``sumsq`` (n, d) and ``counts`` (n,), in place (numpy ``bincount``: no JIT)."""
+    ``sums``, ``sumsq`` (n, d) and ``counts`` (n,), in place (numpy ``bincount``: no JIT).
+
+    ``per_series``: add the *mean* (and mean square) of the samples matched to each
+    barycenter sample and count 1, so that ``x`` weighs as one series wherever DTW matched
+    many of its samples to one barycenter sample (``DBA(weighting="series")``).
+    """
     n = counts.shape[0]
     i = path[:, 0]
     xs = x[path[:, 1]]
-    counts += np.bincount(i, minlength=n)
-    for k in range(x.shape[1]):
-        sums[:, k] += np.bincount(i, weights=xs[:, k], minlength=n)
-        sumsq[:, k] += np.bincount(i, weights=xs[:, k] * xs[:, k], minlength=n)
+    cnt = np.bincount(i, minlength=n).astype(float)
+    s1 = np.column_stack([np.bincount(i, weights=xs[:, k], minlength=n) for k in range(x.shape[1])])
+    s2 = np.column_stack(
+        [np.bincount(i, weights=xs[:, k] * xs[:, k], minlength=n) for k in range(x.shape[1])]
+    )
+    if per_series:  # every row of the barycenter is on the path, so cnt >= 1
+        sums += s1 / cnt[:, None]
+        sumsq += s2 / cnt[:, None]
+        counts += 1.0
+    else:
+        sums += s1
+        sumsq += s2
+        counts += cnt
 
 
 def _resample_rows(x: np.ndarray, src_hz: float, dst_hz: float) -> np.ndarray:
@@ -91,6 +115,14 @@ class DBA(ParamsMixin):
         Rate of the iterations; ``None`` iterates at the input rate.
     refine_iter : int
         Full-rate iterations after up-sampling (ignored without ``downsample_hz``).
+    weighting : {"series", "samples"}
+        How the samples matched to one barycenter sample are averaged. ``"samples"`` is
+        Petitjean's update (and tslearn's): the mean of all of them, so a series that DTW
+        matched there with many samples (it lingers where the others move on: a pause, an
+        overshoot and its correction) outweighs the others. ``"series"`` (default) first
+        averages each series' matched samples, then the series with equal weight: every
+        demonstration has one vote per sample of L (docs/learning.md, "One vote per
+        demonstration"). The spread uses the same weights.
     random_state : None
         Accepted for API uniformity; DBA from the medoid is deterministic.
 
@@ -121,6 +153,7 @@ class DBA(ParamsMixin):
         tol: float = 1e-5,
         downsample_hz: float | None = 25.0,
         refine_iter: int = 1,
+        weighting: str = "series",
         random_state: int | None = None,
     ) -> None:
         self.n_iter = n_iter
@@ -128,6 +161,7 @@ class DBA(ParamsMixin):
         self.tol = tol
         self.downsample_hz = downsample_hz
         self.refine_iter = refine_iter
+        self.weighting = weighting
         self.random_state = random_state
 
     # ------------------------------------------------------------------ fitting
@@ -145,7 +179,7 @@ class DBA(ParamsMixin):
             for x in X:
                 path, c = dtw_path(bary, x, self.radius)
                 self.cells_ += band_cells(bary.shape[0], x.shape[0], self.radius)
-                _accumulate(path, x, sums, sumsq, counts)
+                _accumulate(path, x, sums, sumsq, counts, self._per_series)
                 cost += c
             cost /= len(X)
             bary = sums / counts[:, None]
@@ -170,6 +204,9 @@ class DBA(ParamsMixin):
         ``distance_dims``: ``distances_`` over the first this many dimensions only (the
         positions, when the series also carry weighted velocities); default all.
         """
+        if self.weighting not in ("series", "samples"):
+            raise ValueError(f"weighting must be 'series' or 'samples', got {self.weighting!r}")
+        self._per_series = self.weighting == "series"
         series = [np.ascontiguousarray(np.asarray(x, dtype=float)) for x in X]
         series = [x.reshape(-1, 1) if x.ndim == 1 else x for x in series]
         if len(series) < 1:
@@ -233,7 +270,7 @@ class DBA(ParamsMixin):
         for k, x in enumerate(series):
             path, c = dtw_path(bary, x, self.radius)
             self.cells_ += band_cells(bary.shape[0], x.shape[0], self.radius)
-            _accumulate(path, x, sums, sumsq, counts)
+            _accumulate(path, x, sums, sumsq, counts, self._per_series)
             if dims == bary.shape[1]:
                 sq = c
             else:

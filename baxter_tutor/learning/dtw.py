@@ -1,19 +1,22 @@
-"""Exact dynamic time warping, optionally inside a Sakoe-Chiba band, compiled with numba.
+"""Exact dynamic time warping, optionally inside a Sakoe-Chiba band.
 
 DTW (Sakoe & Chiba 1978) aligns two sampled motions that run at different speeds. It is the
 inner loop of DBA averaging (``dba.py``) and of the DTW-aligned RMSE
-(:meth:`baxter_tutor.trajectory.Trajectory.dtw_rmse`), so it is written for speed: one pass
-over the band with two rolling rows of cumulative cost and one byte per cell of back-pointer,
-so memory is ``n * band_width`` bytes instead of ``8 n m``.
+(:meth:`baxter_tutor.trajectory.Trajectory.dtw_rmse`). The recursion runs in dtaidistance's
+C library (``dtw_cc.warping_path_ndim``): compiled ahead of time, so there is no JIT to pay in
+a fresh process (docs/performance.md, "first call"), it keeps only the band of cumulative
+costs (``n * band_width`` doubles instead of ``n * m``) and imports in about 20 ms.
 
 Band convention (the same as tslearn's ``sakoe_chiba_radius``, so results can be compared):
 with ``r`` samples of radius and ``n <= m``, row ``i`` may be matched with columns
 ``i - r <= j <= i + (m - n) + r`` (mirrored when ``n > m``). The band is thus always at least
-``|n - m|`` wide and always contains a warping path. ``radius`` given to the public functions
-is a *fraction* of ``max(n, m)``: ``r = ceil(radius * max(n, m))``.
+``|n - m|`` wide and always contains a warping path. dtaidistance's ``window`` is the same
+band with ``window = r + 1``. ``radius`` given to the public functions is a *fraction* of
+``max(n, m)``: ``r = ceil(radius * max(n, m))``.
 
 Ties between predecessors are broken diagonal first, then vertical (``i - 1``), then
-horizontal (``j - 1``), as tslearn does, so equal-cost paths agree too.
+horizontal (``j - 1``), as tslearn does, so equal-cost paths agree too (``tests/test_dtw.py``
+checks paths and costs against tslearn and against a plain Python recursion).
 """
 
 from __future__ import annotations
@@ -21,10 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-from baxter_tutor.learning._jit import njit
-
-_DIAG, _UP, _LEFT = 0, 1, 2
+from dtaidistance import dtw_cc
 
 
 def band_samples(n: int, m: int, radius: float | None) -> int | None:
@@ -50,67 +50,10 @@ def band_limits(n: int, m: int, r: int | None) -> tuple[np.ndarray, np.ndarray]:
     return lo.astype(np.int64), hi.astype(np.int64)
 
 
-@njit(fastmath=False)
-def _dtw_back(a, b, lo, hi, width):  # pragma: no cover - compiled
-    # Rolling rows padded by one: buf[j + 1] holds column j, buf[0] is column -1 (= inf, except
-    # the virtual start cell before row 0 so that cell (0, 0) costs just its distance).
-    n = a.shape[0]
-    m = b.shape[0]
-    d = a.shape[1]
-    inf = np.inf
-    prev = np.full(m + 1, inf)
-    cur = np.full(m + 1, inf)
-    prev[0] = 0.0
-    dirs = np.empty((n, width), dtype=np.uint8)
-    for i in range(n):
-        l0 = lo[i]
-        h0 = hi[i]
-        cur[l0] = inf
-        for j in range(l0, h0 + 1):
-            s = 0.0
-            for k in range(d):
-                t = a[i, k] - b[j, k]
-                s += t * t
-            best = prev[j]
-            dd = 0
-            up = prev[j + 1]
-            left = cur[j]
-            if up < best:
-                best = up
-                dd = 1
-            if left < best:
-                best = left
-                dd = 2
-            cur[j + 1] = s + best
-            dirs[i, j - l0] = dd
-        tmp = prev
-        prev = cur
-        cur = tmp
-    cost = prev[m]
-    # back-track from (n-1, m-1)
-    path = np.empty((n + m - 1, 2), dtype=np.int64)
-    i = n - 1
-    j = m - 1
-    k = 0
-    while True:
-        path[k, 0] = i
-        path[k, 1] = j
-        k += 1
-        if i == 0 and j == 0:
-            break
-        dd = dirs[i, j - lo[i]]
-        if dd == 0:
-            i -= 1
-            j -= 1
-        elif dd == 1:
-            i -= 1
-        else:
-            j -= 1
-    return path[:k][::-1].copy(), cost
-
-
 def _as_2d(x: np.ndarray, name: str) -> np.ndarray:
     arr = np.ascontiguousarray(x, dtype=np.float64)
+    if not arr.flags.writeable:  # Trajectory arrays are read-only; the C code wants a buffer
+        arr = arr.copy()  # it could write to (it never does)
     if arr.ndim == 1:
         arr = arr.reshape(-1, 1)
     if arr.ndim != 2 or arr.shape[0] == 0:
@@ -120,14 +63,15 @@ def _as_2d(x: np.ndarray, name: str) -> np.ndarray:
 
 def _prepare(
     a: np.ndarray, b: np.ndarray, radius: float | None, r_samples: int | None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, int | None]:
     a2 = _as_2d(a, "a")
     b2 = _as_2d(b, "b")
     if a2.shape[1] != b2.shape[1]:
         raise ValueError(f"dimension mismatch: {a2.shape[1]} vs {b2.shape[1]}")
     r = r_samples if r_samples is not None else band_samples(a2.shape[0], b2.shape[0], radius)
-    lo, hi = band_limits(a2.shape[0], b2.shape[0], r)
-    return a2, b2, lo, hi
+    if r is not None and r < 0:
+        raise ValueError(f"band radius must be >= 0 samples, got {r}")
+    return a2, b2, r
 
 
 def dtw_path(
@@ -141,17 +85,19 @@ def dtw_path(
     band as a fraction of ``max(n, m)`` (``None``: full matrix); ``r_samples`` gives it in
     samples instead (tslearn's ``sakoe_chiba_radius``). 1-D inputs are treated as ``d = 1``.
     """
-    a2, b2, lo, hi = _prepare(a, b, radius, r_samples)
-    width = int((hi - lo).max()) + 1
-    path, cost = _dtw_back(a2, b2, lo, hi, width)
-    return path, float(cost)
+    a2, b2, r = _prepare(a, b, radius, r_samples)
+    # dtaidistance's ``window=w`` allows |i - j| <= w - 1 around the diagonal shifted by the
+    # length difference, i.e. our band of r samples is ``window = r + 1`` (0 = no band).
+    pairs, dist = dtw_cc.warping_path_ndim(
+        a2, b2, ndim=a2.shape[1], include_distance=True, window=0 if r is None else r + 1
+    )
+    return np.asarray(pairs, dtype=np.int64).reshape(-1, 2), float(dist) ** 2
 
 
 def dtw_distance(
     a: np.ndarray, b: np.ndarray, radius: float | None = None, *, r_samples: int | None = None
 ) -> float:
-    """The cost of :func:`dtw_path` (one compiled kernel serves both: a fresh install JIT-
-    compiles less)."""
+    """The cost of :func:`dtw_path` (the path comes with it at no extra cost)."""
     return dtw_path(a, b, radius, r_samples=r_samples)[1]
 
 

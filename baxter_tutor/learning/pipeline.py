@@ -219,6 +219,7 @@ def learn_motion(
     min_duration: float = MIN_DURATION,
     eta: float | None = None,
     velocity_weight: float = VELOCITY_WEIGHT,
+    weighting: str = "series",
 ) -> LearnedMotion:
     """Learn L from ``demos`` (two or more recordings of one arm) and segment it.
 
@@ -226,7 +227,7 @@ def learn_motion(
     ``names`` label the demonstrations in messages (default ``demo 1``, ...). With
     ``exclude_outliers`` the flagged demonstrations are dropped and L is learned again from
     the rest (at least two must remain). ``radius``, ``downsample_hz``, ``n_iter`` and
-    ``refine_iter`` go to :class:`DBA`, ``eta`` to :class:`ActionPrimitives`,
+    ``refine_iter`` and ``weighting`` go to :class:`DBA`, ``eta`` to :class:`ActionPrimitives`,
     ``min_duration`` to segmentation. ``velocity_weight`` (s) weighs the joint velocities in
     the DTW cost (0: positions only, L's velocity then estimated from L's positions).
     Raises :class:`LearningError` for unusable input.
@@ -247,7 +248,11 @@ def learn_motion(
 
     def fit(idx: list[int]) -> DBA:
         return DBA(
-            n_iter=n_iter, radius=radius, downsample_hz=downsample_hz, refine_iter=refine_iter
+            n_iter=n_iter,
+            radius=radius,
+            downsample_hz=downsample_hz,
+            refine_iter=refine_iter,
+            weighting=weighting,
         ).fit([series[i] for i in idx], sample_hz=CONTROL_HZ, distance_dims=n_j)
 
     model = fit(used)

@@ -31,19 +31,18 @@ Cases the paper leaves open (``docs/learning.md``):
   clockwise, one below it never counter-clockwise (a wide moving Gaussian's tail cannot claim
   a sample on the other side).
 
-k-means: in one dimension the clusters of an optimal k-means solution are contiguous runs of
-the sorted values, so the exact optimum is found from prefix sums (numba, a few ms for 3000
-samples). It is the default because importing scikit-learn costs 1.0 s of the 2 s budget of a
-first ``learn`` (measured in docs/performance.md); ``tests/test_primitives.py`` checks that
-``sklearn.cluster.KMeans`` gives the same clusters on every joint of the cohort, and
-``kmeans="sklearn"`` uses scikit-learn itself.
+k-means is scikit-learn's ``KMeans`` with its k-means++ starts, best of ``n_init=10`` runs
+from a fixed ``random_state`` (reproducible classes; about 8 ms per joint of a 30 s motion).
+``tests/test_primitives.py`` checks that it finds the optimum on small inputs (every split
+of the sorted values tried) and that another seed gives the same classes and segments on the
+whole cohort. scikit-learn is imported when primitives are first fitted (1.2 s here), not
+when this module is.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from baxter_tutor.learning._jit import njit
 from baxter_tutor.learning._params import ParamsMixin
 
 #: Noise threshold (density, 1/(rad/s)) computed by :func:`calibrate_file` from the shipped
@@ -55,127 +54,29 @@ CCW, STATIONARY, CW = 1, 2, 3
 _SQRT_2PI = float(np.sqrt(2.0 * np.pi))
 
 
-@njit()
-def _kmeans3_sorted(x):  # pragma: no cover - compiled
-    """Optimal 3-means split of sorted ``x``: returns (a, b) with clusters x[:a], x[a:b], x[b:].
-
-    For each first split ``a`` the best second split ``b(a)`` is non-decreasing in ``a`` (the
-    1-D sum-of-squares cost is Monge), so divide and conquer over ``a`` finds every ``b(a)``
-    in O(n log n) instead of trying all pairs.
-    """
-    n = x.shape[0]
-    s1 = np.zeros(n + 1)
-    s2 = np.zeros(n + 1)
-    for i in range(n):
-        s1[i + 1] = s1[i] + x[i]
-        s2[i + 1] = s2[i] + x[i] * x[i]
-    best = np.inf
-    ba = 1
-    bb = 2
-    # stack of (a_lo, a_hi, b_lo, b_hi), inclusive ranges
-    stack = np.empty((64 + 4 * n, 4), dtype=np.int64)
-    top = 0
-    stack[0, 0] = 1
-    stack[0, 1] = n - 2
-    stack[0, 2] = 2
-    stack[0, 3] = n - 1
-    top = 1
-    while top > 0:
-        top -= 1
-        a_lo = stack[top, 0]
-        a_hi = stack[top, 1]
-        b_lo = stack[top, 2]
-        b_hi = stack[top, 3]
-        if a_lo > a_hi:
-            continue
-        a = (a_lo + a_hi) // 2
-        c0 = s2[a] - s1[a] * s1[a] / a
-        lo = b_lo if b_lo > a + 1 else a + 1
-        bestb = lo
-        bestc = np.inf
-        for b in range(lo, b_hi + 1):
-            m1 = s1[b] - s1[a]
-            c1 = (s2[b] - s2[a]) - m1 * m1 / (b - a)
-            m2 = s1[n] - s1[b]
-            c2 = (s2[n] - s2[b]) - m2 * m2 / (n - b)
-            c = c1 + c2
-            if c < bestc:
-                bestc = c
-                bestb = b
-        if c0 + bestc < best:
-            best = c0 + bestc
-            ba = a
-            bb = bestb
-        stack[top, 0] = a_lo
-        stack[top, 1] = a - 1
-        stack[top, 2] = b_lo
-        stack[top, 3] = bestb
-        stack[top + 1, 0] = a + 1
-        stack[top + 1, 1] = a_hi
-        stack[top + 1, 2] = bestb
-        stack[top + 1, 3] = b_hi
-        top += 2
-    return ba, bb
-
-
-@njit()
-def _kmeans3_brute(x):  # pragma: no cover - compiled
-    """All-pairs reference for :func:`_kmeans3_sorted` (tests)."""
-    n = x.shape[0]
-    s1 = np.zeros(n + 1)
-    s2 = np.zeros(n + 1)
-    for i in range(n):
-        s1[i + 1] = s1[i] + x[i]
-        s2[i + 1] = s2[i] + x[i] * x[i]
-    best = np.inf
-    ba = 1
-    bb = 2
-    for a in range(1, n - 1):
-        c0 = s2[a] - s1[a] * s1[a] / a
-        for b in range(a + 1, n):
-            m1 = s1[b] - s1[a]
-            c1 = (s2[b] - s2[a]) - m1 * m1 / (b - a)
-            m2 = s1[n] - s1[b]
-            c2 = (s2[n] - s2[b]) - m2 * m2 / (n - b)
-            c = c0 + c1 + c2
-            if c < best:
-                best = c
-                ba = a
-                bb = b
-    return ba, bb
-
-
 def kmeans_1d(
-    v: np.ndarray, n_clusters: int = 3, *, method: str = "exact", random_state: int | None = 0
+    v: np.ndarray, n_clusters: int = 3, *, n_init: int = 10, random_state: int | None = 0
 ) -> np.ndarray:
-    """Cluster labels shape ``(n,)`` of 1-D ``v``, clusters numbered by increasing mean.
+    """Cluster labels shape ``(n,)`` of 1-D ``v`` by ``sklearn.cluster.KMeans`` (k-means++
+    starts, best of ``n_init`` runs seeded by ``random_state``), clusters numbered by
+    increasing mean. Fewer than ``n_clusters + 1`` distinct values: one cluster per value."""
+    from sklearn.cluster import KMeans  # 1.2 s to import: only when primitives are fitted
+    from threadpoolctl import threadpool_limits  # a scikit-learn dependency
 
-    ``method="exact"`` is the optimal solution (k = 3 only); ``"sklearn"`` runs
-    ``sklearn.cluster.KMeans(n_clusters, n_init=10, random_state)``.
-    """
     v = np.asarray(v, dtype=float).reshape(-1)
     uniq = np.unique(v)
     if uniq.size <= n_clusters:
         return np.searchsorted(uniq, v).astype(np.int64)
-    if method == "sklearn":
-        from sklearn.cluster import KMeans
-
-        km = KMeans(n_clusters=n_clusters, n_init=10, random_state=random_state).fit(
-            v.reshape(-1, 1)
-        )
-        order = np.argsort(km.cluster_centers_.ravel())
-        rank = np.empty(n_clusters, dtype=np.int64)
-        rank[order] = np.arange(n_clusters)
-        return rank[km.labels_]
-    if method != "exact" or n_clusters != 3:
-        raise ValueError("exact k-means is implemented for k = 3; use method='sklearn'")
-    order = np.argsort(v, kind="stable")
-    a, b = _kmeans3_sorted(v[order])
-    labels = np.empty(v.size, dtype=np.int64)
-    labels[order[:a]] = 0
-    labels[order[a:b]] = 1
-    labels[order[b:]] = 2
-    return labels
+    km = KMeans(n_clusters=n_clusters, n_init=n_init, random_state=random_state)
+    # One OpenMP thread: a few thousand 1-D samples gain nothing from more, and KMeans's
+    # threads spinning against other busy threads (the app's simulation worker, another
+    # process) once made a 10 ms fit take seconds on 2 cores.
+    with threadpool_limits(limits=1, user_api="openmp"):
+        km.fit(v.reshape(-1, 1))
+    order = np.argsort(km.cluster_centers_.ravel())
+    rank = np.empty(n_clusters, dtype=np.int64)
+    rank[order] = np.arange(n_clusters)
+    return rank[km.labels_]
 
 
 class ActionPrimitives(ParamsMixin):
@@ -193,10 +94,10 @@ class ActionPrimitives(ParamsMixin):
     sigma_floor : float
         Smallest standard deviation (rad/s) of a cluster Gaussian, so a joint that is exactly
         still (a simulated recording without noise) has a finite density.
-    kmeans : {"exact", "sklearn"}
-        Optimal 1-D k-means (default) or scikit-learn's ``KMeans``.
+    n_init : int
+        k-means++ runs of scikit-learn's ``KMeans``; the lowest inertia is kept.
     random_state : int or None
-        Seed for ``kmeans="sklearn"``.
+        Seed of the k-means++ starts (a fixed seed makes the classes reproducible).
 
     Attributes (J = number of joints)
     ----------
@@ -223,14 +124,14 @@ class ActionPrimitives(ParamsMixin):
         eta: float | None = None,
         min_separation: float = 4.0,
         sigma_floor: float = 1e-3,
-        kmeans: str = "exact",
+        n_init: int = 10,
         random_state: int | None = 0,
     ) -> None:
         self.n_clusters = n_clusters
         self.eta = eta
         self.min_separation = min_separation
         self.sigma_floor = sigma_floor
-        self.kmeans = kmeans
+        self.n_init = n_init
         self.random_state = random_state
 
     def fit(self, V: np.ndarray, y: None = None) -> ActionPrimitives:
@@ -254,7 +155,7 @@ class ActionPrimitives(ParamsMixin):
         self.moving_ = np.zeros(J, dtype=bool)
         for j in range(J):
             v = V[:, j]
-            labels = kmeans_1d(v, k, method=self.kmeans, random_state=self.random_state)
+            labels = kmeans_1d(v, k, n_init=self.n_init, random_state=self.random_state)
             present = [c for c in range(k) if np.any(labels == c)]
             for c in present:
                 vc = v[labels == c]
