@@ -68,6 +68,40 @@ def test_one_vote_per_series_keeps_a_lingering_series_from_setting_a_sample():
         DBA(weighting="mean").fit(X)
 
 
+def test_one_vote_update_keeps_the_lowest_cost_barycenter():
+    """One vote per series is not the least-squares step, so the mean DTW cost can rise from
+    one iteration to the next (it does here, after three falls). The iterations must then
+    stop and return the barycenter with the lowest cost seen, not the update after the rise.
+    The reference sequence of barycenters is recomputed here step by step."""
+    from baxter_tutor.learning.dba import _accumulate
+
+    rng = np.random.default_rng(5)
+    t = np.arange(0, 8, 0.01)
+    X = []
+    for k in range(4):
+        warp = t * (1 + 0.05 * (k - 1.5)) + 0.2 * np.sin(t / 3 + k)
+        X.append(
+            np.column_stack([np.sin(warp), np.clip(warp - 3, 0, 2)])
+            + rng.normal(0, 1e-3, (t.size, 2))
+        )
+    m = DBA(downsample_hz=None, tol=0.0, n_iter=50).fit(X)
+    bary, costs = X[m.medoid_index_], []
+    for _ in range(50):
+        sums, sq, cnt = np.zeros_like(bary), np.zeros_like(bary), np.zeros(len(bary))
+        cost = 0.0
+        for x in X:
+            path, c = dtw_path(bary, x, 0.1)
+            _accumulate(path, x, sums, sq, cnt, per_series=True)
+            cost += c / len(X)
+        if costs and cost >= costs[-1]:
+            break
+        costs.append(cost)
+        bary = sums / cnt[:, None]
+    assert len(costs) < 50 and len(costs) >= 2  # it did rise
+    assert m.cost_ == pytest.approx(min(costs), rel=1e-12)
+    assert m.n_iter_ == len(costs)
+
+
 def test_medoid_minimises_the_summed_dtw_cost():
     X = _walks(np.random.default_rng(3), (30, 34, 31, 33, 29))
     sums = [sum(dtw_distance(a, b, 0.1) for b in X) for a in X]

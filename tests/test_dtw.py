@@ -25,6 +25,40 @@ def test_path_and_cost_equal_tslearn(n, m, r):
     assert dtw_distance(a, b, r_samples=r) == pytest.approx(cost, rel=1e-12)
 
 
+@pytest.mark.parametrize(("n", "m", "r"), [(120, 100, 3), (100, 110, 2), (90, 90, 2)])
+def test_a_binding_band_matches_tslearns_sakoe_chiba_radius(n, m, r):
+    """Smooth signals shifted in time, so the optimal path leaves the diagonal by more than
+    the band allows: the band must bind (a higher cost than without it) and give tslearn's
+    banded cost and path, with lengths that differ (the band widens by the difference)."""
+    a = np.column_stack([np.sin(np.linspace(0, 6, n)), np.cos(np.linspace(0, 6, n))])
+    b = np.column_stack([np.sin(np.linspace(-1.5, 6, m)), np.cos(np.linspace(-1.5, 6, m))])
+    free_path, free = dtw_path(a, b)
+    path, cost = dtw_path(a, b, r_samples=r)
+    assert cost > free * (1 + 1e-6)
+    ref_path, ref_dist = ts_dtw_path(a, b, sakoe_chiba_radius=r)
+    np.testing.assert_array_equal(path, np.asarray(ref_path))
+    assert cost == pytest.approx(ref_dist**2, rel=1e-12)
+    lo, hi = band_limits(n, m, r)
+    assert np.all(path[:, 1] >= lo[path[:, 0]]) and np.all(path[:, 1] <= hi[path[:, 0]])
+
+
+def test_exact_ties_give_tslearns_cost_on_an_optimal_path():
+    """On integer-valued series two predecessors can tie exactly; dtaidistance then takes the
+    horizontal step where tslearn takes the vertical one. The cost must still be tslearn's
+    and the returned cost the sum along the returned path."""
+    rng = np.random.default_rng(3)
+    differ = 0
+    for _ in range(300):
+        a = rng.integers(0, 3, size=(int(rng.integers(2, 8)), 1)).astype(float)
+        b = rng.integers(0, 3, size=(int(rng.integers(2, 8)), 1)).astype(float)
+        path, cost = dtw_path(a, b)
+        ref_path, ref_dist = ts_dtw_path(a, b)
+        assert cost == pytest.approx(ref_dist**2, abs=1e-12)
+        assert cost == float(((a[path[:, 0]] - b[path[:, 1]]) ** 2).sum())
+        differ += int(not np.array_equal(path, np.asarray(ref_path)))
+    assert differ > 0  # ties do occur on such data, so the test exercises them
+
+
 @pytest.mark.parametrize(("n", "m"), [(10, 60), (60, 10), (33, 34)])
 def test_band_always_contains_a_path_even_with_zero_radius(n, m):
     a = np.linspace(0, 1, n).reshape(-1, 1)
@@ -66,6 +100,8 @@ def test_trajectory_dtw_rmse_uses_this_dtw():
 def test_bad_shapes_raise():
     with pytest.raises(ValueError):
         dtw_path(np.zeros((3, 2)), np.zeros((3, 3)))
+    with pytest.raises(ValueError):
+        dtw_path(np.zeros((3, 0)), np.zeros((3, 0)))
     with pytest.raises(ValueError):
         dtw_path(np.zeros((0, 2)), np.zeros((3, 2)))
 

@@ -168,8 +168,18 @@ class DBA(ParamsMixin):
     def _iterate(
         self, X: list[np.ndarray], bary: np.ndarray, n_iter: int
     ) -> tuple[np.ndarray, int]:
-        """Up to ``n_iter`` DBA updates from ``bary``; tslearn's stopping rule."""
+        """Up to ``n_iter`` DBA updates from ``bary``.
+
+        ``weighting="samples"``: tslearn's rule, stop when the mean DTW cost changes by less
+        than ``tol`` or rises, the update of that iteration still applied. ``"series"``: that
+        update does not always lower the cost (it is not the least-squares step), so the
+        barycenter with the lowest *measured* cost is returned: the iterations stop at the
+        first rise (the previous barycenter is kept) or when the cost falls by less than
+        ``tol`` (the barycenter just measured is kept). When the iterations run out, both
+        return the last update.
+        """
         cost_prev = np.inf
+        best = bary
         done = 0
         for _ in range(n_iter):
             sums = np.zeros_like(bary)
@@ -182,11 +192,19 @@ class DBA(ParamsMixin):
                 _accumulate(path, x, sums, sumsq, counts, self._per_series)
                 cost += c
             cost /= len(X)
+            if self._per_series:
+                if cost >= cost_prev:
+                    return best, done
+                best = bary
+                if cost_prev - cost < self.tol:
+                    return best, done
             bary = sums / counts[:, None]
             done += 1
-            if abs(cost_prev - cost) < self.tol or cost > cost_prev:
+            if not self._per_series and (abs(cost_prev - cost) < self.tol or cost > cost_prev):
                 break
             cost_prev = cost
+        # iterations exhausted: the last update is returned unmeasured, as tslearn does (the
+        # final alignment measures it; with refine_iter=1 this *is* the refinement)
         return bary, done
 
     def fit(

@@ -14,9 +14,11 @@ with ``r`` samples of radius and ``n <= m``, row ``i`` may be matched with colum
 band with ``window = r + 1``. ``radius`` given to the public functions is a *fraction* of
 ``max(n, m)``: ``r = ceil(radius * max(n, m))``.
 
-Ties between predecessors are broken diagonal first, then vertical (``i - 1``), then
-horizontal (``j - 1``), as tslearn does, so equal-cost paths agree too (``tests/test_dtw.py``
-checks paths and costs against tslearn and against a plain Python recursion).
+The cost always equals tslearn's ``dtw`` (squared), and so does the path except where two
+predecessors tie exactly: then dtaidistance prefers the horizontal step (``j - 1``) where
+tslearn prefers the vertical one (``i - 1``). Exact ties happen on integer-valued toy data,
+never on sampled recordings with noise (on the bundled demonstrations every path equals
+tslearn's); ``tests/test_dtw.py`` checks both cases.
 """
 
 from __future__ import annotations
@@ -39,8 +41,7 @@ def band_samples(n: int, m: int, radius: float | None) -> int | None:
 def band_limits(n: int, m: int, r: int | None) -> tuple[np.ndarray, np.ndarray]:
     """Per-row column limits ``lo, hi`` (inclusive), each shape ``(n,)``, for ``r`` samples.
 
-    ``r=None`` is the full matrix. Both limits are non-decreasing in the row, which the
-    rolling-row recursion relies on.
+    ``r=None`` is the full matrix. Both limits are non-decreasing in the row.
     """
     i = np.arange(n, dtype=np.int64)
     if r is None:
@@ -56,7 +57,7 @@ def _as_2d(x: np.ndarray, name: str) -> np.ndarray:
         arr = arr.copy()  # it could write to (it never does)
     if arr.ndim == 1:
         arr = arr.reshape(-1, 1)
-    if arr.ndim != 2 or arr.shape[0] == 0:
+    if arr.ndim != 2 or arr.shape[0] == 0 or arr.shape[1] == 0:
         raise ValueError(f"{name} must be a non-empty (n, d) array, got shape {arr.shape}")
     return arr
 
@@ -88,10 +89,12 @@ def dtw_path(
     a2, b2, r = _prepare(a, b, radius, r_samples)
     # dtaidistance's ``window=w`` allows |i - j| <= w - 1 around the diagonal shifted by the
     # length difference, i.e. our band of r samples is ``window = r + 1`` (0 = no band).
-    pairs, dist = dtw_cc.warping_path_ndim(
-        a2, b2, ndim=a2.shape[1], include_distance=True, window=0 if r is None else r + 1
-    )
-    return np.asarray(pairs, dtype=np.int64).reshape(-1, 2), float(dist) ** 2
+    pairs = dtw_cc.warping_path_ndim(a2, b2, ndim=a2.shape[1], window=0 if r is None else r + 1)
+    path = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    # the cost summed along the path, not dtaidistance's distance squared (a square root
+    # squared is off by an ulp; a summed cost is exact for exact inputs)
+    diff = a2[path[:, 0]] - b2[path[:, 1]]
+    return path, float(np.einsum("ij,ij->", diff, diff))
 
 
 def dtw_distance(

@@ -35,7 +35,7 @@ k-means is scikit-learn's ``KMeans`` with its k-means++ starts, best of ``n_init
 from a fixed ``random_state`` (reproducible classes; about 8 ms per joint of a 30 s motion).
 ``tests/test_primitives.py`` checks that it finds the optimum on small inputs (every split
 of the sorted values tried) and that another seed gives the same classes and segments on the
-whole cohort. scikit-learn is imported when primitives are first fitted (1.2 s here), not
+whole cohort. scikit-learn is imported when primitives are first fitted (1.3 s here), not
 when this module is.
 """
 
@@ -60,7 +60,7 @@ def kmeans_1d(
     """Cluster labels shape ``(n,)`` of 1-D ``v`` by ``sklearn.cluster.KMeans`` (k-means++
     starts, best of ``n_init`` runs seeded by ``random_state``), clusters numbered by
     increasing mean. Fewer than ``n_clusters + 1`` distinct values: one cluster per value."""
-    from sklearn.cluster import KMeans  # 1.2 s to import: only when primitives are fitted
+    from sklearn.cluster import KMeans  # 1.3 s to import: only when primitives are fitted
     from threadpoolctl import threadpool_limits  # a scikit-learn dependency
 
     v = np.asarray(v, dtype=float).reshape(-1)
