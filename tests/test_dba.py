@@ -29,6 +29,20 @@ def _tslearn_dba(X, init, n_iter, r=None):
         )
 
 
+def _warped_sines():
+    """Four time-warped, slightly noisy copies of an 8 s two-joint motion at 100 Hz."""
+    rng = np.random.default_rng(5)
+    t = np.arange(0, 8, 0.01)
+    X = []
+    for k in range(4):
+        warp = t * (1 + 0.05 * (k - 1.5)) + 0.2 * np.sin(t / 3 + k)
+        X.append(
+            np.column_stack([np.sin(warp), np.clip(warp - 3, 0, 2)])
+            + rng.normal(0, 1e-3, (t.size, 2))
+        )
+    return X
+
+
 def _walks(rng, lengths, d=3):
     return [np.cumsum(rng.normal(size=(n, d)), axis=0) for n in lengths]
 
@@ -75,15 +89,7 @@ def test_one_vote_update_keeps_the_lowest_cost_barycenter():
     The reference sequence of barycenters is recomputed here step by step."""
     from baxter_tutor.learning.dba import _accumulate
 
-    rng = np.random.default_rng(5)
-    t = np.arange(0, 8, 0.01)
-    X = []
-    for k in range(4):
-        warp = t * (1 + 0.05 * (k - 1.5)) + 0.2 * np.sin(t / 3 + k)
-        X.append(
-            np.column_stack([np.sin(warp), np.clip(warp - 3, 0, 2)])
-            + rng.normal(0, 1e-3, (t.size, 2))
-        )
+    X = _warped_sines()
     m = DBA(downsample_hz=None, tol=0.0, n_iter=50).fit(X)
     bary, costs = X[m.medoid_index_], []
     for _ in range(50):
@@ -131,15 +137,7 @@ def test_spread_and_distances_measure_disagreement():
 
 
 def test_downsampled_average_is_close_to_the_full_rate_one_and_keeps_the_rate():
-    rng = np.random.default_rng(5)
-    t = np.arange(0, 8, 0.01)
-    X = []
-    for k in range(4):
-        warp = t * (1 + 0.05 * (k - 1.5)) + 0.2 * np.sin(t / 3 + k)
-        X.append(
-            np.column_stack([np.sin(warp), np.clip(warp - 3, 0, 2)])
-            + rng.normal(0, 1e-3, (t.size, 2))
-        )
+    X = _warped_sines()
     full = DBA(downsample_hz=None).fit(X, sample_hz=100)
     low = DBA(downsample_hz=25).fit(X, sample_hz=100)
     assert low.barycenter_.shape == full.barycenter_.shape == X[low.medoid_index_].shape
