@@ -165,6 +165,11 @@ class DBA(ParamsMixin):
         self.random_state = random_state
 
     # ------------------------------------------------------------------ fitting
+    @property
+    def _per_series(self) -> bool:
+        """One vote per series (``weighting="series"``), read from the hyperparameter."""
+        return self.weighting == "series"
+
     def _iterate(
         self, X: list[np.ndarray], bary: np.ndarray, n_iter: int
     ) -> tuple[np.ndarray, int]:
@@ -224,7 +229,6 @@ class DBA(ParamsMixin):
         """
         if self.weighting not in ("series", "samples"):
             raise ValueError(f"weighting must be 'series' or 'samples', got {self.weighting!r}")
-        self._per_series = self.weighting == "series"
         series = [np.ascontiguousarray(np.asarray(x, dtype=float)) for x in X]
         series = [x.reshape(-1, 1) if x.ndim == 1 else x for x in series]
         if len(series) < 1:
