@@ -203,7 +203,11 @@ if which.startswith("tslearn"):
     L = Trajectory(np.arange(len(bary)) / 100, bary, demos[0].joint_names)
     segs = None
 else:
-    lm = learn_motion(demos, velocity_weight=3.0 if which == "ours" else 0.0)
+    lm = learn_motion(
+        demos,
+        velocity_weight=0.0 if which == "ours_positions" else 3.0,
+        project=which == "ours",
+    )
     elapsed = time.perf_counter() - t
     L = lm.trajectory
     segs = len(lm.segments)
@@ -360,7 +364,11 @@ def speed_text(sp: dict, fc: dict) -> str:
     srows = []
     for n in (4, 10):
         t = sp[n]["tslearn"]
-        for key, name in (("ours", "ours (default)"), ("ours_positions", "ours, positions only")):
+        for key, name in (
+            ("ours", "ours (default)"),
+            ("ours_average", "ours, DBA average (no projection)"),
+            ("ours_positions", "ours, positions-only DBA average"),
+        ):
             o = sp[n][key]
             srows.append(
                 [
@@ -405,9 +413,12 @@ def speed_text(sp: dict, fc: dict) -> str:
         f"prescribes and ours uses (L then has the medoid's length, as ours): {med}.\n\n"
         f"Data: simulated expert (skill {SPEED_SKILL}, seed {SPEED_SEED}) demonstrating "
         "the gold standard; RMSE against the gold, all methods in the same run. *ours (default)* "
-        "aligns on positions and velocities (`velocity_weight=3`), *positions only* is "
-        '`velocity_weight=0` (both with one vote per demonstration; docs/learning.md, "Why '
-        'velocities in the DTW"). Peak memory: the peak resident size during the call above '
+        "aligns on positions and velocities (`velocity_weight=3`) and projects the average onto "
+        'its primitives (docs/learning.md, "Projection onto the primitives"); *DBA average* '
+        "is the same without the projection (`project=False`), *positions-only DBA average* "
+        "also without the velocity term (`velocity_weight=0`; all with one vote per "
+        'demonstration; docs/learning.md, "Why velocities in the DTW"). Peak memory: the peak '
+        "resident size during the call above "
         "the resident size before it (Linux VmHWM), so the C code's DTW tables count. "
         "Cells/s: DTW cells of the averaging per second; each cell is a 14-column "
         "(7 positions, 7 weighted velocities) squared distance; the 1.7e8 cells/s reference "
@@ -427,7 +438,10 @@ def main(write: bool) -> None:
     qt = quality_text(q)
     print(qt)
     sp = {
-        n: {w: _worker(w, n) for w in ("ours", "ours_positions", "tslearn", "tslearn_medoid")}
+        n: {
+            w: _worker(w, n)
+            for w in ("ours", "ours_average", "ours_positions", "tslearn", "tslearn_medoid")
+        }
         for n in (4, 10)
     }
     first_call(runs=1)  # the byte-code cache after an edit, as an installed package has it

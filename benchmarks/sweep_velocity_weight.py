@@ -8,6 +8,9 @@ the gold, next to tslearn's ``dtw_barycenter_averaging`` (defaults) in the same 
 cohort (9 experts x 4) gives the mean number of segments of L and the F1 of L's boundaries
 against the gold's mapped onto L (``evaluation.map_boundaries``), as bench_learning does.
 
+Every variant is of the DBA average, before the projection onto the primitives that
+``learn_motion`` adds by default (``project=False``; ``bench_projection.py`` measures that).
+
 Variants:
 
 * ``vw=c``: ``learn_motion(velocity_weight=c)`` (aligned on ``[q, c v]``, one vote per
@@ -51,12 +54,12 @@ def learn_variant(demos, kind: str, arg: float):
     from baxter_tutor.trajectory import Trajectory
 
     if kind == "vw":
-        lm = learn_motion(demos, velocity_weight=arg)
+        lm = learn_motion(demos, velocity_weight=arg, project=False)
         return lm.trajectory, lm.segments
     if kind == "vws":  # Petitjean's update (every matched sample one vote), as tslearn
-        lm = learn_motion(demos, velocity_weight=arg, weighting="samples")
+        lm = learn_motion(demos, velocity_weight=arg, weighting="samples", project=False)
         return lm.trajectory, lm.segments
-    lm = learn_motion(demos, velocity_weight=3.0)
+    lm = learn_motion(demos, velocity_weight=3.0, project=False)
     names = [f"demo {i + 1}" for i in range(len(demos))]
     prepared = check_demonstrations(demos, names, "left", None)
     X = [p.positions for p in prepared]

@@ -34,6 +34,35 @@ def test_learn_writes_the_learned_motion_and_its_segments(tmp_path: Path):
     assert all(a["end"] == b["start"] for a, b in zip(segments, segments[1:], strict=False))
 
 
+def test_learn_no_projection_writes_the_dba_average(tmp_path: Path):
+    """With the projection (default) a joint the segments call still does not move there;
+    ``--no-projection`` writes the average, where it drifts."""
+    paths = list(map(str, default_demo_paths()))
+    for flag, name in (([], "proj"), (["--no-projection"], "raw")):
+        r = run(
+            "learn",
+            *paths,
+            "-o",
+            str(tmp_path / f"{name}.csv"),
+            "--segments",
+            str(tmp_path / f"{name}.json"),
+            *flag,
+        )
+        assert r.returncode == 0, r.stderr
+    drift = {}
+    for name in ("proj", "raw"):
+        q = read_sdk_csv(tmp_path / f"{name}.csv").arm("left").positions
+        segs = json.loads((tmp_path / f"{name}.json").read_text())
+        drift[name] = max(
+            float(np.ptp(q[round(s["start"] * 100) : round(s["end"] * 100) + 1, j]))
+            for s in segs
+            for j, c in enumerate(s["classes"])
+            if c == 2
+        )
+    assert drift["proj"] < 1e-4  # the CSV's rounding
+    assert drift["raw"] > 0.01
+
+
 def test_segment_json_on_one_demonstration():
     r = run("segment", str(default_demo_paths()[0]), "--json")
     assert r.returncode == 0, r.stderr

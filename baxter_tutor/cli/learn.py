@@ -45,12 +45,18 @@ def _segment_table(segments, title: str):
 @click.option("--segments", "segments_out", type=click.Path(path_type=Path, dir_okay=False))
 @_ARM
 @click.option("--exclude-outliers", is_flag=True, help="Drop flagged outlier demonstrations.")
+@click.option(
+    "--no-projection",
+    is_flag=True,
+    help="Write the DBA average itself, not its projection onto ramps and holds.",
+)
 def learn(
     demos: tuple[Path, ...],
     output: Path,
     segments_out: Path | None,
     arm: str,
     exclude_outliers: bool,
+    no_projection: bool,
 ) -> None:
     """Average demonstrations (DBA) into a learned motion and cut it at its change points."""
     from rich.console import Console
@@ -66,7 +72,11 @@ def learn(
         )
     trajs = [read_sdk_csv(p) for p in demos]
     learned = learn_motion(
-        trajs, arm=arm, names=[p.name for p in demos], exclude_outliers=exclude_outliers
+        trajs,
+        arm=arm,
+        names=[p.name for p in demos],
+        exclude_outliers=exclude_outliers,
+        project=not no_projection,
     )
     err = Console(stderr=True)
     for o in learned.outliers:

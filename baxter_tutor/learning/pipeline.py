@@ -3,9 +3,10 @@
 :func:`learn_motion` is what ``baxter-tutor learn`` runs: check the demonstrations, put each
 on a uniform 100 Hz grid from t = 0, average them with DBA (``dba.py``) on their joint
 positions and weighted joint velocities (so the alignment meets motion onsets with onsets),
-flag demonstrations far from the average, and segment L by its own averaged velocities
-(``segmentation.py``). :func:`score` is ``baxter-tutor score``: both RMSE definitions of
-``docs/metrics.md``, overall and per joint."""
+flag demonstrations far from the average, segment the average by its own averaged
+velocities (``segmentation.py``), and project it onto those segments' primitives, straight
+ramps and exact holds (``projection.py``). :func:`score` is ``baxter-tutor score``: both
+RMSE definitions of ``docs/metrics.md``, overall and per joint."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from baxter_tutor.errors import LearningError
 from baxter_tutor.joints import CONTROL_HZ
 from baxter_tutor.learning.dba import DBA
 from baxter_tutor.learning.primitives import ActionPrimitives
+from baxter_tutor.learning.projection import fit_primitives
 from baxter_tutor.learning.segmentation import (
     MIN_DURATION,
     Segment,
@@ -67,8 +69,10 @@ class LearnedMotion:
     ``trajectory``: L at 100 Hz from t = 0 over the arm's joints (full names); ``spread``
     shape ``(n_steps, n_joints)``: standard deviation (rad) of the demonstration samples
     aligned to each sample of L; ``distances``: DTW RMSE (rad) of every *used* demonstration
-    to L, in the order of ``used``; ``outliers``: reports for the flagged demonstrations
-    (among all given); ``excluded``: names dropped by ``exclude_outliers``.
+    to the DBA average (before the projection onto the primitives: spread and distances
+    describe the demonstrations, not the fit), in the order of ``used``; ``outliers``:
+    reports for the flagged demonstrations (among all given); ``excluded``: names dropped by
+    ``exclude_outliers``.
     """
 
     trajectory: Trajectory
@@ -220,6 +224,7 @@ def learn_motion(
     eta: float | None = None,
     velocity_weight: float = VELOCITY_WEIGHT,
     weighting: str = "series",
+    project: bool = True,
 ) -> LearnedMotion:
     """Learn L from ``demos`` (two or more recordings of one arm) and segment it.
 
@@ -229,8 +234,10 @@ def learn_motion(
     the rest (at least two must remain). ``radius``, ``downsample_hz``, ``n_iter`` and
     ``refine_iter`` and ``weighting`` go to :class:`DBA`, ``eta`` to :class:`ActionPrimitives`,
     ``min_duration`` to segmentation. ``velocity_weight`` (s) weighs the joint velocities in
-    the DTW cost (0: positions only, L's velocity then estimated from L's positions).
-    Raises :class:`LearningError` for unusable input.
+    the DTW cost (0: positions only, L's velocity then estimated from L's positions). With
+    ``project`` (default) L is the DBA average projected onto its own primitives, ramps and
+    holds with fitted corner times (``projection.fit_primitives``); without it, the average
+    itself. Raises :class:`LearningError` for unusable input.
     """
     if arm not in ("left", "right"):
         raise LearningError(f"unknown arm {arm!r}", hint="use left or right")
@@ -280,6 +287,9 @@ def learn_motion(
         min_duration=min_duration,
         velocities=velocity,
     )
+    if project:
+        q, segments = fit_primitives(bary, segments, hz=CONTROL_HZ, min_duration=min_duration)
+        learned = Trajectory(times, q, jn)
     return LearnedMotion(
         trajectory=learned,
         spread=model.spread_[:, :n_j],
