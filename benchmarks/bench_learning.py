@@ -424,7 +424,7 @@ def speed_text(sp: dict, fc: dict) -> str:
         "(7 positions, 7 weighted velocities) squared distance; the 1.7e8 cells/s reference "
         "is a plain compiled loop on 6 columns.\n\n"
         "First call in a fresh process (`learn_motion` of the 4 bundled SDK CSVs: interpreter "
-        "start, imports, reading, learning and segmentation; the DTW is dtaidistance's "
+        "start, imports, reading, learning, segmentation and projection; the DTW is dtaidistance's "
         "compiled C, so nothing is JIT-compiled and a fresh clone is as fast as a used one), "
         f"wall seconds: **{np.median(fc['first']):.2f} s** median of {len(fc['first'])} "
         f"({fmt(fc['first'])}). Of this, `from sklearn.cluster import KMeans` is "

@@ -58,6 +58,8 @@ def one(seed: int, n: int) -> dict:
 
 
 def table(rows: list[dict]) -> str:
+    from scipy.stats import ttest_rel
+
     head = (
         "| demos | seed | DTW-RMSE ours | tslearn | tslearn from the medoid | "
         "time-norm. ours | tslearn | tslearn from the medoid | segments of L (gold 19) |\n"
@@ -79,9 +81,11 @@ def table(rows: list[dict]) -> str:
         wins_m = sum(r["ours"]["dtw"] <= r["tslearn_medoid"]["dtw"] for r in rs)
         wins_tn = sum(r["ours"]["tn"] <= r["tslearn"]["tn"] for r in rs)
         ratio = np.mean([r["ours"]["dtw"] / r["tslearn"]["dtw"] for r in rs])
+        p_dtw = ttest_rel([r["ours"]["dtw"] for r in rs], [r["tslearn"]["dtw"] for r in rs]).pvalue
         summary.append(
             f"* {n} demonstrations, {k} experts: DTW-RMSE ours <= tslearn's on {wins_t}/{k} "
-            f"(mean ratio {ratio:.3f}), <= tslearn's from the medoid on {wins_m}/{k}; "
+            f"(mean ratio {ratio:.3f}; paired t-test of the two, two-sided p = {p_dtw:.2f}), "
+            f"<= tslearn's from the medoid on {wins_m}/{k}; "
             f"time-normalised RMSE ours <= tslearn's on {wins_tn}/{k}; mean DTW-RMSE "
             f"{np.mean([r['ours']['dtw'] for r in rs]):.4f} vs "
             f"{np.mean([r['tslearn']['dtw'] for r in rs]):.4f} (tslearn), mean "

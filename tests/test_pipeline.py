@@ -155,8 +155,11 @@ def test_segments_of_the_learned_motion_are_the_gold_inputs(expert):
     assert f1.f1 >= 0.9
     from baxter_tutor.learning.primitives import ActionPrimitives
 
-    band = ActionPrimitives().fit(lm.velocity).stationary_band()
-    for s in lm.segments:
+    # the classification itself (before the projection makes still joints exactly still):
+    # no segment is called still in a joint that the average moves there
+    raw = learn_motion(list(rec.trajectories), project=False)
+    band = ActionPrimitives().fit(raw.velocity).stationary_band()
+    for s in raw.segments:
         for j, (c, d) in enumerate(zip(s.classes, s.displacement, strict=True)):
             if c == 2:
                 assert abs(d) <= band[j] * s.duration + 0.01

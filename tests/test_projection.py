@@ -62,25 +62,40 @@ def test_a_motion_of_ramps_and_holds_is_its_own_projection():
 
 
 def test_projection_is_the_least_squares_linear_spline():
-    """Where every joint moves in every segment, the projection is the least-squares linear
-    spline with knots at the boundaries (scipy's make_lsq_spline, an independent solver)."""
+    """Where every joint moves in every segment, the way the unconstrained fit goes, the
+    projection is the least-squares linear spline with knots at the boundaries (scipy's
+    make_lsq_spline, an independent solver)."""
     rng = np.random.default_rng(4)
     n = 400
     bounds = [0, 50, 170, 260, n - 1]
     t = np.arange(n, dtype=float)
     q = np.column_stack([np.sin(t / 40 + j) + rng.normal(scale=0.05, size=n) for j in range(3)])
-    segs = _segments(bounds, [(1, 3, 1), (3, 1, 3), (1, 1, 1), (3, 3, 3)])
-    ours = project_onto_primitives(q, segs, HZ)
     knots = np.r_[bounds[0], bounds, bounds[-1]].astype(float)
-    for j in range(3):
-        ref = make_lsq_spline(t, q[:, j], knots, k=1)(t)
-        np.testing.assert_allclose(ours[:, j], ref, atol=1e-9)
+    ref = np.column_stack([make_lsq_spline(t, q[:, j], knots, k=1)(t) for j in range(3)])
+    steps = np.diff(ref[bounds], axis=0)  # (segments, joints)
+    classes = [tuple(1 if d > 0 else 3 for d in row) for row in steps]
+    ours = project_onto_primitives(q, _segments(bounds, classes), HZ)
+    np.testing.assert_allclose(ours, ref, atol=1e-9)
     # and it is closer to the signal than any nearby function of the same family
     best = np.sum((ours - q) ** 2)
     for _ in range(20):
         knot_vals = ours[bounds] + rng.normal(scale=0.01, size=(len(bounds), 3))
         other = np.column_stack([np.interp(t, bounds, knot_vals[:, j]) for j in range(3)])
         assert np.sum((other - q) ** 2) > best
+
+
+def test_a_ramp_that_would_go_against_its_class_is_held():
+    """A joint called rising (class 1) over a segment where it falls a little (what a
+    disagreement between demonstrations leaves in the average) is held there, not lowered."""
+    t = np.arange(301, dtype=float)
+    y = np.interp(t, [0, 100, 200, 300], [0.0, 0.5, 0.48, 0.9])
+    q = np.column_stack([y, np.zeros_like(y), np.zeros_like(y)])
+    segs = _segments([0, 100, 200, 300], [(1, 2, 2), (1, 2, 2), (1, 2, 2)])
+    out = project_onto_primitives(q, segs, HZ)
+    assert np.all(np.diff(out[:, 0]) >= 0)
+    assert np.ptp(out[100:201, 0]) == 0.0
+    # the other two ramps are then the least-squares fit with that segment held
+    assert out[100, 0] == pytest.approx(0.49, abs=0.02)
 
 
 def test_a_still_joint_is_held_exactly_and_a_nudge_is_taken_out():
@@ -141,3 +156,108 @@ def test_the_learned_motion_moves_only_the_joints_its_segments_name():
     gold = gold_trajectory().arm("left")
     assert lm.trajectory.dtw_rmse(gold) < raw.trajectory.dtw_rmse(gold)
     assert lm.trajectory.rmse(gold) <= raw.trajectory.rmse(gold)
+
+
+def _rounded_corners(seed: int) -> tuple[np.ndarray, list[Segment], np.ndarray]:
+    """A noisy motion whose corners are rounded (a sum of time-shifted copies, as an average
+    of demonstrations is), the segments a classification would give (boundaries a few samples
+    off the corners), and the clean motion."""
+    clean, bounds, classes = _ramps_and_holds()
+    rng = np.random.default_rng(seed)
+    a, b = (int(v) for v in rng.integers(1, 7, size=2))
+    shifted = []
+    for shift in (-a, -b, b, a):  # demonstrations early and late by as much: centred
+        x = np.roll(clean, shift, axis=0)
+        if shift > 0:
+            x[:shift] = clean[0]
+        else:
+            x[shift:] = clean[-1]
+        shifted.append(x)
+    q = np.mean(shifted, axis=0) + rng.normal(scale=2e-3, size=clean.shape)
+    off = [bounds[0]] + [b + int(rng.integers(-4, 5)) for b in bounds[1:-1]] + [bounds[-1]]
+    return q, _segments(off, classes), clean
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_fitting_the_corner_times_lowers_the_error_and_keeps_the_segments_sound(seed):
+    q, segs, clean = _rounded_corners(seed)
+    plain = project_onto_primitives(q, segs, HZ)
+    out, fitted = fit_primitives(q, segs, hz=HZ)
+    assert np.sum((out - q) ** 2) <= np.sum((plain - q) ** 2)
+    assert np.sqrt(np.mean((out - clean) ** 2)) < np.sqrt(np.mean((q - clean) ** 2))
+    # the corners end up nearer the true ones (samples 60, 140, 190) than the classification's
+    true = np.array([60, 140, 190])
+    given = np.array([round(s.start * HZ) for s in segs[1:]])
+    found = np.array([round(s.start * HZ) for s in fitted[1:]])
+    assert np.abs(found - true).sum() <= np.abs(given - true).sum()
+    # ordered, contiguous, none shorter than the minimum it had, the first and last kept
+    assert fitted[0].start == segs[0].start and fitted[-1].end == segs[-1].end
+    assert all(a.end == b.start for a, b in zip(fitted, fitted[1:], strict=False))
+    assert all(s.duration >= min(0.2, o.duration) - 1e-9 for s, o in zip(fitted, segs, strict=True))
+    for s, o in zip(fitted, segs, strict=True):
+        assert abs(s.start - o.start) <= 0.2 + 1e-9 and s.classes == o.classes
+        a, b = round(s.start * HZ), round(s.end * HZ)
+        np.testing.assert_allclose(s.displacement, out[b] - out[a], atol=1e-12)
+        for j, c in enumerate(s.classes):
+            d = s.displacement[j]
+            assert (c == 2 and d == 0.0) or (c == 1 and d >= 0) or (c == 3 and d <= 0)
+
+
+def test_segments_on_a_clock_that_does_not_start_at_zero():
+    q, bounds, classes = _ramps_and_holds()
+    late = [
+        Segment(s.index, s.start + 5.0, s.end + 5.0, s.classes, s.joint_names, s.displacement, "")
+        for s in _segments(bounds, classes)
+    ]
+    moved = list(late)
+    moved[2] = Segment(
+        2,
+        late[2].start + 0.03,
+        late[2].end,
+        *[getattr(late[2], f) for f in ("classes", "joint_names", "displacement", "description")],
+    )
+    moved[1] = Segment(
+        1,
+        late[1].start,
+        late[1].end + 0.03,
+        *[getattr(late[1], f) for f in ("classes", "joint_names", "displacement", "description")],
+    )
+    np.testing.assert_allclose(project_onto_primitives(q, late, HZ), q, atol=1e-12)
+    out, fitted = fit_primitives(q, moved, hz=HZ)
+    assert fitted[2].start == pytest.approx(5.0 + bounds[2] / HZ)
+    assert fitted[0].start == 5.0 and fitted[-1].end == late[-1].end
+    np.testing.assert_allclose(out, q, atol=1e-9)
+
+
+def test_degenerate_inputs():
+    q, bounds, classes = _ramps_and_holds()
+    one = _segments([0, len(q) - 1], [(1, 3, 1)])
+    out, fitted = fit_primitives(q, one, hz=HZ)  # one segment: a straight line per joint
+    assert np.allclose(np.diff(out, n=2, axis=0), 0.0, atol=1e-12)
+    assert fitted[0].start == one[0].start and fitted[0].end == one[0].end
+    single = q[:, :1]  # one joint
+    segs1 = [
+        Segment(s.index, s.start, s.end, s.classes[:1], ("j0",), (0.0,), "")
+        for s in _segments(bounds, classes)
+    ]
+    np.testing.assert_allclose(project_onto_primitives(single, segs1, HZ), single, atol=1e-12)
+    np.testing.assert_array_equal(fit_primitives(q[:1], one, hz=HZ)[0], q[:1])  # n < 2
+    # a segment shorter than a sample keeps its exact times
+    tiny = _segments([0, 60, 140, 190, 300], classes)
+    tiny.insert(2, Segment(2, 1.4, 1.403, (2, 2, 2), NAMES, (0.0,) * 3, ""))
+    tiny[1] = Segment(
+        1,
+        0.6,
+        1.4,
+        *[getattr(tiny[1], f) for f in ("classes", "joint_names", "displacement", "description")],
+    )
+    tiny[3] = Segment(
+        3,
+        1.403,
+        1.9,
+        *[getattr(tiny[3], f) for f in ("classes", "joint_names", "displacement", "description")],
+    )
+    out, fitted = fit_primitives(q, tiny, hz=HZ)
+    assert (fitted[2].start, fitted[2].end) == (1.4, 1.403)
+    with pytest.raises(ValueError, match="out of order"):
+        project_onto_primitives(q, list(reversed(_segments(bounds, classes))), HZ)

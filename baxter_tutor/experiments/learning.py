@@ -1,7 +1,8 @@
 """The learning experiment (the paper's section 4 and Figure 2), with simulated experts.
 
 For every expert of a cohort (the bundled one: 9 experts x 4 demonstrations, the paper's
-n = 9): learn the motion from its demonstrations by DBA alone (:func:`learn_motion`), then run
+n = 9): learn the motion from its demonstrations without the dialogue (:func:`learn_motion`: DBA,
+segmentation, projection onto the primitives; "DBA only" in the tables), then run
 the query dialogue on that learned motion with the simulated expert
 (:class:`~baxter_tutor.oracle.OracleExpert`) and take the semantic motion it yields. Both are
 scored against the gold standard with both RMSE definitions of ``docs/metrics.md``

@@ -85,8 +85,9 @@ class LearnedMotion:
     excluded: list[str] = field(default_factory=list)
     medoid: int = 0
     n_iter: int = 0
-    #: L's joint velocities ``(n_steps, n_joints)`` (rad/s): the DBA average of the
-    #: demonstrations' velocities along the same alignment; what the segments come from.
+    #: Joint velocities ``(n_steps, n_joints)`` (rad/s) of the DBA average: the mean of the
+    #: demonstrations' velocities along the same alignment, what the segments' classes come
+    #: from (L itself, once projected, moves at each ramp's constant rate).
     velocity: np.ndarray | None = None
 
     def segments_json(self) -> list[dict[str, object]]:
