@@ -243,10 +243,10 @@ def fit_primitives(
     meeting there (their far ends and all values held), at most ``max_shift`` s from where
     the classification put it and never making a segment shorter than ``min_duration`` (or
     than it already is); it stops when a sweep moves nothing or no longer lowers the squared
-    error of the whole fit, or after ``max_sweeps``. Where
-    the demonstrations start an input at different moments the average turns over a span,
-    and the classification's boundary (a threshold on the averaged velocity) sits somewhere
-    in it; fitting it puts each corner where the ramps of the average meet.
+    error of the whole fit, or after ``max_sweeps``. Where the demonstrations start an input
+    at different moments the average turns over a span, and the classification's boundary (a
+    threshold on the averaged velocity) sits somewhere in it; fitting it puts each corner
+    where the ramps of the average meet.
 
     Returns the projected positions, shape ``(n, J)``, and the segments with their fitted
     times and their displacement over the result (classes and descriptions unchanged).
