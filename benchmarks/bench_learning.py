@@ -389,7 +389,7 @@ def speed_text(sp: dict, fc: dict) -> str:
         [
             "demos",
             "ours",
-            "ours: DBA + segments",
+            "ours: `learn_motion` time",
             "tslearn DBA (defaults)",
             "speed-up",
             "DTW-RMSE vs gold, ours / tslearn (rad)",

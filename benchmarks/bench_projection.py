@@ -160,7 +160,8 @@ def report(coh: dict, seeds: dict, tm: tuple[float, float]) -> str:
     )
     return (
         "Measured with `.venv/bin/python benchmarks/bench_projection.py --write`.\n\n"
-        f"On the cohort (9 experts x 4 demonstrations, means over the experts):\n\n{t1}\n\n"
+        "On the cohort (9 experts x 4 demonstrations; means over the experts, the last column "
+        f"the largest):\n\n{t1}\n\n"
         f"Over 8 simulated experts (skill 0.4, seeds 31-38), RMSE in rad against the gold:"
         f"\n\n{t2}\n\n"
         f"Time: `learn_motion` on 4 demonstrations of about 28 s takes {tm[0]:.3f} s without "

@@ -98,6 +98,41 @@ def test_a_ramp_that_would_go_against_its_class_is_held():
     assert out[100, 0] == pytest.approx(0.49, abs=0.02)
 
 
+def test_ramps_against_their_classes_are_the_exact_bounded_least_squares():
+    """Three ramps that all come out the wrong way unconstrained: the result is the best of
+    every choice of ramps to hold that keeps the others the right way (brute force over the
+    choices), not simply all of them held."""
+    from itertools import product
+
+    t = np.arange(301, dtype=float)
+    y = np.interp(t, [0, 100, 200, 300], [-0.8, 0.8, 0.3, 0.9])
+    classes = [(3,), (1,), (3,)]
+    segs = [
+        Segment(k, b0 / HZ, b1 / HZ, c, ("j0",), (0.0,), "")
+        for k, (b0, b1, c) in enumerate(zip([0, 100, 200], [100, 200, 300], classes, strict=True))
+    ]
+    out = project_onto_primitives(y[:, None], segs, HZ)[:, 0]
+    steps = np.diff(out[[0, 100, 200, 300]])
+    assert steps[0] <= 0 and steps[1] >= 0 and steps[2] <= 0
+    best = np.inf
+    for held in product([False, True], repeat=3):
+        # knots joined by held segments share a value; least squares; keep if signs hold
+        group = [0, 1, 2, 3]
+        for k in range(3):
+            if held[k]:
+                group = [group[k] if g == group[k + 1] else g for g in group]
+        names = sorted(set(group))
+        basis = np.column_stack(
+            [np.interp(t, [0, 100, 200, 300], [1.0 * (g == n) for g in group]) for n in names]
+        )
+        fit = basis @ np.linalg.lstsq(basis, y, rcond=None)[0]
+        d = np.diff(fit[[0, 100, 200, 300]])
+        if d[0] <= 1e-12 and d[1] >= -1e-12 and d[2] <= 1e-12:
+            best = min(best, float(np.sum((fit - y) ** 2)))
+    assert np.sum((out - y) ** 2) == pytest.approx(best, rel=1e-9)
+    assert np.sum((out - y) ** 2) < 0.9 * np.sum((y - y.mean()) ** 2)  # not all held
+
+
 def test_a_still_joint_is_held_exactly_and_a_nudge_is_taken_out():
     clean, bounds, classes = _ramps_and_holds()
     q = clean.copy()

@@ -65,40 +65,39 @@ def _fit_joint(
 ) -> np.ndarray:
     """Knot values, shape ``(n_knots,)``, for one joint.
 
-    Least squares over the continuous piecewise-linear functions on a hat basis B (one
-    column per knot) that are constant over every segment k (knots ``at[k]`` to
-    ``at[k + 1]``) of class 2, from the normal equations: ``gram`` = B^T B
-    (n_knots, n_knots), ``rhs`` = B^T y (n_knots,). A ramp that comes out against its class
-    (class 1 going down, class 3 going up) is held too, and the rest is fitted again, until
-    none does.
+    The knot values are the first one plus one step per segment k (from knot ``at[k]`` to
+    ``at[k + 1]``): no step where the class is 2, a step >= 0 where it is 1 (rising), <= 0
+    where it is 3 (falling). Least squares over these, from the normal equations of the hat
+    basis B (one column per knot): ``gram`` = B^T B (n_knots, n_knots), ``rhs`` = B^T y
+    (n_knots,). Where the unconstrained steps already have their classes' signs that is the
+    answer; otherwise the bounded problem is solved exactly (``scipy.optimize.lsq_linear``,
+    bounded-variable least squares, on the Cholesky factor of the normal equations).
     """
+    from scipy.linalg import solve_triangular
+    from scipy.optimize import lsq_linear
+
     n_knots = gram.shape[0]
-    held = [c == 2 for c in classes]
-    sign = [1.0 if c == 1 else -1.0 if c == 3 else 0.0 for c in classes]
-    vals = np.zeros(n_knots)
-    for _ in range(len(classes) + 1):
-        # the knots joined by held segments share one value
-        group = np.arange(n_knots)
-        for k, h in enumerate(held):
-            a, b = at[k], at[k + 1]
-            if h and b > a:
-                group[group == group[b]] = group[a]
-        _, member = np.unique(group, return_inverse=True)
-        tie = np.zeros((n_knots, member.max() + 1))
-        tie[np.arange(n_knots), member] = 1.0
-        # every hat has support, so the tied Gram matrix is positive definite
-        coef = np.linalg.solve(tie.T @ gram @ tie, tie.T @ rhs)
-        vals = tie @ coef  # tied knots get the very same value
-        against = [
-            k
-            for k in range(len(classes))
-            if not held[k] and sign[k] * (vals[at[k + 1]] - vals[at[k]]) < 0
-        ]
-        if not against:
-            break
-        for k in against:
-            held[k] = True
-    return vals
+    cols: list[int] = []  # end knot of each free step
+    sign: list[float] = []
+    for k, c in enumerate(classes):
+        if at[k + 1] > at[k] and c != 2:
+            cols.append(int(at[k + 1]))
+            sign.append(1.0 if c == 1 else -1.0)
+    steps = np.zeros((n_knots, 1 + len(cols)))  # knot values = steps @ x
+    steps[:, 0] = 1.0
+    for i, end in enumerate(cols):
+        steps[end:, i + 1] = 1.0
+    g = steps.T @ gram @ steps  # positive definite: every hat has support
+    r = steps.T @ rhs
+    x = np.linalg.solve(g, r)
+    sg = np.asarray(sign)
+    if np.any(sg * x[1:] < 0):
+        low = np.linalg.cholesky(g)
+        target = solve_triangular(low, r, lower=True)
+        lb = np.r_[-np.inf, np.where(sg > 0, 0.0, -np.inf)]
+        ub = np.r_[np.inf, np.where(sg > 0, np.inf, 0.0)]
+        x = lsq_linear(low.T, target, bounds=(lb, ub), method="bvls").x
+    return steps @ x
 
 
 def project_onto_primitives(
@@ -109,8 +108,9 @@ def project_onto_primitives(
 
     Per joint j: continuous, linear between consecutive segment boundaries, constant over
     every segment whose class for j is 2 (stationary), never moving against a segment's
-    class (1: angle rising, 3: falling; a ramp that would is held), and otherwise the least
-    sum of squared differences to ``positions[:, j]``. A joint still in every segment becomes
+    class (1: angle rising, 3: falling), and among such functions the one with the least sum
+    of squared differences to ``positions[:, j]`` (a ramp the unconstrained fit would run the
+    wrong way comes out held). A joint still in every segment becomes
     its mean; a piecewise-linear input with the same knots that moves the way its classes
     say comes back unchanged (to rounding). ``segments`` come from
     ``segmentation.segment_trajectory`` on this motion (``classes`` in the column order of
@@ -262,7 +262,8 @@ def fit_primitives(
     min_len = max(1, int(round(min_duration * hz)))
     out = project_onto_primitives(q, segs, hz)
     err = float(np.sum((out - q) ** 2))
-    sums = _prefix_sums(q)
+    offset = q.mean(axis=0)  # running sums of centred angles keep the rounding small
+    sums = _prefix_sums(q - offset)
     for _ in range(max_sweeps):
         moved = False
         before = bounds.copy()
@@ -276,7 +277,7 @@ def fit_primitives(
             cands = np.arange(first, last + 1)
             if len(cands) < 2:
                 continue
-            best = _best_time(sums, vals[k - 1 : k + 2], lo, cur, hi, cands)
+            best = _best_time(sums, vals[k - 1 : k + 2] - offset, lo, cur, hi, cands)
             if best != cur:
                 bounds[k] = best
                 moved = True
