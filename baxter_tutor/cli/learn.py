@@ -58,7 +58,8 @@ def learn(
     exclude_outliers: bool,
     no_projection: bool,
 ) -> None:
-    """Average demonstrations (DBA) into a learned motion and cut it at its change points."""
+    """Average demonstrations (DBA) into a learned motion, cut at its change points and
+    projected onto straight ramps and holds (--no-projection: the average itself)."""
     from rich.console import Console
 
     from baxter_tutor.learning.pipeline import learn_motion
