@@ -3,6 +3,8 @@ boundary times fitted; and on the learned motion of the bundled demonstrations."
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.interpolate import make_lsq_spline
@@ -245,18 +247,8 @@ def test_segments_on_a_clock_that_does_not_start_at_zero():
         for s in _segments(bounds, classes)
     ]
     moved = list(late)
-    moved[2] = Segment(
-        2,
-        late[2].start + 0.03,
-        late[2].end,
-        *[getattr(late[2], f) for f in ("classes", "joint_names", "displacement", "description")],
-    )
-    moved[1] = Segment(
-        1,
-        late[1].start,
-        late[1].end + 0.03,
-        *[getattr(late[1], f) for f in ("classes", "joint_names", "displacement", "description")],
-    )
+    moved[2] = dataclasses.replace(late[2], start=late[2].start + 0.03, end=late[2].end)
+    moved[1] = dataclasses.replace(late[1], start=late[1].start, end=late[1].end + 0.03)
     np.testing.assert_allclose(project_onto_primitives(q, late, HZ), q, atol=1e-12)
     out, fitted = fit_primitives(q, moved, hz=HZ)
     assert fitted[2].start == pytest.approx(5.0 + bounds[2] / HZ)
@@ -280,18 +272,8 @@ def test_degenerate_inputs():
     # a segment shorter than a sample keeps its exact times
     tiny = _segments([0, 60, 140, 190, 300], classes)
     tiny.insert(2, Segment(2, 1.4, 1.403, (2, 2, 2), NAMES, (0.0,) * 3, ""))
-    tiny[1] = Segment(
-        1,
-        0.6,
-        1.4,
-        *[getattr(tiny[1], f) for f in ("classes", "joint_names", "displacement", "description")],
-    )
-    tiny[3] = Segment(
-        3,
-        1.403,
-        1.9,
-        *[getattr(tiny[3], f) for f in ("classes", "joint_names", "displacement", "description")],
-    )
+    tiny[1] = dataclasses.replace(tiny[1], start=0.6, end=1.4)
+    tiny[3] = dataclasses.replace(tiny[3], start=1.403, end=1.9)
     out, fitted = fit_primitives(q, tiny, hz=HZ)
     assert (fitted[2].start, fitted[2].end) == (1.4, 1.403)
     with pytest.raises(ValueError, match="out of order"):

@@ -73,9 +73,6 @@ def _fit_joint(
     answer; otherwise the bounded problem is solved exactly (``scipy.optimize.lsq_linear``,
     bounded-variable least squares, on the Cholesky factor of the normal equations).
     """
-    from scipy.linalg import solve_triangular
-    from scipy.optimize import lsq_linear
-
     n_knots = gram.shape[0]
     cols: list[int] = []  # end knot of each free step
     sign: list[float] = []
@@ -91,7 +88,10 @@ def _fit_joint(
     r = steps.T @ rhs
     x = np.linalg.solve(g, r)
     sg = np.asarray(sign)
-    if np.any(sg * x[1:] < 0):
+    if np.any(sg * x[1:] < 0):  # rare: only then pay for the bounded solver
+        from scipy.linalg import solve_triangular
+        from scipy.optimize import lsq_linear
+
         low = np.linalg.cholesky(g)
         target = solve_triangular(low, r, lower=True)
         lb = np.r_[-np.inf, np.where(sg > 0, 0.0, -np.inf)]
@@ -253,19 +253,17 @@ def fit_primitives(
     """
     q = np.asarray(positions, dtype=float)
     n = q.shape[0]
-    segs = list(segments)
-    if not segs or n < 2:
-        return q.copy(), segs
-    origin = segment_bounds(segs, n, hz)
+    if not segments or n < 2:
+        return q.copy(), list(segments)
+    origin = segment_bounds(segments, n, hz)
     bounds = origin.copy()
     reach = max(0, int(round(max_shift * hz)))
     min_len = max(1, int(round(min_duration * hz)))
-    out = project_onto_primitives(q, segs, hz)
+    out = project_onto_primitives(q, segments, hz)
     err = float(np.sum((out - q) ** 2))
     offset = q.mean(axis=0)  # running sums of centred angles keep the rounding small
     sums = _prefix_sums(q - offset)
     for _ in range(max_sweeps):
-        moved = False
         before = bounds.copy()
         vals = out[bounds]
         for k in range(1, len(bounds) - 1):
@@ -277,11 +275,8 @@ def fit_primitives(
             cands = np.arange(first, last + 1)
             if len(cands) < 2:
                 continue
-            best = _best_time(sums, vals[k - 1 : k + 2] - offset, lo, cur, hi, cands)
-            if best != cur:
-                bounds[k] = best
-                moved = True
-        if not moved:
+            bounds[k] = _best_time(sums, vals[k - 1 : k + 2] - offset, lo, cur, hi, cands)
+        if np.array_equal(bounds, before):
             break
         trial = project_onto_primitives(q, _with_bounds(segments, bounds, origin, out, hz), hz)
         trial_err = float(np.sum((trial - q) ** 2))
