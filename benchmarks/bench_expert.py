@@ -53,7 +53,7 @@ def _timed(cmd: list[str], root: Path, stdin_path: Path | None) -> float:
 
 def bench_processes(runs: int) -> dict[str, list[float]]:
     out: dict[str, list[float]] = {"sim": [], "nosim": [], "resume": []}
-    from baxter_tutor.transcript import read_items
+    from baxter_tutor.transcript.runner import read_items
 
     lines = TRANSCRIPT.read_bytes().splitlines(keepends=True)
     items = list(read_items(lines))
@@ -82,8 +82,8 @@ def bench_in_process() -> dict[str, float]:
     """Learning once, then the per-input cost of the bundled transcript (no simulator)."""
     import io
 
-    from baxter_tutor import transcript
     from baxter_tutor.session.expert import ExpertSession
+    from baxter_tutor.transcript import runner as transcript
 
     with tempfile.TemporaryDirectory() as tmp:
         ExpertSession.create("warm", None, root=tmp).close()  # imports, first-use costs

@@ -1,8 +1,8 @@
 """Input latency: from a gamepad axis change to the joint command the mapper computes.
 
-A real SDL virtual joystick (baxter_tutor.gamepad.virtual) stands in for a USB pad. Each sample
-sets the right stick's horizontal axis (SDL_JoystickSetVirtualAxis + SDL_JoystickUpdate) and
-times until the mapper's command for s0 has the new sign, through pygame's event queue and the
+A real SDL virtual joystick (baxter_tutor.robot.gamepad.virtual) stands in for a USB pad. Each
+sample sets the right stick's horizontal axis (SDL_JoystickSetVirtualAxis + SDL_JoystickUpdate)
+and times until the mapper's command for s0 has the new sign, through pygame's event queue and the
 GamepadReader thread, on two paths:
 
 * ``on_input``: the reader wakes on the event and maps it at once (the fastest possible);
@@ -30,15 +30,15 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_tutor.gamepad import KeyboardMapper, TeleopMapper
-from baxter_tutor.gamepad.pygame_pad import (
+from baxter_tutor.robot.gamepad import KeyboardMapper, TeleopMapper
+from baxter_tutor.robot.gamepad.pygame_pad import (
     GamepadReader,
     PygameGamepad,
     init_pygame,
     shutdown_pygame,
 )
-from baxter_tutor.gamepad.virtual import VirtualJoystick
-from baxter_tutor.ports import GamepadState
+from baxter_tutor.robot.gamepad.virtual import VirtualJoystick
+from baxter_tutor.robot.ports import GamepadState
 
 S0 = 0
 DOC = Path(__file__).resolve().parents[1] / "docs" / "performance.md"

@@ -3,7 +3,7 @@
 Run: ``.venv/bin/python benchmarks/bench_learning.py [--write]`` (``--write`` updates the
 "Learning" section of docs/performance.md and the quality tables in docs/learning.md).
 
-(a) quality on the cohort (``baxter_tutor.data.cohort()``: 9 experts x 4 demonstrations of
+(a) quality on the cohort (``baxter_tutor.study.experts.cohort()``: 9 experts x 4 demonstrations of
     the gold standard, with their true inputs): change-point F1 on single demonstrations
     against ``experts.true_boundaries`` (tolerance 0.2 s), ours and ruptures' Pelt; the
     learned motion L of each expert: its segments, the F1 of its boundaries against the gold
@@ -33,6 +33,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from baxter_tutor.learning.metrics import dtw_rmse
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
@@ -88,12 +90,12 @@ def gold_boundary_indices():
 
 
 def quality() -> dict:
-    from baxter_tutor.data import cohort, gold_trajectory
-    from baxter_tutor.experts import true_boundaries
+    from baxter_tutor.data import gold_trajectory
     from baxter_tutor.learning.evaluation import change_point_f1, interior, map_boundaries
     from baxter_tutor.learning.pipeline import learn_motion
     from baxter_tutor.learning.primitives import DEFAULT_ETA, ActionPrimitives
     from baxter_tutor.learning.segmentation import change_points, segment_trajectory
+    from baxter_tutor.study.experts import cohort, true_boundaries
 
     experts = cohort()
     gold = gold_trajectory().arm("left")
@@ -138,8 +140,8 @@ def quality() -> dict:
                 "L_f1": f1_L.f1,
                 "L_unique_classes": len({s.classes for s in lm.segments}),
                 "L_max_still_displacement": float(max(still) if still else 0.0),
-                "L_dtw_rmse": float(L.dtw_rmse(gold)),
-                "demos_dtw_rmse": float(np.mean([t.arm("left").dtw_rmse(gold) for t in demos])),
+                "L_dtw_rmse": float(dtw_rmse(L, gold)),
+                "demos_dtw_rmse": float(np.mean([dtw_rmse(t.arm("left"), gold) for t in demos])),
                 "L_time_rmse": float(L.rmse(gold)),
                 "demos_time_rmse": float(np.mean([t.arm("left").rmse(gold) for t in demos])),
             }
@@ -157,8 +159,8 @@ def speed_demos(n: int):
     """``n`` demonstrations of the gold standard by one slow simulated expert (about 30 s at
     100 Hz each, the left arm's 7 joints), and the gold standard."""
     from baxter_tutor.data import gold_trajectory, load_gold_script
-    from baxter_tutor.experts import simulate_expert
     from baxter_tutor.learning.segmentation import uniform
+    from baxter_tutor.study.experts import simulate_expert
 
     demos = simulate_expert(load_gold_script(), n_demos=n, skill=SPEED_SKILL, seed=SPEED_SEED)
     return [uniform(d.trajectory.relative()) for d in demos], gold_trajectory().arm("left")
@@ -170,7 +172,8 @@ warnings.filterwarnings("ignore")
 import numpy as np
 sys.path.insert(0, {repo!r})
 from benchmarks.bench_learning import speed_demos
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.trajectory import Trajectory
+from baxter_tutor.learning.metrics import dtw_rmse
 
 
 def status_kb(key):
@@ -219,7 +222,7 @@ if not which.startswith("tslearn"):  # DTW throughput of the averaging alone
     t2 = time.perf_counter()
     model = DBA().fit(X)
     cells = model.cells_ / (time.perf_counter() - t2)
-print(json.dumps({{"time": elapsed, "peak_mb": peak / 2**20, "dtw_rmse": L.dtw_rmse(gold),
+print(json.dumps({{"time": elapsed, "peak_mb": peak / 2**20, "dtw_rmse": dtw_rmse(L, gold),
     "time_rmse": L.rmse(gold), "cells_per_s": cells, "segments": segs,
     "durations": [round(d.duration, 1) for d in demos]}}))
 """
@@ -238,7 +241,7 @@ def _worker(which: str, n: int) -> dict:
 
 FIRST_CALL = (
     "import sys\n"
-    "from baxter_tutor.sdk_csv import read_sdk_csv\n"
+    "from baxter_tutor.robot.sdk_csv import read_sdk_csv\n"
     "from baxter_tutor.learning.pipeline import learn_motion\n"
     "learn_motion([read_sdk_csv(p) for p in sys.argv[1:]])\n"
 )

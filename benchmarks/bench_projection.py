@@ -29,6 +29,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
+from baxter_tutor.learning.metrics import dtw_rmse  # noqa: E402
 from benchmarks.bench_learning import TOL, _table, gold_boundary_indices  # noqa: E402
 from benchmarks.bench_rmse_seeds import demos_for  # noqa: E402
 
@@ -46,10 +47,11 @@ def _still_drift(lm) -> float:
 
 
 def cohort_rows() -> dict:
-    from baxter_tutor.data import cohort, gold_trajectory
+    from baxter_tutor.data import gold_trajectory
     from baxter_tutor.learning.evaluation import change_point_f1, interior, map_boundaries
     from baxter_tutor.learning.pipeline import learn_motion
     from baxter_tutor.learning.segmentation import change_points
+    from baxter_tutor.study.experts import cohort
 
     gold = gold_trajectory().arm("left")
     gs, ge = gold_boundary_indices()
@@ -67,7 +69,7 @@ def cohort_rows() -> dict:
                 {
                     "f1": f1,
                     "segments": len(lm.segments),
-                    "dtw": float(L.dtw_rmse(gold)),
+                    "dtw": float(dtw_rmse(L, gold)),
                     "tn": float(L.rmse(gold)),
                     "drift": _still_drift(lm),
                 }
@@ -84,7 +86,7 @@ def seed_rows() -> dict:
             demos, gold = demos_for(seed, n)
             for project in (False, True):
                 L = learn_motion(demos, project=project).trajectory
-                out[(n, seed, project)] = (float(L.dtw_rmse(gold)), float(L.rmse(gold)))
+                out[(n, seed, project)] = (float(dtw_rmse(L, gold)), float(L.rmse(gold)))
     return out
 
 

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from baxter_tutor.learning.metrics import dtw_rmse
+
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
@@ -29,8 +31,8 @@ SKILL = 0.4
 
 def demos_for(seed: int, n: int):
     from baxter_tutor.data import gold_trajectory, load_gold_script
-    from baxter_tutor.experts import simulate_expert
     from baxter_tutor.learning.segmentation import uniform
+    from baxter_tutor.study.experts import simulate_expert
 
     demos = simulate_expert(load_gold_script(), n_demos=n, skill=SKILL, seed=seed)
     return [uniform(d.trajectory.relative()) for d in demos], gold_trajectory().arm("left")
@@ -40,7 +42,7 @@ def one(seed: int, n: int) -> dict:
     from tslearn.barycenters import dtw_barycenter_averaging
 
     from baxter_tutor.learning.pipeline import learn_motion
-    from baxter_tutor.trajectory import Trajectory
+    from baxter_tutor.robot.trajectory import Trajectory
 
     demos, gold = demos_for(seed, n)
     lm = learn_motion(demos)
@@ -53,7 +55,7 @@ def one(seed: int, n: int) -> dict:
     }
     for name, q in cands.items():
         L = Trajectory(np.arange(len(q)) / 100, q, demos[0].joint_names)
-        out[name] = {"dtw": float(L.dtw_rmse(gold)), "tn": float(L.rmse(gold)), "len": len(q)}
+        out[name] = {"dtw": float(dtw_rmse(L, gold)), "tn": float(L.rmse(gold)), "len": len(q)}
     return out
 
 

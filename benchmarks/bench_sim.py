@@ -21,10 +21,10 @@ import numpy as np
 import pybullet as p
 import pybullet_data
 
-from baxter_tutor.joints import POSES, joint_names
-from baxter_tutor.sim import PyBulletArm, default_urdf_path
-from baxter_tutor.teleop import jog_step
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import POSES, joint_names
+from baxter_tutor.robot.sim import PyBulletArm, default_urdf_path
+from baxter_tutor.robot.teleop import jog_step
+from baxter_tutor.robot.trajectory import Trajectory
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "performance.md"
 UNTUCK = POSES["untuck"]["left"]

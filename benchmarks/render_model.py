@@ -8,8 +8,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from baxter_tutor.joints import POSES
-from baxter_tutor.sim import PyBulletArm, save_png, save_strip
+from baxter_tutor.robot.joints import POSES
+from baxter_tutor.robot.sim import PyBulletArm, save_png, save_strip
 
 
 def main(out_dir: Path) -> None:

@@ -39,6 +39,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
+from baxter_tutor.learning.metrics import dtw_rmse  # noqa: E402
 from benchmarks.bench_learning import TOL, gold_boundary_indices, speed_demos  # noqa: E402
 
 
@@ -46,12 +47,12 @@ def learn_variant(demos, kind: str, arg: float):
     realign = kind.endswith("+v")
     kind = kind.removesuffix("+v")
     """(L trajectory, segments) of a variant."""
-    from baxter_tutor.joints import CONTROL_HZ
     from baxter_tutor.learning.dba import DBA
     from baxter_tutor.learning.pipeline import check_demonstrations, learn_motion
     from baxter_tutor.learning.primitives import ActionPrimitives
     from baxter_tutor.learning.segmentation import segment_trajectory
-    from baxter_tutor.trajectory import Trajectory
+    from baxter_tutor.robot.joints import CONTROL_HZ
+    from baxter_tutor.robot.trajectory import Trajectory
 
     if kind == "vw":
         lm = learn_motion(demos, velocity_weight=arg, project=False)
@@ -135,9 +136,10 @@ def label(kind: str, arg: float) -> str:
 
 
 def cohort_quality(kind: str, arg: float) -> dict:
-    from baxter_tutor.data import cohort, gold_trajectory
+    from baxter_tutor.data import gold_trajectory
     from baxter_tutor.learning.evaluation import change_point_f1, interior, map_boundaries
     from baxter_tutor.learning.segmentation import change_points
+    from baxter_tutor.study.experts import cohort
 
     gold = gold_trajectory().arm("left")
     gs, ge = gold_boundary_indices()
@@ -147,7 +149,7 @@ def cohort_quality(kind: str, arg: float) -> dict:
         mapped = map_boundaries(gold.positions, L.positions, gs, ge)
         f1s.append(change_point_f1(change_points(sg), interior(mapped, L.start, L.end), TOL).f1)
         segs.append(len(sg))
-        rm.append(float(L.dtw_rmse(gold)))
+        rm.append(float(dtw_rmse(L, gold)))
         step.append(float(np.abs(np.diff(L.positions, axis=0)).max() * 100))
     return {
         "seg_mean": float(np.mean(segs)),
@@ -167,7 +169,7 @@ def speed(kind: str, arg: float, n: int, data) -> dict:
     el = time.perf_counter() - t
     return {
         "time": el,
-        "dtw_rmse": float(L.dtw_rmse(gold)),
+        "dtw_rmse": float(dtw_rmse(L, gold)),
         "time_rmse": float(L.rmse(gold)),
         "segments": len(sg),
     }
@@ -176,7 +178,7 @@ def speed(kind: str, arg: float, n: int, data) -> dict:
 def tslearn_ref(n: int, data) -> dict:
     from tslearn.barycenters import dtw_barycenter_averaging
 
-    from baxter_tutor.trajectory import Trajectory
+    from baxter_tutor.robot.trajectory import Trajectory
 
     demos, gold = data
     dtw_barycenter_averaging([d.positions[:50] for d in demos[:2]], max_iter=1)  # JIT
@@ -184,7 +186,7 @@ def tslearn_ref(n: int, data) -> dict:
     bary = dtw_barycenter_averaging([d.positions for d in demos])
     el = time.perf_counter() - t
     L = Trajectory(np.arange(len(bary)) / 100, bary, demos[0].joint_names)
-    return {"time": el, "dtw_rmse": float(L.dtw_rmse(gold)), "time_rmse": float(L.rmse(gold))}
+    return {"time": el, "dtw_rmse": float(dtw_rmse(L, gold)), "time_rmse": float(L.rmse(gold))}
 
 
 def main() -> None:

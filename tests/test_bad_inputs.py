@@ -39,9 +39,9 @@ from pathlib import Path
 
 import pytest
 
-from baxter_tutor.errors import ExitCode
-from baxter_tutor.joints import POSES
-from baxter_tutor.sdk_csv import SDK_HEADER
+from baxter_tutor.common.errors import ExitCode
+from baxter_tutor.robot.joints import POSES
+from baxter_tutor.robot.sdk_csv import SDK_HEADER
 
 TESTS = Path(__file__).resolve().parent
 REPO = TESTS.parent
@@ -305,7 +305,7 @@ COLLISION_T = 0.27
 def _collision_kept_the_shortened_demonstration(ctx: Ctx, res: subprocess.CompletedProcess) -> None:
     """The session went on: 'no', the demonstration cut at the last safe pose and the label
     after it are journalled, and the robot asks about the next segment."""
-    from baxter_tutor.sdk_csv import read_sdk_csv
+    from baxter_tutor.robot.sdk_csv import read_sdk_csv
 
     recs = [json.loads(x) for x in _journal_lines(ctx)]
     assert [(r["type"], r.get("text")) for r in recs[4:]] == [

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 
 from baxter_tutor.data import default_demo_paths
-from baxter_tutor.joints import POSES
-from baxter_tutor.sdk_csv import read_sdk_csv, write_sdk_csv
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import POSES
+from baxter_tutor.robot.sdk_csv import read_sdk_csv, write_sdk_csv
+from baxter_tutor.robot.trajectory import Trajectory
 
 EXE = [sys.executable, "-m", "baxter_tutor.cli"]
 

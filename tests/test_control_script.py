@@ -10,7 +10,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from baxter_tutor.control_script import (
+from baxter_tutor.common.errors import (
+    BaxterTutorError,
+    CollisionError,
+    ControlScriptError,
+    ExitCode,
+)
+from baxter_tutor.robot.control_script import (
     DEFAULT_RATE,
     ControlInput,
     ControlScript,
@@ -20,10 +26,9 @@ from baxter_tutor.control_script import (
     parse_control_script,
     run_control_script,
 )
-from baxter_tutor.errors import BaxterTutorError, CollisionError, ControlScriptError, ExitCode
-from baxter_tutor.joints import LOWER, POSES, SHORT_NAMES, UPPER, VELOCITY, joint_names
-from baxter_tutor.ports import JogResult
-from baxter_tutor.teleop import jog_step
+from baxter_tutor.robot.joints import LOWER, POSES, SHORT_NAMES, UPPER, VELOCITY, joint_names
+from baxter_tutor.robot.ports import JogResult
+from baxter_tutor.robot.teleop import jog_step
 
 BAD = Path(__file__).parent / "data" / "bad"
 

@@ -49,8 +49,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from baxter_tutor.joints import POSES
-from baxter_tutor.sdk_csv import SDK_HEADER
+from baxter_tutor.robot.joints import POSES
+from baxter_tutor.robot.sdk_csv import SDK_HEADER
 from baxter_tutor.session import Journal, SessionFolder
 from baxter_tutor.session.expert import ExpertSession
 

@@ -27,15 +27,15 @@ import pytest
 
 from baxter_tutor.dialogue import Q_NAME
 from baxter_tutor.dialogue.effects import Ask, RequestDemonstration
-from baxter_tutor.gamepad import TeleopMapper, TeleopRecorder
-from baxter_tutor.gamepad.pygame_pad import PygameGamepad, init_pygame, shutdown_pygame
-from baxter_tutor.gamepad.virtual import VirtualJoystick
-from baxter_tutor.joints import CONTROL_HZ, LOWER, UPPER, VELOCITY
-from baxter_tutor.ports import GamepadState
-from baxter_tutor.sdk_csv import read_sdk_csv
+from baxter_tutor.robot.gamepad import TeleopMapper, TeleopRecorder
+from baxter_tutor.robot.gamepad.pygame_pad import PygameGamepad, init_pygame, shutdown_pygame
+from baxter_tutor.robot.gamepad.virtual import VirtualJoystick
+from baxter_tutor.robot.joints import CONTROL_HZ, LOWER, UPPER, VELOCITY
+from baxter_tutor.robot.ports import GamepadState
+from baxter_tutor.robot.sdk_csv import read_sdk_csv
+from baxter_tutor.robot.sim import PyBulletArm
 from baxter_tutor.session import Journal
 from baxter_tutor.session.expert import ExpertSession
-from baxter_tutor.sim import PyBulletArm
 
 
 @pytest.fixture(scope="module", autouse=True)

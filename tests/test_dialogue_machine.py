@@ -32,8 +32,8 @@ from baxter_tutor.dialogue import (
 )
 from baxter_tutor.dialogue.answers import normalize_label, parse_answer, parse_judgement
 from baxter_tutor.dialogue.machine import REASK_JUDGEMENT, REASK_NAME
-from baxter_tutor.joints import POSES, VELOCITY, joint_names
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import POSES, VELOCITY, joint_names
+from baxter_tutor.robot.trajectory import Trajectory
 
 NAMES = tuple(joint_names("left"))
 

@@ -7,7 +7,8 @@ import pytest
 from tslearn.metrics import dtw_path as ts_dtw_path
 
 from baxter_tutor.learning.dtw import band_cells, band_limits, dtw_distance, dtw_path
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.learning.metrics import dtw_rmse
+from baxter_tutor.robot.trajectory import Trajectory
 
 
 @pytest.mark.parametrize(
@@ -93,7 +94,7 @@ def test_trajectory_dtw_rmse_uses_this_dtw():
     # the same motion with a 1 s pause in the middle: DTW sees no error, time-normalising does
     paused = np.vstack([q[:100], np.repeat(q[100:101], 100, axis=0), q[100:]])
     slow = Trajectory(np.arange(paused.shape[0]) / 100, paused, ("left_s0", "left_s1"))
-    assert a.dtw_rmse(slow) == pytest.approx(0.0, abs=1e-12)
+    assert dtw_rmse(a, slow) == pytest.approx(0.0, abs=1e-12)
     assert a.rmse(slow) > 0.05
 
 
@@ -115,7 +116,7 @@ def test_learning_path_compiles_nothing_at_run_time():
     code = (
         "import sys\n"
         "from baxter_tutor.data import default_demo_paths\n"
-        "from baxter_tutor.sdk_csv import read_sdk_csv\n"
+        "from baxter_tutor.robot.sdk_csv import read_sdk_csv\n"
         "from baxter_tutor.learning.pipeline import learn_motion\n"
         "lm = learn_motion([read_sdk_csv(p) for p in default_demo_paths()[:2]])\n"
         "assert len(lm.segments) > 1\n"

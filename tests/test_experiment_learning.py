@@ -1,4 +1,5 @@
-"""The learning experiment (baxter_tutor/experiments/learning.py) on a small cohort, in process.
+"""The learning experiment (baxter_tutor/study/learning_experiment.py) on a small cohort, in
+process.
 
 Real parts: the bundled cohort's first 3 experts, the real DBA pipeline, the real dialogue
 and the oracle. The t-test is recomputed here with scipy from the per-expert figures.
@@ -15,8 +16,9 @@ from click.testing import CliRunner
 from scipy import stats
 
 from baxter_tutor.cli import main
-from baxter_tutor.data import cohort, gold_trajectory
-from baxter_tutor.experiments.learning import (
+from baxter_tutor.data import gold_trajectory
+from baxter_tutor.study.experts import cohort
+from baxter_tutor.study.learning_experiment import (
     METRICS,
     paired_test,
     run_learning_experiment,

@@ -8,7 +8,7 @@ from click.testing import CliRunner
 
 from baxter_tutor.cli import main
 from baxter_tutor.session import Journal, list_sessions
-from baxter_tutor.tutoring.report import FIGURES
+from baxter_tutor.study.report import FIGURES
 
 
 def test_teaching_experiment_3_plus_3(tmp_path):

@@ -12,11 +12,12 @@ import os
 import numpy as np
 import pytest
 
+from baxter_tutor.common.errors import SessionError, SessionFileError, SessionLocked
 from baxter_tutor.dialogue import Q_CORRECT, Q_DEMO, Q_NAME, Ask, DialogueError, Note
 from baxter_tutor.dialogue.hierarchy import SemanticHierarchy
-from baxter_tutor.errors import SessionError, SessionFileError, SessionLocked
 from baxter_tutor.learning.synthetic import random_script, simulate
-from baxter_tutor.sdk_csv import read_sdk_csv
+from baxter_tutor.robot.sdk_csv import read_sdk_csv
+from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.session import Journal, SessionFolder
 from baxter_tutor.session.expert import (
     STATE_ASKING,
@@ -24,7 +25,6 @@ from baxter_tutor.session.expert import (
     STATE_FINISHED,
     ExpertSession,
 )
-from baxter_tutor.trajectory import Trajectory
 
 
 @pytest.fixture(scope="module")

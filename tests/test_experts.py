@@ -8,32 +8,33 @@ import json
 import numpy as np
 import pytest
 
-from baxter_tutor.control_script import parse_control_script
 from baxter_tutor.data import (
-    COHORT_SEED,
     DEFAULT_SEED,
     DEMOS_DIR,
-    cohort,
     default_demo_paths,
     default_demos,
-    default_true_inputs,
-    default_truth,
     gold_trajectory,
     load_gold_script,
 )
-from baxter_tutor.experts import (
+from baxter_tutor.learning.metrics import dtw_rmse
+from baxter_tutor.robot.control_script import parse_control_script
+from baxter_tutor.robot.joints import LOWER, POSES, SHORT_NAMES, UPPER
+from baxter_tutor.robot.sdk_csv import SDK_HEADER, read_sdk_csv
+from baxter_tutor.robot.sim import PyBulletArm
+from baxter_tutor.study.experts import (
+    COHORT_SEED,
     MIN_GAP,
     MIN_INPUT,
     SENSOR_NOISE,
     TrueInput,
+    cohort,
+    default_true_inputs,
+    default_truth,
     simulate_demonstration,
     simulate_expert,
     true_boundaries,
     write_bundle,
 )
-from baxter_tutor.joints import LOWER, POSES, SHORT_NAMES, UPPER
-from baxter_tutor.sdk_csv import SDK_HEADER, read_sdk_csv
-from baxter_tutor.sim import PyBulletArm
 
 TASK = ["left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1"]
 
@@ -56,7 +57,7 @@ def test_lower_skill_deviates_more_from_gold(gold_script):
 
     def spread(skill: float) -> tuple[float, float]:
         demos = [d for s in (21, 22) for d in simulate_expert(gold_script, skill=skill, seed=s)]
-        err = np.mean([d.trajectory.select(TASK).dtw_rmse(gold) for d in demos])
+        err = np.mean([dtw_rmse(d.trajectory.select(TASK), gold) for d in demos])
         return float(err), float(np.mean([d.trajectory.duration for d in demos]))
 
     err_hi, dur_hi = spread(0.95)
@@ -129,8 +130,8 @@ def test_joint_limits_respected():
 
 
 def test_fast_integration_equals_jog_step():
-    from baxter_tutor.experts import _integrate
-    from baxter_tutor.teleop import jog_step
+    from baxter_tutor.robot.teleop import jog_step
+    from baxter_tutor.study.experts import _integrate
 
     rng = np.random.default_rng(4)
     vel = rng.normal(0.0, 0.3, (300, 7))
@@ -164,7 +165,13 @@ def test_bundled_demos_load_and_are_regenerated_exactly(tmp_path):
     truth = default_truth()
     assert truth["experts"][0]["seed"] == DEFAULT_SEED
     assert len(default_true_inputs()) == 4
-    written = write_bundle(tmp_path, seed=DEFAULT_SEED, experts=1, demos=4)
+    arm = PyBulletArm("left")
+    try:
+        written = write_bundle(
+            tmp_path, seed=DEFAULT_SEED, experts=1, demos=4, collision_check=arm.check_collision
+        )
+    finally:
+        arm.close()
     assert [w.name for w in written] == [p.name for p in paths] + ["truth.json"]
     for w in written:
         assert w.read_bytes() == (DEMOS_DIR / w.name).read_bytes(), w.name
@@ -197,7 +204,7 @@ def test_cohort_nine_experts_collision_free():
 
 
 def test_geometric_guard_never_misses_a_pybullet_contact():
-    from baxter_tutor.experts import GUARD_CLEARANCE, approx_clearance
+    from baxter_tutor.study.experts import GUARD_CLEARANCE, approx_clearance
 
     rng = np.random.default_rng(0)
     gold = gold_trajectory().positions

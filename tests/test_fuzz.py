@@ -6,8 +6,8 @@ parser (tests/test_control_script.py: text, grammar-like lines), the journal rea
 (tests/test_journal.py: bytes, damaged journals) and meta.json (tests/test_session_store.py:
 bytes, shapes). This file adds:
 
-- the transcript reader (:func:`baxter_tutor.transcript.read_items` over
-  :func:`~baxter_tutor.transcript.iter_lines`) on arbitrary bytes and on grammar-like lines;
+- the transcript reader (:func:`baxter_tutor.transcript.runner.read_items` over
+  :func:`~baxter_tutor.transcript.runner.iter_lines`) on arbitrary bytes and on grammar-like lines;
 - the hierarchy loader (:meth:`SemanticHierarchy.from_json`) on arbitrary JSON and on
   mutations of a real hierarchy;
 - the session loader (:meth:`ExpertSession.open`) on a real session (learned from the bundled
@@ -32,12 +32,12 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
+from baxter_tutor.common.errors import BaxterTutorError, SessionFileError, TranscriptError
 from baxter_tutor.dialogue.hierarchy import SemanticHierarchy
-from baxter_tutor.errors import BaxterTutorError, SessionFileError, TranscriptError
-from baxter_tutor.gamepad.mapping import load_mapping
+from baxter_tutor.robot.gamepad.mapping import load_mapping
 from baxter_tutor.session.expert import ExpertSession
 from baxter_tutor.session.names import validate_session_name
-from baxter_tutor.transcript import MAX_LINE_CHARS, iter_lines, read_items
+from baxter_tutor.transcript.runner import MAX_LINE_CHARS, iter_lines, read_items
 
 WAVE = Path(__file__).resolve().parent / "golden" / "wave.csv"
 FAST = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -136,7 +136,7 @@ def test_transcript_reader_caps_a_huge_line_without_holding_it() -> None:
 @pytest.fixture(scope="module")
 def session_root(tmp_path_factory) -> Path:
     """A pristine real session ``s``: learned from the bundled demos, 4 inputs answered."""
-    from baxter_tutor.sdk_csv import read_sdk_csv
+    from baxter_tutor.robot.sdk_csv import read_sdk_csv
 
     root = tmp_path_factory.mktemp("fuzz") / "pristine"
     with ExpertSession.create("s", None, root=root) as s:

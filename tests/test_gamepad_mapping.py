@@ -11,8 +11,8 @@ import threading
 import numpy as np
 import pytest
 
-from baxter_tutor.errors import InputFileError, SessionError
-from baxter_tutor.gamepad import (
+from baxter_tutor.common.errors import InputFileError, SessionError
+from baxter_tutor.robot.gamepad import (
     KeyboardMapper,
     TeleopCommand,
     TeleopMapper,
@@ -21,10 +21,10 @@ from baxter_tutor.gamepad import (
     load_mapping,
     mapping_from_dict,
 )
-from baxter_tutor.gamepad.mapping import GRIPPER_CLOSED, GRIPPER_OPEN, Binding
-from baxter_tutor.joints import POSES, SHORT_NAMES, VELOCITY
-from baxter_tutor.ports import GamepadState, JogResult
-from baxter_tutor.teleop import jog_step
+from baxter_tutor.robot.gamepad.mapping import GRIPPER_CLOSED, GRIPPER_OPEN, Binding
+from baxter_tutor.robot.joints import POSES, SHORT_NAMES, VELOCITY
+from baxter_tutor.robot.ports import GamepadState, JogResult
+from baxter_tutor.robot.teleop import jog_step
 
 XBOX = "Xbox 360 Controller"
 
@@ -390,8 +390,8 @@ def test_recorder_reports_a_blocked_step_and_refuses_empty() -> None:
 
 def test_mapping_and_recorder_do_not_import_pygame() -> None:
     code = (
-        "import sys, baxter_tutor.gamepad, baxter_tutor.gamepad.mapping, "
-        "baxter_tutor.gamepad.recorder; print('pygame' in sys.modules)"
+        "import sys, baxter_tutor.robot.gamepad, baxter_tutor.robot.gamepad.mapping, "
+        "baxter_tutor.robot.gamepad.recorder; print('pygame' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
@@ -414,7 +414,7 @@ class FakePad:
 
 
 def test_reader_reraises_callback_errors_and_closes_a_pad_it_made() -> None:
-    from baxter_tutor.gamepad.pygame_pad import GamepadReader
+    from baxter_tutor.robot.gamepad.pygame_pad import GamepadReader
 
     made: list[FakePad] = []
     calls = threading.Event()
@@ -436,8 +436,8 @@ def test_reader_reraises_callback_errors_and_closes_a_pad_it_made() -> None:
 
 
 def test_reader_reports_a_pad_that_cannot_be_made() -> None:
-    from baxter_tutor.errors import DeviceError
-    from baxter_tutor.gamepad.pygame_pad import GamepadReader
+    from baxter_tutor.common.errors import DeviceError
+    from baxter_tutor.robot.gamepad.pygame_pad import GamepadReader
 
     def broken() -> FakePad:
         raise DeviceError("no SDL here")

@@ -16,18 +16,18 @@ from collections.abc import Callable, Iterator
 import numpy as np
 import pytest
 
-from baxter_tutor.gamepad import TeleopMapper, TeleopRecorder
-from baxter_tutor.gamepad.mapping import GRIPPER_CLOSED
-from baxter_tutor.gamepad.pygame_pad import (
+from baxter_tutor.robot.gamepad import TeleopMapper, TeleopRecorder
+from baxter_tutor.robot.gamepad.mapping import GRIPPER_CLOSED
+from baxter_tutor.robot.gamepad.pygame_pad import (
     GamepadReader,
     PygameGamepad,
     init_pygame,
     shutdown_pygame,
 )
-from baxter_tutor.gamepad.virtual import VirtualJoystick
-from baxter_tutor.joints import POSES, SHORT_NAMES
-from baxter_tutor.ports import GamepadState
-from baxter_tutor.teleop import jog_step
+from baxter_tutor.robot.gamepad.virtual import VirtualJoystick
+from baxter_tutor.robot.joints import POSES, SHORT_NAMES
+from baxter_tutor.robot.ports import GamepadState
+from baxter_tutor.robot.teleop import jog_step
 
 TIMEOUT = 5.0
 

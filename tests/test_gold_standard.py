@@ -10,11 +10,11 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from baxter_tutor.control_script import run_control_script
 from baxter_tutor.data import gold_script_path, gold_trajectory, load_gold_script
-from baxter_tutor.joints import LOWER, POSES, TASK_JOINTS, UPPER, hand_position
-from baxter_tutor.sim import PyBulletArm
-from baxter_tutor.sim.pybullet_arm import CHECKED_LINKS, OBSTACLE_LINKS
+from baxter_tutor.robot.control_script import run_control_script
+from baxter_tutor.robot.joints import LOWER, POSES, TASK_JOINTS, UPPER, hand_position
+from baxter_tutor.robot.sim import PyBulletArm
+from baxter_tutor.robot.sim.pybullet_arm import CHECKED_LINKS, OBSTACLE_LINKS
 
 
 @pytest.fixture(scope="module")

@@ -12,9 +12,9 @@ import pytest
 from PIL import Image
 from rich.console import Console
 
+from baxter_tutor.common.errors import SessionFileError
 from baxter_tutor.dialogue import SCHEMA_VERSION, SemanticHierarchy
 from baxter_tutor.dialogue.hierarchy import COLORS
-from baxter_tutor.errors import SessionFileError
 
 POSE = [0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]
 

@@ -16,7 +16,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from baxter_tutor.errors import BaxterTutorError, SessionFileError
+from baxter_tutor.common.errors import BaxterTutorError, SessionFileError
 from baxter_tutor.session import Journal
 
 TYPES = {"answer", "demonstration"}

@@ -50,7 +50,7 @@ import pytest
 
 from baxter_tutor.session import Journal, SessionFolder, list_sessions
 from baxter_tutor.session.expert import ExpertSession
-from baxter_tutor.transcript import read_items
+from baxter_tutor.transcript.runner import read_items
 
 CLI = str(Path(sys.executable).with_name("baxter-tutor"))
 KILLS = int(os.environ.get("BAXTER_TUTOR_KILLS", "24"))
@@ -74,7 +74,7 @@ def _resume_cmd(name: str, *extra: str) -> list[str]:
 def _write_transcript(root: Path) -> Path:
     """The whole transcript of the bundled session as the simulated expert answers it (the
     same answers as tests/golden/expert_full.in, made fresh so this test follows the data)."""
-    from baxter_tutor.oracle import default_oracle
+    from baxter_tutor.study.oracle import default_oracle
 
     with ExpertSession.open("template", root=root) as s:
         d = s.dialogue
@@ -290,7 +290,7 @@ def _novice_cmd(world: dict, name: str, *extra: str) -> list[str]:
 def novice_world(world):
     """A day-1 novice transcript (rating, replays, two practices, the performance) taught
     from the finished reference expert session, and its uninterrupted reference run."""
-    from baxter_tutor.sdk_csv import sdk_csv_text
+    from baxter_tutor.robot.sdk_csv import sdk_csv_text
     from baxter_tutor.study.novices import SimulatedNovice
 
     root = world["root"]

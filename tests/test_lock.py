@@ -11,13 +11,13 @@ from pathlib import Path
 
 import pytest
 
-from baxter_tutor.errors import ExitCode, SessionError, SessionLocked
+from baxter_tutor.common.errors import ExitCode, SessionError, SessionLocked
 from baxter_tutor.session import LockInfo, SessionLock, lock_holder, read_lock
 from baxter_tutor.session import lock as lock_module
 
 HOLDER = r"""
 import sys
-from baxter_tutor.errors import SessionLocked
+from baxter_tutor.common.errors import SessionLocked
 from baxter_tutor.session import SessionLock
 lock = SessionLock(sys.argv[1], name="demo")
 print("ready", flush=True)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from baxter_tutor.control_script import ControlInput, parse_control_script
-from baxter_tutor.joints import LOWER, UPPER
+from baxter_tutor.robot.control_script import ControlInput, parse_control_script
+from baxter_tutor.robot.joints import LOWER, UPPER
 from baxter_tutor.study.novices import (
     PAPER_PROFICIENCY,
     SimulatedNovice,

@@ -7,13 +7,13 @@ from datetime import UTC, datetime, timedelta
 
 import pytest
 
+from baxter_tutor.common.errors import SessionError
 from baxter_tutor.dialogue.effects import Ask, Play, RequestDemonstration, Say
-from baxter_tutor.errors import SessionError
 from baxter_tutor.session import Journal
 from baxter_tutor.session.novice import NoviceSession
 from baxter_tutor.study.novices import SimulatedNovice
+from baxter_tutor.study.teaching import EXPERT_NAME, make_expert_session
 from baxter_tutor.tutoring.machine import TutoringError, gold_to_teaching, parse_proficiency
-from baxter_tutor.tutoring.simulate import EXPERT_NAME, make_expert_session
 
 T0 = datetime(2025, 3, 3, 9, 0, tzinfo=UTC)
 
@@ -216,8 +216,8 @@ def test_retention_after_the_minimum_gap_does_not_warn(root, novice, monkeypatch
 
 def test_gold_mapping_by_label_and_position():
     from baxter_tutor.data import gold_spans
-    from baxter_tutor.study.scoring import subtasks_from_spans
     from baxter_tutor.tutoring.machine import TeachingSubtask
+    from baxter_tutor.tutoring.scoring import subtasks_from_spans
 
     gold = subtasks_from_spans(gold_spans())
     traj = None

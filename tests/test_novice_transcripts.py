@@ -12,13 +12,13 @@ from pathlib import Path
 
 import pytest
 
-from baxter_tutor import voice as voice_mod
-from baxter_tutor.errors import TranscriptError
-from baxter_tutor.sdk_csv import sdk_csv_text
+from baxter_tutor.common.errors import TranscriptError
+from baxter_tutor.robot import voice as voice_mod
+from baxter_tutor.robot.sdk_csv import sdk_csv_text
 from baxter_tutor.study.novices import SimulatedNovice
-from baxter_tutor.transcript_novice import NoviceTranscriptRunner, run_novice
+from baxter_tutor.study.teaching import EXPERT_NAME, make_expert_session
+from baxter_tutor.transcript.novice import NoviceTranscriptRunner, run_novice
 from baxter_tutor.tutoring.clock import parse_time
-from baxter_tutor.tutoring.simulate import EXPERT_NAME, make_expert_session
 
 CLI = str(Path(sys.executable).with_name("baxter-tutor"))
 
@@ -296,7 +296,7 @@ def test_a_colliding_script_attempt_is_kept_up_to_the_last_safe_pose(world):
 
 
 def test_strict_collisions_stop_a_novice_run(world):
-    from baxter_tutor.errors import CollisionError, ExitCode
+    from baxter_tutor.common.errors import CollisionError, ExitCode
 
     with pytest.raises(CollisionError) as info:
         _run(

@@ -1,4 +1,4 @@
-"""The simulated expert (baxter_tutor/oracle.py): what it answers, and a whole dialogue.
+"""The simulated expert (baxter_tutor/study/oracle.py): what it answers, and a whole dialogue.
 
 Synthetic learned motions are made from the gold script itself, with one input corrupted, a
 nudge inserted or two inputs run together; their segments come straight from the script's
@@ -13,7 +13,11 @@ import numpy as np
 import pytest
 
 import baxter_tutor
-from baxter_tutor.control_script import (
+from baxter_tutor.dialogue import ExpertDialogue, RequestDemonstration
+from baxter_tutor.dialogue.answers import parse_answer
+from baxter_tutor.learning.metrics import dtw_rmse
+from baxter_tutor.learning.segmentation import Segment
+from baxter_tutor.robot.control_script import (
     ControlInput,
     ControlScript,
     Wait,
@@ -21,11 +25,8 @@ from baxter_tutor.control_script import (
     parse_control_script,
     run_control_script,
 )
-from baxter_tutor.dialogue import ExpertDialogue, RequestDemonstration
-from baxter_tutor.dialogue.answers import parse_answer
-from baxter_tutor.joints import SHORT_NAMES, joint_names
-from baxter_tutor.learning.segmentation import Segment
-from baxter_tutor.oracle import OracleExpert, combined_label, label_components
+from baxter_tutor.robot.joints import SHORT_NAMES, joint_names
+from baxter_tutor.study.oracle import OracleExpert, combined_label, label_components
 
 GOLD_PATH = Path(baxter_tutor.__file__).parent / "data" / "gold.ctl"
 
@@ -214,10 +215,10 @@ def test_full_dialogue_keeps_all_nine_labels_under_their_parts(gold_script, gold
     # The semantic motion is closer to the gold than the learned one. It keeps each learned
     # piece at its absolute pose, so the offsets the nudge and the bad input left behind stay
     # in the later pieces; joined relatively (chained), nothing but the gold is left.
-    from baxter_tutor.experiments.learning import chained_motion
+    from baxter_tutor.study.learning_experiment import chained_motion
 
-    assert d.semantic_motion().dtw_rmse(gold) < traj.dtw_rmse(gold)
-    assert chained_motion(d).dtw_rmse(gold) < 1e-9 < 0.05 < traj.dtw_rmse(gold)
+    assert dtw_rmse(d.semantic_motion(), gold) < dtw_rmse(traj, gold)
+    assert dtw_rmse(chained_motion(d), gold) < 1e-9 < 0.05 < dtw_rmse(traj, gold)
 
 
 def test_transcript_replays_to_the_same_hierarchy(gold_script, gold, corrupted):

@@ -7,10 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from baxter_tutor.errors import LearningError
+from baxter_tutor.common.errors import LearningError
+from baxter_tutor.learning.metrics import dtw_rmse
 from baxter_tutor.learning.pipeline import learn_motion, score
 from baxter_tutor.learning.synthetic import random_script, simulate
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.trajectory import Trajectory
 
 SCRIPT = [
     ((1,), (-1,), 1.2),
@@ -55,8 +56,8 @@ def test_learned_motion_has_the_demonstrations_structure(demos):
 def test_learned_motion_is_closer_to_the_truth_than_a_demo(demos):
     clean, _ = simulate(SCRIPT, seed=0, speed_jitter=0.0, noise=0.0, pause=(0.65, 0.65))
     lm = learn_motion(demos)
-    err_l = lm.trajectory.dtw_rmse(clean)
-    err_demo = np.mean([d.dtw_rmse(clean) for d in demos])
+    err_l = dtw_rmse(lm.trajectory, clean)
+    err_demo = np.mean([dtw_rmse(d, clean) for d in demos])
     assert err_l < err_demo
 
 
@@ -127,9 +128,10 @@ def test_segments_of_the_learned_motion_are_the_gold_inputs(expert):
     """L of a cohort expert has one segment per gold input and per pause (19), its moving
     segments follow the gold's 9 inputs in order, its boundaries meet the gold's mapped onto
     L, and no segment is still in a joint that moved."""
-    from baxter_tutor.data import cohort, gold_spans, gold_trajectory
+    from baxter_tutor.data import gold_spans, gold_trajectory
     from baxter_tutor.learning.evaluation import change_point_f1, interior, map_boundaries
     from baxter_tutor.learning.segmentation import change_points
+    from baxter_tutor.study.experts import cohort
 
     rec = next(r for r in cohort() if r.expert_id == expert)
     lm = learn_motion(list(rec.trajectories))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from baxter_tutor.errors import InputFileError
+from baxter_tutor.common.errors import InputFileError
 from baxter_tutor.learning.calibration import (
     LABELLED_FILE,
     calibrate_eta,
@@ -23,9 +23,9 @@ from baxter_tutor.learning.primitives import (
 @pytest.fixture(scope="module")
 def cohort_velocities():
     """Velocities (n, 7) of the 36 cohort demonstrations and of the 9 learned motions."""
-    from baxter_tutor.data import cohort
     from baxter_tutor.learning.pipeline import learn_motion
     from baxter_tutor.learning.segmentation import estimate_velocity, uniform
+    from baxter_tutor.study.experts import cohort
 
     out = []
     for rec in cohort():
@@ -84,7 +84,7 @@ def test_kmeans_seed_moves_no_boundary_by_more_than_a_few_samples(cohort_velocit
     demonstrations and 9 learned motions another seed gives the same segments with the same
     class vectors, every boundary within 0.05 s (a quarter of the F1 tolerance)."""
     from baxter_tutor.learning.segmentation import segment_trajectory
-    from baxter_tutor.trajectory import Trajectory
+    from baxter_tutor.robot.trajectory import Trajectory
 
     names = tuple(f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2"))
     moved = []
@@ -205,7 +205,7 @@ def test_eta_decides_on_the_labelled_file():
 
 
 def test_shipped_file_is_a_simulated_expert_labelled_from_its_motion():
-    from baxter_tutor.learning.labels import labelled_demonstration
+    from baxter_tutor.study.labels import labelled_demonstration
 
     traj, labels = labelled_demonstration()
     lt = read_labelled(LABELLED_FILE)
@@ -218,9 +218,9 @@ def test_shipped_file_is_a_simulated_expert_labelled_from_its_motion():
 def test_labels_follow_the_motion_not_the_stick():
     """A joint held against its limit while the stick is pushed is labelled stationary."""
     from baxter_tutor.data import load_gold_script
-    from baxter_tutor.experts import simulate_demonstration
-    from baxter_tutor.joints import LOWER, UPPER
-    from baxter_tutor.learning.labels import commanded_velocity, motion_labels
+    from baxter_tutor.robot.joints import LOWER, UPPER
+    from baxter_tutor.study.experts import simulate_demonstration
+    from baxter_tutor.study.labels import commanded_velocity, motion_labels
 
     script = load_gold_script()
     demo = simulate_demonstration(script, skill=0.7, seed=1)  # s1 reaches its limit

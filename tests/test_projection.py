@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import make_lsq_spline
 
-from baxter_tutor.joints import velocity_for
+from baxter_tutor.learning.metrics import dtw_rmse
 from baxter_tutor.learning.pipeline import learn_motion
 from baxter_tutor.learning.projection import (
     fit_primitives,
@@ -17,6 +17,7 @@ from baxter_tutor.learning.projection import (
     segment_bounds,
 )
 from baxter_tutor.learning.segmentation import Segment
+from baxter_tutor.robot.joints import velocity_for
 
 HZ = 100.0
 NAMES = ("j0", "j1", "j2")
@@ -191,7 +192,7 @@ def test_the_learned_motion_moves_only_the_joints_its_segments_name():
     speed = np.abs(np.diff(q, axis=0)).max(axis=0) * HZ
     assert np.all(speed <= velocity_for(lm.trajectory.joint_names))
     gold = gold_trajectory().arm("left")
-    assert lm.trajectory.dtw_rmse(gold) < raw.trajectory.dtw_rmse(gold)
+    assert dtw_rmse(lm.trajectory, gold) < dtw_rmse(raw.trajectory, gold)
     assert lm.trajectory.rmse(gold) <= raw.trajectory.rmse(gold)
 
 

@@ -9,11 +9,11 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from baxter_tutor import joints
-from baxter_tutor.errors import BaxterTutorError
-from baxter_tutor.ports import Arm
-from baxter_tutor.sim import PyBulletArm, default_urdf_path, save_png, save_strip
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.common.errors import BaxterTutorError
+from baxter_tutor.robot import joints
+from baxter_tutor.robot.ports import Arm
+from baxter_tutor.robot.sim import PyBulletArm, default_urdf_path, save_png, save_strip
+from baxter_tutor.robot.trajectory import Trajectory
 
 UNTUCK = joints.POSES["untuck"]["left"]
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import importlib.util
 import json
 import pkgutil
 import re
@@ -15,15 +16,15 @@ import baxter_tutor
 REPO = Path(__file__).resolve().parent.parent
 PKG = Path(baxter_tutor.__file__).parent
 
-#: Packages and modules allowed to import UI/device/simulator libraries.
+#: The front ends and device backends: the packages and modules allowed to import UI, device
+#: or simulator libraries (tests/test_layers.py checks the same rule on the source).
 FRONT_ENDS = (
-    "baxter_tutor.sim",
+    "baxter_tutor.robot.sim",
+    "baxter_tutor.robot.gamepad.pygame_pad",
+    "baxter_tutor.robot.gamepad.virtual",
+    "baxter_tutor.transcript",
     "baxter_tutor.tui",
     "baxter_tutor.cli",
-    "baxter_tutor.gamepad.pygame_pad",
-    "baxter_tutor.gamepad.virtual",
-    "baxter_tutor.gamepad.reader",
-    "baxter_tutor.voice_backend",
 )
 FORBIDDEN = ("textual", "pygame", "pybullet", "click")
 
@@ -52,12 +53,14 @@ def _core_modules() -> list[str]:
     for info in pkgutil.walk_packages([str(PKG)], prefix="baxter_tutor."):
         if not info.name.startswith(FRONT_ENDS):
             names.append(info.name)
+    for prefix in FRONT_ENDS:  # every entry names something that exists
+        assert importlib.util.find_spec(prefix) is not None, prefix
     return names
 
 
 def test_core_never_imports_ui_device_or_simulator_libraries():
     mods = _core_modules()
-    assert "baxter_tutor.trajectory" in mods and "baxter_tutor.joints" in mods
+    assert "baxter_tutor.robot.trajectory" in mods and "baxter_tutor.robot.joints" in mods
     code = (
         "import importlib, json, sys\n"
         f"mods = {mods!r}\n"

@@ -13,9 +13,9 @@ from scipy import stats
 
 from baxter_tutor.cli import main
 from baxter_tutor.study.novices import SimulatedNovice
+from baxter_tutor.study.report import FIGURES, build_report
 from baxter_tutor.study.stats import COLUMNS, read_tidy_csv
-from baxter_tutor.tutoring.report import FIGURES, build_report
-from baxter_tutor.tutoring.simulate import (
+from baxter_tutor.study.teaching import (
     STUDY_START,
     _Clock,
     make_expert_session,

@@ -11,9 +11,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from baxter_tutor.errors import BaxterTutorError, ExitCode, TrajectoryFileError
-from baxter_tutor.joints import LOWER, POSES, UPPER, joint_names
-from baxter_tutor.sdk_csv import (
+from baxter_tutor.common.errors import BaxterTutorError, ExitCode, TrajectoryFileError
+from baxter_tutor.robot.joints import LOWER, POSES, UPPER, joint_names
+from baxter_tutor.robot.sdk_csv import (
     LIMIT_TOLERANCE,
     SDK_HEADER,
     read_sdk_csv,
@@ -21,7 +21,7 @@ from baxter_tutor.sdk_csv import (
     sdk_csv_text,
     write_sdk_csv,
 )
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.trajectory import Trajectory
 
 DATA = Path(__file__).parent / "data"
 GOOD = DATA / "good" / "recorder_quirks.csv"

@@ -15,7 +15,7 @@ from baxter_tutor.learning.segmentation import (
     unique_classes,
 )
 from baxter_tutor.learning.synthetic import random_script, simulate, true_boundaries
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.trajectory import Trajectory
 
 
 def test_known_motion_gives_its_boundaries_and_classes():
@@ -146,8 +146,8 @@ def test_reclassify_keeps_class_vectors_true_to_the_samples_and_the_displacement
 @pytest.mark.parametrize("expert", ["E03", "E06"])
 def test_single_demonstrations_of_the_cohort_find_the_true_boundaries(expert):
     """The issue's measure on the real simulated experts (the least and the most skilled)."""
-    from baxter_tutor.data import cohort
-    from baxter_tutor.experts import true_boundaries as expert_boundaries
+    from baxter_tutor.study.experts import cohort
+    from baxter_tutor.study.experts import true_boundaries as expert_boundaries
 
     rec = next(r for r in cohort() if r.expert_id == expert)
     scores = []

@@ -17,7 +17,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from baxter_tutor.errors import (
+from baxter_tutor.common import files as atomic_module
+from baxter_tutor.common.errors import (
     BaxterTutorError,
     ExitCode,
     SessionError,
@@ -41,7 +42,6 @@ from baxter_tutor.session import (
     validate_meta,
     validate_session_name,
 )
-from baxter_tutor.session import atomic as atomic_module
 
 # -- atomic writes ---------------------------------------------------------------------------
 

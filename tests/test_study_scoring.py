@@ -7,8 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from baxter_tutor.control_script import parse_control_script, run_control_script
-from baxter_tutor.study.scoring import (
+from baxter_tutor.learning.metrics import dtw_rmse
+from baxter_tutor.robot.control_script import parse_control_script, run_control_script
+from baxter_tutor.robot.trajectory import Trajectory
+from baxter_tutor.tutoring.scoring import (
     Subtask,
     direction_words,
     feedback,
@@ -16,7 +18,6 @@ from baxter_tutor.study.scoring import (
     subtask_keys,
     subtasks_from_spans,
 )
-from baxter_tutor.trajectory import Trajectory
 
 GOLD = """\
 arm left
@@ -75,8 +76,8 @@ def test_both_overall_measures_match_the_trajectory_methods(gold):
     )
     s = score_attempt(noisy, traj, subs)
     assert s.rmse_time == pytest.approx(noisy.rmse(traj), rel=1e-12)
-    assert s.rmse_dtw == pytest.approx(noisy.dtw_rmse(traj), rel=1e-12)
-    assert np.allclose(list(s.rmse_dtw_per_joint.values()), noisy.dtw_rmse(traj, per_joint=True))
+    assert s.rmse_dtw == pytest.approx(dtw_rmse(noisy, traj), rel=1e-12)
+    assert np.allclose(list(s.rmse_dtw_per_joint.values()), dtw_rmse(noisy, traj, per_joint=True))
     assert 0.01 < s.rmse_dtw < s.rmse_time
 
 

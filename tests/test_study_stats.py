@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 from scipy import stats as sps
 
-from baxter_tutor.errors import InputFileError
+from baxter_tutor.common.errors import InputFileError
 from baxter_tutor.study import stats
 from baxter_tutor.study.plots import plot_day, plot_learning
 

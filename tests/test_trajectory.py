@@ -7,7 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.learning.metrics import dtw_rmse
+from baxter_tutor.robot.trajectory import Trajectory
 
 NAMES = ("left_s0", "left_s1")
 
@@ -185,16 +186,16 @@ def test_dtw_rmse_matches_its_definition():
     b = Trajectory(np.arange(31) * 0.1, rng.normal(size=(31, 2)), NAMES)
     path = np.array(_brute_dtw(a.positions, b.positions))
     d = a.positions[path[:, 0]] - b.positions[path[:, 1]]
-    assert a.dtw_rmse(b) == pytest.approx(float(np.sqrt(np.mean(d**2))), rel=1e-12)
-    assert np.allclose(a.dtw_rmse(b, per_joint=True), np.sqrt(np.mean(d**2, axis=0)))
+    assert dtw_rmse(a, b) == pytest.approx(float(np.sqrt(np.mean(d**2))), rel=1e-12)
+    assert np.allclose(dtw_rmse(a, b, per_joint=True), np.sqrt(np.mean(d**2, axis=0)))
 
 
 def test_dtw_rmse_of_identical_and_time_warped_motion():
     a = _wave(300)
-    assert a.dtw_rmse(a) == 0.0
+    assert dtw_rmse(a, a) == 0.0
     warped = _wave(260, warp=lambda u: u**1.6)  # same path, very different timing
     assert a.rmse(warped) > 0.2  # time-normalised RMSE sees the timing
-    assert a.dtw_rmse(warped) < 0.03  # the aligned error sees (almost) only the shape
-    assert a.dtw_rmse(warped, radius=0.5) == pytest.approx(a.dtw_rmse(warped), rel=1e-9)
-    per = a.dtw_rmse(warped, per_joint=True)
+    assert dtw_rmse(a, warped) < 0.03  # the aligned error sees (almost) only the shape
+    assert dtw_rmse(a, warped, radius=0.5) == pytest.approx(dtw_rmse(a, warped), rel=1e-9)
+    per = dtw_rmse(a, warped, per_joint=True)
     assert per.shape == (2,) and np.all(per < 0.03)

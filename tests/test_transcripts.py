@@ -3,7 +3,7 @@
 ``tests/golden/NAME.in`` is a transcript, ``NAME.out`` the stdout it must produce. The whole
 bundled session (``expert_full``) runs as a real ``baxter-tutor expert`` process reading stdin,
 with the PyBullet simulator on. The other cases run in-process through
-:func:`baxter_tutor.transcript.run` on copies of one session learned once from the bundled
+:func:`baxter_tutor.transcript.runner.run` on copies of one session learned once from the bundled
 demonstrations (the real pipeline), which is what ``expert`` does before its first question.
 
 Regenerate the expected outputs after an intended change, then review ``git diff``:
@@ -23,15 +23,15 @@ from pathlib import Path
 
 import pytest
 
-from baxter_tutor import transcript
-from baxter_tutor.control_script import load_control_script, run_control_script
+from baxter_tutor.common.errors import CollisionError, ExitCode, SessionError, TranscriptError
 from baxter_tutor.dialogue import Q_CORRECT, Q_DEMO, Q_NAME
-from baxter_tutor.errors import CollisionError, ExitCode, SessionError, TranscriptError
-from baxter_tutor.joints import SHORT_NAMES
-from baxter_tutor.sdk_csv import read_sdk_csv
+from baxter_tutor.robot.control_script import load_control_script, run_control_script
+from baxter_tutor.robot.joints import SHORT_NAMES
+from baxter_tutor.robot.sdk_csv import read_sdk_csv
+from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.session import Journal, SessionFolder
 from baxter_tutor.session.expert import ExpertSession, StoredSegment
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.transcript import runner as transcript
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 BAD = Path(__file__).resolve().parent / "data" / "bad"
@@ -131,7 +131,7 @@ FULL_HEADER = [
 
 def _regen_full_input(root: Path) -> None:
     """Rewrite expert_full.in: the oracle's answers for the bundled learned motion."""
-    from baxter_tutor.oracle import default_oracle
+    from baxter_tutor.study.oracle import default_oracle
 
     with ExpertSession.open("template", root=root) as s:
         d = s.dialogue

@@ -25,7 +25,7 @@ from textual import events
 from textual.widgets import DataTable, Input, Select, Static
 from textual.worker import WorkerCancelled
 
-from baxter_tutor.joints import LOWER, SHORT_NAMES, UPPER
+from baxter_tutor.robot.joints import LOWER, SHORT_NAMES, UPPER
 from baxter_tutor.tui.app import BaxterTutorApp
 from baxter_tutor.tui.chat_log import ChatLog
 from baxter_tutor.tui.driver import list_saved
@@ -361,7 +361,7 @@ FEEDBACK = re.compile(
 def oracle_expert(tmp_path_factory) -> Path:
     """A finished expert session made in-process by the simulated expert on the bundled
     demonstrations (what ``baxter-tutor expert --oracle`` does); copied into each test."""
-    from baxter_tutor import transcript
+    from baxter_tutor.transcript import runner as transcript
 
     root = tmp_path_factory.mktemp("experts")
     code = transcript.run(
@@ -495,7 +495,7 @@ async def test_novice_day1_in_the_app_replays_practice_feedback_performance_and_
         assert attempt.feedback in robot_lines(screen)
         named = s.subtasks[s.tutoring.offered_replay]
         assert f"f: watch '{named.label}' again" in shown(screen, "#feedback")
-        from baxter_tutor.sdk_csv import read_sdk_csv_text
+        from baxter_tutor.robot.sdk_csv import read_sdk_csv_text
 
         rec = read_sdk_csv_text((folder / attempt.file).read_bytes()).arm("left")
         moved = rec.positions[-1] - rec.positions[0]
@@ -661,7 +661,7 @@ class PadApp(BaxterTutorApp):
 def sdl_pads():
     """Real SDL (pygame's, dummy video driver); virtual pads made by the test are unplugged
     afterwards."""
-    from baxter_tutor.gamepad.pygame_pad import init_pygame, shutdown_pygame
+    from baxter_tutor.robot.gamepad.pygame_pad import init_pygame, shutdown_pygame
 
     pg = init_pygame()
     made: list = []
@@ -685,7 +685,7 @@ async def test_gamepad_drives_a_demonstration_and_unplugging_pauses_without_loss
     screen's demonstration: right stick up lowers s1 (the arm rises), right stick right
     raises s0; unplugged mid-recording, the recording pauses (said in the chat) and keeps
     every sample; plugged back in, it goes on."""
-    from baxter_tutor.gamepad.virtual import VirtualJoystick
+    from baxter_tutor.robot.gamepad.virtual import VirtualJoystick
     from baxter_tutor.tui.motion import MotionDone
 
     pad = VirtualJoystick.xbox()

@@ -1,7 +1,7 @@
 """The URDF against an independent forward kinematics and the published reference numbers.
 
 The joint table below is written out here from docs/baxter-model.md (Rethink's xacro), not
-imported from baxter_tutor.joints, so a typo in either the URDF or joints.py shows up.
+imported from baxter_tutor.robot.joints, so a typo in either the URDF or joints.py shows up.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from baxter_tutor import joints
-from baxter_tutor.sim import default_urdf_path
+from baxter_tutor.robot import joints
+from baxter_tutor.robot.sim import default_urdf_path
 
 HALF_PI = 1.57079632679
 

@@ -11,8 +11,8 @@ import wave
 
 import pytest
 
-from baxter_tutor import voice
-from baxter_tutor.voice import MISSING_MESSAGE, Voice
+from baxter_tutor.robot import voice
+from baxter_tutor.robot.voice import MISSING_MESSAGE, Voice
 
 
 @pytest.fixture(autouse=True)
@@ -101,7 +101,7 @@ def test_which_is_what_decides(monkeypatch, capsys):
 
 
 def test_failing_program_raises_device_error(tmp_path, monkeypatch):
-    from baxter_tutor.errors import DeviceError
+    from baxter_tutor.common.errors import DeviceError
 
     prog = tmp_path / "broken-espeak"
     prog.write_text("#!/bin/sh\necho 'no voice data' >&2\nexit 3\n")

@@ -11,7 +11,7 @@ import sys
 import click
 
 from baxter_tutor import __version__
-from baxter_tutor.errors import BaxterTutorError, ExitCode
+from baxter_tutor.common.errors import BaxterTutorError, ExitCode
 
 
 class _Group(click.Group):

@@ -12,18 +12,18 @@ from pathlib import Path
 import click
 
 from baxter_tutor.cli import main
-from baxter_tutor.errors import ExitCode
+from baxter_tutor.common.errors import ExitCode
 
 
 def _run_transcript(sessions_dir: Path | None) -> int:
     try:
-        from baxter_tutor import transcript
+        from baxter_tutor.transcript import runner as transcript
     except ModuleNotFoundError as err:
-        if err.name != "baxter_tutor.transcript":
+        if err.name != "baxter_tutor.transcript.runner":
             raise
         click.echo(
             "baxter-tutor: stdin is not a terminal, so the app would run the transcript mode, "
-            "but the transcript runner (baxter_tutor.transcript) is not built yet",
+            "but the transcript runner (baxter_tutor.transcript.runner) is not built yet",
             err=True,
         )
         return 2

@@ -2,7 +2,7 @@
 
 ``expert`` and ``resume`` run an :class:`~baxter_tutor.session.expert.ExpertSession`; when
 stdin is not a terminal, or with ``--script FILE`` or ``--oracle``, they run it as a
-transcript (:mod:`baxter_tutor.transcript`; docs/transcripts.md). In a terminal they hand
+transcript (:mod:`baxter_tutor.transcript.runner`; docs/transcripts.md). In a terminal they hand
 over to the terminal app if it offers a hook for it (``baxter_tutor.cli.app.expert_in_app``
 / ``resume_in_app``), else they run the transcript mode on the terminal itself.
 docs/cli.md, "Dialogue commands", documents the options and exit codes.
@@ -17,7 +17,7 @@ from typing import Any
 import click
 
 from baxter_tutor.cli import main
-from baxter_tutor.errors import ExitCode, InputFileError, SessionError
+from baxter_tutor.common.errors import ExitCode, InputFileError, SessionError
 
 # ----------------------------------------------------------------------------- options
 # Shared by the transcript commands here and in cli/tutor.py (each keeps its own help words
@@ -103,7 +103,7 @@ def run_transcript_file(
     """``run(lines, **kw)`` (``transcript.run`` or ``run_novice``) on ``--script FILE`` (its
     folder is where ``demo`` paths are taken from) or stdin, at ``--speed`` (default 4).
     ``terminal_note`` goes to stderr first when the inputs come from a terminal."""
-    from baxter_tutor import transcript
+    from baxter_tutor.transcript import runner as transcript
 
     if speed is not None and speed <= 0:
         raise click.BadParameter("must be positive", param_hint="--speed")
@@ -133,7 +133,7 @@ def _demos_from(paths: tuple[Path, ...]) -> tuple[list[Any] | None, list[str] | 
     """Read ``--demos`` (files, or folders of *.csv) as trajectories; names = file stems."""
     if not paths:
         return None, None
-    from baxter_tutor.sdk_csv import read_sdk_csv
+    from baxter_tutor.robot.sdk_csv import read_sdk_csv
 
     files: list[Path] = []
     for p in paths:
@@ -167,7 +167,7 @@ def _run_transcript(
         if hook is not None:
             sys.exit(int(hook(**hook_kw) or 0))
         click.echo(_TERMINAL_NOTE, err=True)
-    from baxter_tutor import transcript
+    from baxter_tutor.transcript import runner as transcript
 
     sys.exit(
         run_transcript_file(
@@ -332,7 +332,7 @@ def export(session: str, fmt: str, output: Path | None, sessions_dir: Path | Non
     import json
     import tempfile
 
-    from baxter_tutor.session.atomic import atomic_write_text
+    from baxter_tutor.common.files import atomic_write_text
 
     hier, folder = _saved_hierarchy(session, sessions_dir)
     if fmt == "csv":

@@ -21,7 +21,7 @@ def experiment() -> None:
 def _cohort(seed: int | None, n_experts: int):
     """The bundled cohort, or (with ``seed``) a fresh one simulated with that seed."""
     if seed is None:
-        from baxter_tutor.data import cohort
+        from baxter_tutor.study.experts import cohort
 
         entries = list(cohort())
         if n_experts > len(entries):
@@ -30,7 +30,7 @@ def _cohort(seed: int | None, n_experts: int):
             )
         return entries[:n_experts]
     from baxter_tutor.data import load_gold_script
-    from baxter_tutor.experts import simulate_cohort
+    from baxter_tutor.study.experts import simulate_cohort
 
     return list(simulate_cohort(load_gold_script(), seed=seed, n_experts=n_experts))
 
@@ -69,7 +69,7 @@ def learning(out_dir: Path | None, seed: int | None, n_experts: int, as_json: bo
     from rich.console import Console
     from rich.progress import Progress
 
-    from baxter_tutor.experiments.learning import run_learning_experiment, write_results
+    from baxter_tutor.study.learning_experiment import run_learning_experiment, write_results
 
     err = Console(stderr=True)
     entries = _cohort(seed, n_experts)
@@ -97,7 +97,7 @@ def result_tables(result):  # noqa: ANN001, ANN201 - rich objects
     """Rich tables: per-expert RMSE (both definitions) and the paired t-tests."""
     from rich.table import Table
 
-    from baxter_tutor.experiments.learning import METRICS, p_text
+    from baxter_tutor.study.learning_experiment import METRICS, p_text
 
     per = Table(title="Learning experiment: RMSE against the gold standard (rad)")
     per.add_column("expert")

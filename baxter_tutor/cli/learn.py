@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from baxter_tutor.cli import main
-from baxter_tutor.errors import LearningError
+from baxter_tutor.common.errors import LearningError
 
 _ARM = click.option(
     "--arm", type=click.Choice(["left", "right"]), default="left", show_default=True
@@ -17,7 +17,7 @@ _ARM = click.option(
 
 def _read(path: Path, arm: str):
     """One arm of a Baxter SDK CSV (the reader names the file and line on any problem)."""
-    from baxter_tutor.sdk_csv import read_sdk_csv
+    from baxter_tutor.robot.sdk_csv import read_sdk_csv
 
     return read_sdk_csv(path).arm(arm)
 
@@ -62,9 +62,9 @@ def learn(
     projected onto straight ramps and holds (--no-projection: the average itself)."""
     from rich.console import Console
 
+    from baxter_tutor.common.files import atomic_write_json
     from baxter_tutor.learning.pipeline import learn_motion
-    from baxter_tutor.sdk_csv import read_sdk_csv, write_sdk_csv
-    from baxter_tutor.session.atomic import atomic_write_json
+    from baxter_tutor.robot.sdk_csv import read_sdk_csv, write_sdk_csv
 
     if len(demos) < 2:
         raise LearningError(

@@ -9,13 +9,13 @@ import click
 import numpy as np
 
 from baxter_tutor.cli import main
-from baxter_tutor.errors import CollisionError, InputFileError
+from baxter_tutor.common.errors import CollisionError, InputFileError
 
 
 def load_motion(path: Path | None, arm: str):
     """A Trajectory of ``arm`` from a Baxter SDK CSV or a control script (None: the gold motion)."""
-    from baxter_tutor.control_script import load_control_script, run_control_script
-    from baxter_tutor.sdk_csv import read_sdk_csv
+    from baxter_tutor.robot.control_script import load_control_script, run_control_script
+    from baxter_tutor.robot.sdk_csv import read_sdk_csv
 
     if path is None:
         from baxter_tutor.data import gold_trajectory
@@ -57,7 +57,7 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
     # Read (and check) the file before the simulator loads: a bad file fails fast, and
     # pybullet's import banner never precedes the error.
     traj, name = load_motion(file, arm)
-    from baxter_tutor.sim import PyBulletArm, save_strip
+    from baxter_tutor.robot.sim import PyBulletArm, save_strip
 
     console = Console(stderr=True)
     robot = PyBulletArm(arm)
@@ -104,8 +104,8 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
 @click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), required=True)
 def convert(script: Path, output: Path) -> None:
     """Turn a control script into a Baxter SDK joint_recorder CSV."""
-    from baxter_tutor.control_script import load_control_script, run_control_script
-    from baxter_tutor.sdk_csv import write_sdk_csv
+    from baxter_tutor.robot.control_script import load_control_script, run_control_script
+    from baxter_tutor.robot.sdk_csv import write_sdk_csv
 
     parsed = load_control_script(script)
     # Start one control period after 0: the SDK trajectory playback adds the arm's current
@@ -126,12 +126,25 @@ def convert(script: Path, output: Path) -> None:
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True)
 def simulate_demos(seed: int, n_experts: int, n_demos: int, script: Path | None, out: Path) -> None:
     """Write simulated expert demonstrations (CSV) and the truth of their boundaries (JSON)."""
-    from baxter_tutor.control_script import load_control_script
     from baxter_tutor.data import load_gold_script
-    from baxter_tutor.experts import write_bundle
+    from baxter_tutor.robot.control_script import load_control_script
+    from baxter_tutor.study.experts import write_bundle
 
     if n_experts < 1 or n_demos < 1:
         raise click.BadParameter("need at least one expert and one demonstration")
+    from baxter_tutor.robot.sim import PyBulletArm
+
     parsed = load_control_script(script) if script else load_gold_script()
-    written = write_bundle(out, script=parsed, seed=seed, experts=n_experts, demos=n_demos)
+    arm = PyBulletArm(parsed.arm)
+    try:
+        written = write_bundle(
+            out,
+            script=parsed,
+            seed=seed,
+            experts=n_experts,
+            demos=n_demos,
+            collision_check=arm.check_collision,
+        )
+    finally:
+        arm.close()
     click.echo(f"wrote {len(written)} files under {out}")

@@ -1,7 +1,7 @@
 """Tutoring commands: ``novice``, ``retention``, ``report`` and ``experiment teaching``.
 
 ``novice`` runs a :class:`~baxter_tutor.session.novice.NoviceSession` as a transcript
-(:mod:`baxter_tutor.transcript_novice`; docs/tutoring.md): day 1 from a finished expert
+(:mod:`baxter_tutor.transcript.novice`; docs/tutoring.md): day 1 from a finished expert
 session, or with ``--retention ID`` the participant's retention test. ``report`` is the
 study's analysis over a folder of sessions; ``experiment teaching`` simulates the whole study.
 """
@@ -42,7 +42,7 @@ def _clock(now: str | None) -> Any:
 
 
 def _run_novice(script: Path | None, **kwargs: Any) -> int:
-    from baxter_tutor.transcript_novice import run_novice
+    from baxter_tutor.transcript.novice import run_novice
 
     return run_transcript_file(
         run_novice,
@@ -218,8 +218,8 @@ def _print_report(root: Path, out_dir: Path | None, as_json: bool) -> Any:
 
     from rich.console import Console
 
+    from baxter_tutor.study.report import build_report, rich_problems
     from baxter_tutor.study.stats import rich_tables
-    from baxter_tutor.tutoring.report import build_report, rich_problems
 
     result = build_report(root, out_dir)
     err = Console(stderr=True)
@@ -287,7 +287,7 @@ def teaching(
     from rich.console import Console
     from rich.progress import Progress
 
-    from baxter_tutor.tutoring.simulate import run_teaching_experiment
+    from baxter_tutor.study.teaching import run_teaching_experiment
 
     err = Console(stderr=True)
     tmp = None
@@ -298,7 +298,7 @@ def teaching(
             tmp = tempfile.TemporaryDirectory(prefix="baxter-teaching-")
             sessions_dir = Path(tmp.name)
     if (sessions_dir / "novice-S01").exists() or (sessions_dir / "novice-C01").exists():
-        from baxter_tutor.errors import SessionError
+        from baxter_tutor.common.errors import SessionError
 
         raise SessionError(
             f"{sessions_dir} already holds simulated participants",

@@ -176,3 +176,31 @@ __all__ = [
     "parse_judgement",
     "parse_label",
 ]
+
+
+def combined_label(labels: Sequence[str]) -> str:
+    """One label for a demonstration of several gold inputs: ``a + b``; when that is longer
+    than a label may be and all share a ``prefix:``, ``prefix: a + b``; else the first label
+    and ``+ ...``."""
+    label = " + ".join(labels)
+    if len(labels) < 2 or len(label) <= MAX_LABEL_LENGTH:
+        return label
+    heads = {lab.split(":", 1)[0] for lab in labels}
+    if len(heads) == 1 and all(":" in lab for lab in labels):
+        head = heads.pop()
+        short = f"{head}: " + " + ".join(lab.split(":", 1)[1].strip() for lab in labels)
+        if len(short) <= MAX_LABEL_LENGTH:
+            return short
+    return (labels[0] + " + ...")[:MAX_LABEL_LENGTH]
+
+
+def label_components(label: str) -> list[str]:
+    """The gold labels a :func:`combined_label` stands for (``["x"]`` for a plain label)."""
+    if label.endswith(" + ..."):
+        return [label[: -len(" + ...")]]
+    parts = label.split(" + ")
+    if len(parts) > 1 and ":" in parts[0] and not any(":" in p for p in parts[1:]):
+        head = parts[0].split(":", 1)[0]
+        full = [parts[0]] + [f"{head}: {p}" for p in parts[1:]]
+        return full
+    return parts

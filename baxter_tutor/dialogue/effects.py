@@ -16,7 +16,7 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.trajectory import Trajectory
 
 #: "rating" and "command" are the novice tutoring's (baxter_tutor.tutoring.machine).
 Awaiting = Literal["judgement", "label", "demonstration", "rating", "command"]

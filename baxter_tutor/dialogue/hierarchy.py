@@ -17,7 +17,7 @@ Edges go parent -> child only. Trajectories are not stored here: motion and repe
 end poses; the dialogue machine keeps the Trajectory objects and can rebuild them by replay.
 
 Saved as node-link JSON with ``"schema_version": 1`` (see docs/dialogue.md); :meth:`from_json`
-validates what it reads and raises :class:`~baxter_tutor.errors.SessionFileError`.
+validates what it reads and raises :class:`~baxter_tutor.common.errors.SessionFileError`.
 """
 
 from __future__ import annotations
@@ -31,8 +31,8 @@ from typing import Any
 
 import networkx as nx
 
+from baxter_tutor.common.errors import SessionFileError
 from baxter_tutor.dialogue.answers import normalize_label
-from baxter_tutor.errors import SessionFileError
 
 SCHEMA_VERSION = 1
 NODE_KINDS: tuple[str, ...] = ("task", "part", "motion", "repeat", "endpoint")

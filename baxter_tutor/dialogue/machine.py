@@ -21,6 +21,7 @@ from typing import Any, ClassVar, Literal, Protocol
 
 import numpy as np
 
+from baxter_tutor.common.errors import SessionError
 from baxter_tutor.dialogue.answers import (
     MAX_LABEL_LENGTH,
     Answer,
@@ -41,9 +42,8 @@ from baxter_tutor.dialogue.effects import (
     Say,
 )
 from baxter_tutor.dialogue.hierarchy import SemanticHierarchy
-from baxter_tutor.errors import SessionError
-from baxter_tutor.joints import CONTROL_HZ, short_name, velocity_for
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import CONTROL_HZ, short_name, velocity_for
+from baxter_tutor.robot.trajectory import Trajectory
 
 # The protocol's verbatim phrases (issue 4; the paper's section 3.1.2).
 Q_CORRECT = "Is the motion correct?"

@@ -25,10 +25,10 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_tutor.errors import InputFileError
-from baxter_tutor.joints import CONTROL_HZ
+from baxter_tutor.common.errors import InputFileError
 from baxter_tutor.learning.primitives import STATIONARY, ActionPrimitives
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import CONTROL_HZ
+from baxter_tutor.robot.trajectory import Trajectory
 
 #: The shipped labelled demonstration.
 LABELLED_FILE = Path(__file__).resolve().parent / "data" / "labelled.csv"
@@ -289,7 +289,7 @@ def write_labelled(path: str | Path, traj: Trajectory, labels: np.ndarray) -> No
 
     Joints absent from ``traj`` are written at the untuck pose, grippers at 100 (open).
     """
-    from baxter_tutor.sdk_csv import sdk_csv_text
+    from baxter_tutor.robot.sdk_csv import sdk_csv_text
 
     body = sdk_csv_text(traj).splitlines()
     head = body[0] + "," + ",".join(f"{n}_label" for n in traj.joint_names)

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from baxter_tutor.joints import short_name
+from baxter_tutor.robot.joints import short_name
 
 #: (word for class 1 = positive velocity, word for class 3 = negative velocity), left arm.
 WORDS: dict[str, tuple[str, str]] = {

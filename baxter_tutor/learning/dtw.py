@@ -2,7 +2,7 @@
 
 DTW (Sakoe & Chiba 1978) aligns two sampled motions that run at different speeds. It is the
 inner loop of DBA averaging (``dba.py``) and of the DTW-aligned RMSE
-(:meth:`baxter_tutor.trajectory.Trajectory.dtw_rmse`). The recursion runs in dtaidistance's
+(:meth:`baxter_tutor.robot.trajectory.Trajectory.dtw_rmse`). The recursion runs in dtaidistance's
 C library (``dtw_cc.warping_path_ndim``): compiled ahead of time, so there is no JIT to pay in
 a fresh process (docs/performance.md, "first call"), it keeps only the band of cumulative
 costs (``n * band_width`` doubles instead of ``n * m``) and imports in about 20 ms.

@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from baxter_tutor.errors import LearningError
-from baxter_tutor.joints import CONTROL_HZ
+from baxter_tutor.common.errors import LearningError
 from baxter_tutor.learning.dba import DBA
+from baxter_tutor.learning.metrics import dtw_rmse
 from baxter_tutor.learning.primitives import ActionPrimitives
 from baxter_tutor.learning.projection import fit_primitives
 from baxter_tutor.learning.segmentation import (
@@ -27,7 +27,8 @@ from baxter_tutor.learning.segmentation import (
     segment_trajectory,
     uniform,
 )
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import CONTROL_HZ
+from baxter_tutor.robot.trajectory import Trajectory
 
 #: A joint whose range over a recording is below this (rad) has not moved (encoder noise is
 #: about 1e-3 rad).
@@ -341,7 +342,7 @@ def score(
     a = uniform(a)
     g = uniform(g)
     t_pj = np.asarray(a.rmse(g, per_joint=True))
-    d_pj = np.asarray(a.dtw_rmse(g, per_joint=True, radius=radius))
+    d_pj = np.asarray(dtw_rmse(a, g, per_joint=True, radius=radius))
     return {
         "joints": list(names),
         "time_normalised_rmse": {

@@ -23,8 +23,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from baxter_tutor.joints import CONTROL_HZ
 from baxter_tutor.learning.segmentation import MIN_DURATION, Segment
+from baxter_tutor.robot.joints import CONTROL_HZ
 
 #: How far (s) a boundary may move from where the classification put it when its time is
 #: fitted: the change-point tolerance of the quality measure (docs/learning.md), so that the

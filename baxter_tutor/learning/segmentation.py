@@ -24,10 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from baxter_tutor.joints import CONTROL_HZ
 from baxter_tutor.learning.describe import describe
 from baxter_tutor.learning.primitives import ActionPrimitives
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import CONTROL_HZ
+from baxter_tutor.robot.trajectory import Trajectory
 
 #: Default minimum segment duration (s).
 MIN_DURATION = 0.2

@@ -1,6 +1,6 @@
 """Seeded joystick-like demonstrations with known control inputs, for unit tests.
 
-A small stand-in for the simulated experts (``baxter_tutor.experts``, which the benchmarks and
+A small stand-in for the simulated experts (``baxter_tutor.study.experts``, which the benchmarks and
 the cohort tests use) when a unit test needs a short motion whose every change point is known
 by construction: a sequence of inputs (which joints, which direction, how fast, for how
 long) separated by pauses; the arm follows each commanded velocity through a first-order lag
@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from baxter_tutor.joints import CONTROL_HZ, LOWER, POSES, UPPER, joint_names
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import CONTROL_HZ, LOWER, POSES, UPPER, joint_names
+from baxter_tutor.robot.trajectory import Trajectory
 
 
 @dataclass(frozen=True)

@@ -23,14 +23,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, ClassVar
 
+from baxter_tutor.common.errors import BaxterTutorError, SessionError, SessionFileError
 from baxter_tutor.dialogue.effects import Effect, Note
 from baxter_tutor.dialogue.machine import check_recording
-from baxter_tutor.errors import BaxterTutorError, SessionError, SessionFileError
-from baxter_tutor.sdk_csv import read_sdk_csv_text, sdk_csv_text
+from baxter_tutor.robot.sdk_csv import read_sdk_csv_text, sdk_csv_text
+from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.session.folder import SessionFolder
 from baxter_tutor.session.journal import Journal
 from baxter_tutor.session.lock import SessionLock
-from baxter_tutor.trajectory import Trajectory
 
 __all__ = [
     "STATE_ASKING",

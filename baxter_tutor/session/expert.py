@@ -26,11 +26,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from baxter_tutor.common.errors import BaxterTutorError, SessionFileError
+from baxter_tutor.common.files import load_json
 from baxter_tutor.dialogue.effects import Effect, Note, Save
 from baxter_tutor.dialogue.machine import DEFAULT_STILL_THRESHOLD, DialogueError, ExpertDialogue
-from baxter_tutor.errors import BaxterTutorError, SessionFileError
-from baxter_tutor.sdk_csv import read_sdk_csv_text, sdk_csv_text
-from baxter_tutor.session.atomic import load_json
+from baxter_tutor.robot.sdk_csv import read_sdk_csv_text, sdk_csv_text
+from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.session.base import (
     STATE_ASKING,
     STATE_DEMONSTRATION,
@@ -43,7 +44,6 @@ from baxter_tutor.session.base import pending_json as _pending_json
 from baxter_tutor.session.base import state_of as _state_of
 from baxter_tutor.session.folder import SessionFolder
 from baxter_tutor.session.lock import SessionLock
-from baxter_tutor.trajectory import Trajectory
 
 __all__ = [
     "JOURNAL_TYPES",

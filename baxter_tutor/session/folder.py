@@ -33,13 +33,13 @@ from datetime import datetime
 from pathlib import Path, PurePosixPath
 from typing import Any
 
-from baxter_tutor.errors import (
+from baxter_tutor.common.errors import (
     BaxterTutorError,
     SessionError,
     SessionFileError,
     SessionNotFound,
 )
-from baxter_tutor.session.atomic import (
+from baxter_tutor.common.files import (
     atomic_write_bytes,
     atomic_write_json,
     atomic_write_text,

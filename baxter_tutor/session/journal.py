@@ -17,7 +17,7 @@ as garbage/NUL bytes). The reader reports such a *torn tail* and ignores it; the
 complete record. The same applies to a newline-terminated last line that is not valid JSON.
 Anything wrong *before* the last line (invalid JSON, a record of the wrong shape, a gap or
 repeat in ``seq``) is corruption or a hand edit and raises
-:class:`~baxter_tutor.errors.SessionFileError` with its line number.
+:class:`~baxter_tutor.common.errors.SessionFileError` with its line number.
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from baxter_tutor.errors import SessionError, SessionFileError
-from baxter_tutor.session.atomic import atomic_write_bytes, fsync_dir, utc_now_iso
+from baxter_tutor.common.errors import SessionError, SessionFileError
+from baxter_tutor.common.files import atomic_write_bytes, fsync_dir, utc_now_iso
 
 __all__ = ["MAX_JOURNAL_BYTES", "RESERVED_KEYS", "Journal", "JournalReadResult"]
 

@@ -36,8 +36,8 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from baxter_tutor.errors import SessionError, SessionLocked
-from baxter_tutor.session.atomic import fsync_dir, pid_alive, this_host, utc_now_iso
+from baxter_tutor.common.errors import SessionError, SessionLocked
+from baxter_tutor.common.files import fsync_dir, pid_alive, this_host, utc_now_iso
 
 __all__ = ["LOCK_NAME", "LockInfo", "SessionLock", "lock_holder", "read_lock"]
 

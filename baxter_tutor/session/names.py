@@ -14,7 +14,7 @@ import os
 import re
 from pathlib import Path
 
-from baxter_tutor.errors import SessionError
+from baxter_tutor.common.errors import SessionError
 
 __all__ = [
     "DEFAULT_SESSIONS_DIR",

@@ -33,15 +33,16 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from baxter_tutor.dialogue.effects import Effect, Save
-from baxter_tutor.errors import (
+from baxter_tutor.common.errors import (
     BaxterTutorError,
     SessionError,
     SessionFileError,
     SessionNotFound,
 )
-from baxter_tutor.sdk_csv import read_sdk_csv_text, sdk_csv_text
-from baxter_tutor.session.atomic import load_json
+from baxter_tutor.common.files import load_json
+from baxter_tutor.dialogue.effects import Effect, Save
+from baxter_tutor.robot.sdk_csv import read_sdk_csv_text, sdk_csv_text
+from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.session.base import (  # noqa: F401 - the STATE_* stay importable from here
     STATE_ASKING,
     STATE_DEMONSTRATION,
@@ -55,7 +56,6 @@ from baxter_tutor.session.base import state_of as _state_of
 from baxter_tutor.session.folder import SessionFolder, list_sessions
 from baxter_tutor.session.journal import Journal
 from baxter_tutor.session.lock import SessionLock
-from baxter_tutor.trajectory import Trajectory
 from baxter_tutor.tutoring.clock import Clock, days_between, format_time
 from baxter_tutor.tutoring.clock import now as clock_now
 from baxter_tutor.tutoring.machine import (
@@ -108,7 +108,7 @@ def min_gap_days(value: float | None = None) -> float:
 
 def _gold() -> tuple[Trajectory, list[Any]]:
     from baxter_tutor.data import gold_spans, gold_trajectory
-    from baxter_tutor.study.scoring import subtasks_from_spans
+    from baxter_tutor.tutoring.scoring import subtasks_from_spans
 
     return gold_trajectory(), subtasks_from_spans(gold_spans())
 

@@ -4,7 +4,7 @@ Why a façade: callers (the expert and novice sessions, the transcript runner, t
 TUI) need one stable place to import storage primitives from, while the implementation stays
 split by concern:
 
-- :mod:`baxter_tutor.session.atomic`  atomic writes, strict JSON/NPZ loaders, temp cleanup
+- :mod:`baxter_tutor.common.files`  atomic writes, strict JSON/NPZ loaders, temp cleanup
 - :mod:`baxter_tutor.session.journal` the append-only JSON-lines journal, torn-tail rule
 - :mod:`baxter_tutor.session.lock`    one writer per session (O_EXCL-style file + flock)
 - :mod:`baxter_tutor.session.names`   plain session names, the sessions root
@@ -15,7 +15,7 @@ docs/sessions.md describes the formats and the crash-safety rules.
 
 from __future__ import annotations
 
-from baxter_tutor.session.atomic import (
+from baxter_tutor.common.files import (
     atomic_write_bytes,
     atomic_write_json,
     atomic_write_npz,

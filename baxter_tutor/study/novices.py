@@ -27,8 +27,8 @@ hesitation pause; ``sigma`` and the pause shrink with self-reported gamepad prof
 with practice rounds on day 1 and grow a little over the gap (the same for both groups).
 
 An attempt is the gold script with those changes, a :class:`ControlScript`, integrated at
-100 Hz by :func:`~baxter_tutor.control_script.run_control_script` (so through
-:func:`~baxter_tutor.teleop.jog_step`, with the joint limits), starting from the gold start.
+100 Hz by :func:`~baxter_tutor.robot.control_script.run_control_script` (so through
+:func:`~baxter_tutor.robot.teleop.jog_step`, with the joint limits), starting from the gold start.
 """
 
 from __future__ import annotations
@@ -41,21 +41,21 @@ from typing import Any, Literal
 
 import numpy as np
 
-from baxter_tutor.control_script import (
+from baxter_tutor.robot.control_script import (
     ControlInput,
     ControlScript,
     Wait,
     run_control_script,
 )
-from baxter_tutor.joints import SHORT_NAMES, TASK_JOINTS, VELOCITY
-from baxter_tutor.study.scoring import (
+from baxter_tutor.robot.joints import SHORT_NAMES, TASK_JOINTS, VELOCITY
+from baxter_tutor.robot.trajectory import Trajectory
+from baxter_tutor.tutoring.scoring import (
     AttemptScore,
     Subtask,
     score_attempt,
     subtask_keys,
     subtasks_from_spans,
 )
-from baxter_tutor.trajectory import Trajectory
 
 Condition = Literal["semantic", "control"]
 

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from baxter_tutor.errors import InputFileError
+from baxter_tutor.common.errors import InputFileError
 
 Row = dict[str, Any]
 
@@ -88,7 +88,7 @@ def read_tidy_csv(path: str | Path) -> list[Row]:
 
     ``participant``, ``condition``, ``session`` stay strings; ``proficiency`` and
     ``replays`` become int (None when empty); everything else float (NaN when empty).
-    Raises :class:`~baxter_tutor.errors.InputFileError` naming the line of a bad value.
+    Raises :class:`~baxter_tutor.common.errors.InputFileError` naming the line of a bad value.
     """
     p = Path(path)
     try:

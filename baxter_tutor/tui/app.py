@@ -14,8 +14,8 @@ import numpy as np
 from textual.app import App, SystemCommand
 from textual.screen import Screen
 
-from baxter_tutor.ports import Arm
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.ports import Arm
+from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.tui.driver import (
     PARTS,
     TASK,
@@ -109,8 +109,8 @@ class BaxterTutorApp(App[None]):
         newest command with :meth:`pad_velocities`. Plug and unplug events are shown.
         """
         try:
-            from baxter_tutor.gamepad.mapping import TeleopMapper
-            from baxter_tutor.gamepad.pygame_pad import GamepadReader, PygameGamepad
+            from baxter_tutor.robot.gamepad.mapping import TeleopMapper
+            from baxter_tutor.robot.gamepad.pygame_pad import GamepadReader, PygameGamepad
         except ImportError:
             return
         self._teleop = TeleopMapper()

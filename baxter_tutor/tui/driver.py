@@ -23,7 +23,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.trajectory import Trajectory
 
 TASK = "Hello, please"
 PARTS = ("Hello", "Please")
@@ -67,7 +67,7 @@ def check_name(name: str) -> str | None:
         from baxter_tutor.session import validate_session_name
     except ImportError:
         return None if name.strip() and "/" not in name and ".." not in name else "not a plain name"
-    from baxter_tutor.errors import BaxterTutorError
+    from baxter_tutor.common.errors import BaxterTutorError
 
     try:
         validate_session_name(name)
@@ -145,7 +145,7 @@ def list_saved(root: Path | None = None) -> list[SessionRow]:
 
 def _novice_details(root: Path, name: str) -> dict[str, str]:
     """Phase, participant and condition from a novice session's meta.json ({} if unreadable)."""
-    from baxter_tutor.errors import BaxterTutorError
+    from baxter_tutor.common.errors import BaxterTutorError
     from baxter_tutor.session.folder import SessionFolder
 
     try:
@@ -285,7 +285,7 @@ class ExpertDriver:
         """Reopen a saved session at its pending question (needs the session layer)."""
         session_cls = _session_class()
         if session_cls is None:
-            from baxter_tutor.errors import SessionError
+            from baxter_tutor.common.errors import SessionError
 
             raise SessionError("saved sessions need baxter_tutor.session.expert (not built yet)")
         kwargs: dict[str, Any] = {} if root is None else {"root": root}
@@ -500,20 +500,14 @@ def retention_info(
 
 def make_oracle_expert(name: str, *, root: Path | None = None) -> str:
     """A finished expert session ``name`` on the bundled demonstrations, answered by the
-    simulated expert (what ``baxter-tutor expert --oracle`` does; a second or two, no
-    simulator). Returns its name."""
-    import io
+    simulated expert (what ``baxter-tutor expert --oracle`` does, without the simulator).
+    Returns its name."""
+    from baxter_tutor.session.expert import ExpertSession
+    from baxter_tutor.study.oracle import complete_expert_session
 
-    from baxter_tutor import transcript
-    from baxter_tutor.errors import SessionError
-
-    err = io.StringIO()
-    code = transcript.run(
-        None, name=name, oracle=True, root=root, sim=False, out=io.StringIO(), err=err
-    )
-    if code != 0:
-        raise SessionError(
-            f"the simulated expert did not finish session '{name}'",
-            hint=err.getvalue().strip().splitlines()[-1] if err.getvalue().strip() else None,
-        )
+    session = ExpertSession.create(name, root=root)
+    try:
+        complete_expert_session(session)
+    finally:
+        session.close()
     return name

@@ -304,7 +304,7 @@ class ExpertScreen(MotionRunner, Screen):
     # ------------------------------------------------------------------ answering
     def _feed(self, call: Any, *args: Any) -> None:
         """Give the session an input; a refused input is shown, never a crash."""
-        from baxter_tutor.errors import BaxterTutorError
+        from baxter_tutor.common.errors import BaxterTutorError
 
         try:
             effects = call(*args)

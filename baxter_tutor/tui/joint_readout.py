@@ -11,7 +11,7 @@ from rich.text import Text
 from textual.message import Message
 from textual.widgets import Static
 
-from baxter_tutor.joints import LOWER, SHORT_NAMES, UPPER
+from baxter_tutor.robot.joints import LOWER, SHORT_NAMES, UPPER
 
 BAR = 18
 

@@ -24,7 +24,7 @@ from textual import work
 from textual.message import Message
 from textual.worker import get_current_worker
 
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.tui.joint_readout import JointReadout
 from baxter_tutor.tui.recorder import Recorder
 from baxter_tutor.tui.robot_view import RobotPanel

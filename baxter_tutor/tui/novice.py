@@ -523,7 +523,7 @@ class NoviceScreen(MotionRunner, Screen):
     @work(thread=True, exclusive=True, group="scoring", exit_on_error=False)
     def _score(self, traj: Any) -> None:
         """Journal the attempt (its file first) and score it against the gold standard."""
-        from baxter_tutor.errors import BaxterTutorError
+        from baxter_tutor.common.errors import BaxterTutorError
 
         try:
             effects = self.session.feed_demonstration(traj)
@@ -563,7 +563,7 @@ class NoviceScreen(MotionRunner, Screen):
 
     def _command(self, text: str) -> None:
         """Give the session a typed line (shown as the novice's); refusals are shown."""
-        from baxter_tutor.errors import BaxterTutorError
+        from baxter_tutor.common.errors import BaxterTutorError
 
         self.query_one("#chat", ChatLog).expert(text)
         try:

@@ -7,7 +7,7 @@ velocities, jogs the simulated arm one period (``ports.Arm.jog``, which integrat
 Keyboard semantics follow the Baxter SDK's ``joint_position_keyboard.py`` keys (9/6 s0, 8/7
 s1, o/y e0, i/u e1, l/h w0, k/j w1, ./n w2); a press moves its joint at the mapping's speed
 for its hold time (0.5 rad/s for 0.2 s: the SDK's 0.1 rad step). The mapping is
-``baxter_tutor.gamepad.mapping.KeyboardMapper``, run on the recording's own clock.
+``baxter_tutor.robot.gamepad.mapping.KeyboardMapper``, run on the recording's own clock.
 
 ``realtime=False`` (tests, benchmarks) runs on simulated time: idle stretches with no key
 held are skipped instead of recorded, so the same key presses always give the same
@@ -23,16 +23,16 @@ from typing import Any
 
 import numpy as np
 
-from baxter_tutor.joints import CONTROL_DT, joint_names
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import CONTROL_DT, joint_names
+from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.tui.simhost import SimHost
 
 
 class _MapperKeys:
-    """``baxter_tutor.gamepad.mapping.KeyboardMapper`` on the recorder's clock."""
+    """``baxter_tutor.robot.gamepad.mapping.KeyboardMapper`` on the recorder's clock."""
 
     def __init__(self, clock: Callable[[], float]) -> None:
-        from baxter_tutor.gamepad.mapping import KeyboardMapper
+        from baxter_tutor.robot.gamepad.mapping import KeyboardMapper
 
         self.mapper = KeyboardMapper(clock=clock)
 

@@ -12,18 +12,18 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from baxter_tutor.ports import Arm, JogResult, PlaybackFrame
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.ports import Arm, JogResult, PlaybackFrame
+from baxter_tutor.robot.trajectory import Trajectory
 
 
 def _default_arm() -> Arm:
-    from baxter_tutor.sim import PyBulletArm
+    from baxter_tutor.robot.sim import PyBulletArm
 
     return PyBulletArm("left")
 
 
 class SimHost:
-    """A lock around one :class:`baxter_tutor.ports.Arm` (the PyBullet one by default)."""
+    """A lock around one :class:`baxter_tutor.robot.ports.Arm` (the PyBullet one by default)."""
 
     def __init__(self, arm_factory: Callable[[], Arm] | None = None) -> None:
         self._factory = arm_factory or _default_arm

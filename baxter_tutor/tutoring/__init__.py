@@ -4,8 +4,8 @@
   emitting the dialogue's effects (no I/O);
 - :mod:`~baxter_tutor.tutoring.clock`: the sessions' time source (real UTC, or fixed for
   tests and simulations);
-- :mod:`~baxter_tutor.tutoring.report`: ``baxter-tutor report`` over a folder of sessions;
-- :mod:`~baxter_tutor.tutoring.simulate`: ``baxter-tutor experiment teaching``.
+- :mod:`~baxter_tutor.study.report`: ``baxter-tutor report`` over a folder of sessions;
+- :mod:`~baxter_tutor.study.teaching`: ``baxter-tutor experiment teaching``.
 
 The persisted session is :class:`baxter_tutor.session.novice.NoviceSession`. Domain core: no
 textual, pygame, pybullet or click.

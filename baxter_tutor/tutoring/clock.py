@@ -17,7 +17,7 @@ import os
 from collections.abc import Callable
 from datetime import UTC, datetime
 
-from baxter_tutor.errors import BaxterTutorError
+from baxter_tutor.common.errors import BaxterTutorError
 
 __all__ = ["NOW_ENV", "Clock", "days_between", "format_time", "now", "parse_time"]
 

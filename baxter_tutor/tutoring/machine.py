@@ -30,9 +30,9 @@ motion. The caption in the ``semantic`` condition is the label and its place in 
 instructions (the labels in order for the semantic group, the joint instructions for the
 control group) and asks for one performance, which is scored and stored.
 
-Scoring is :func:`baxter_tutor.study.scoring.score_attempt` against the gold standard and
+Scoring is :func:`baxter_tutor.tutoring.scoring.score_attempt` against the gold standard and
 its subtasks (one per gold input). The feedback sentence is
-:func:`~baxter_tutor.study.scoring.feedback` with the gold subtask renamed to the subtask the
+:func:`~baxter_tutor.tutoring.scoring.feedback` with the gold subtask renamed to the subtask the
 novice was taught (its label, or "subtask N" in the control condition).
 """
 
@@ -46,6 +46,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from baxter_tutor.common.errors import SessionError
 from baxter_tutor.dialogue.answers import normalize_label
 from baxter_tutor.dialogue.effects import (
     Ask,
@@ -58,9 +59,8 @@ from baxter_tutor.dialogue.effects import (
     Say,
 )
 from baxter_tutor.dialogue.machine import QuestionMachine, check_recording
-from baxter_tutor.errors import SessionError
-from baxter_tutor.study.scoring import AttemptScore, Subtask, feedback, score_attempt
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.trajectory import Trajectory
+from baxter_tutor.tutoring.scoring import AttemptScore, Subtask, feedback, score_attempt
 
 __all__ = [
     "CONDITIONS",
@@ -196,7 +196,7 @@ class TeachingSubtask:
 
 
 def _components(label: str) -> list[str]:
-    from baxter_tutor.oracle import label_components
+    from baxter_tutor.dialogue.answers import label_components
 
     return [normalize_label(c) for c in label_components(label)]
 
@@ -205,7 +205,7 @@ def gold_to_teaching(gold: Sequence[Subtask], taught: Sequence[TeachingSubtask])
     """For each gold subtask, the index of the taught subtask that carries it.
 
     By label: a taught subtask named like the gold input (or a combined label ``a + b``
-    holding it; :func:`baxter_tutor.oracle.label_components`). A gold input no label names
+    holding it; :func:`baxter_tutor.dialogue.answers.label_components`). A gold input no label names
     (an expert who chose other words) goes to the taught subtask at the same relative
     position in the task. Shape ``(len(gold),)``.
     """

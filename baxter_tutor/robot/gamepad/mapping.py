@@ -11,7 +11,7 @@ The semantics follow the Baxter SDK examples (see ``docs/gamepad.md``):
 
 Where the SDK re-commands "current angle +- 0.1 rad" at 100 Hz, here stick deflection beyond
 the deadband sets a joint *velocity* proportional to the deflection, up to a configurable jog
-speed, and :func:`baxter_tutor.teleop.jog_step` integrates it within Baxter's limits.
+speed, and :func:`baxter_tutor.robot.teleop.jog_step` integrates it within Baxter's limits.
 
 Axis values arrive in pygame's convention (+right, +down). The SDK's ROS ``joy`` convention is
 the opposite on both axes; its bindings ("stick value > 0 -> joint -0.1") therefore become
@@ -33,9 +33,9 @@ from typing import Any
 
 import numpy as np
 
-from baxter_tutor.errors import InputFileError
-from baxter_tutor.joints import SHORT_NAMES, VELOCITY
-from baxter_tutor.ports import GamepadState
+from baxter_tutor.common.errors import InputFileError
+from baxter_tutor.robot.joints import SHORT_NAMES, VELOCITY
+from baxter_tutor.robot.ports import GamepadState
 
 CONTROLLERS: tuple[str, ...] = ("xbox", "logitech", "ps3")
 #: The SDK's deadbands (``baxter_external_devices/joystick.py``), for reference and for
@@ -69,7 +69,8 @@ class TeleopCommand:
     """One control period's teleoperation command for the left arm.
 
     ``velocities`` shape ``(7,)`` rad/s in :data:`SHORT_NAMES` order (feed to ``Arm.jog`` or
-    :func:`baxter_tutor.teleop.jog_step`). ``pair`` is the joint pair the right stick drives now.
+    :func:`baxter_tutor.robot.teleop.jog_step`). ``pair`` is the joint pair the right stick
+    drives now.
     ``gripper`` is a new gripper target (0 closed .. 100 open) or None for "no change".
     ``events`` are sentences to show the user (connect/unplug, pair change, bad axis values).
     ``connected`` is False while no gamepad is attached (velocities are then zero).
@@ -156,7 +157,7 @@ class MappingConfig:
 
     ``controller`` is ``"auto"`` (detect from the pad's name) or one of :data:`CONTROLLERS`.
     ``max_speed`` shape ``(7,)`` rad/s, full-deflection jog speed per joint, already clipped to
-    :data:`baxter_tutor.joints.VELOCITY`.
+    :data:`baxter_tutor.robot.joints.VELOCITY`.
     """
 
     controller: str
@@ -187,7 +188,7 @@ def detect_controller(name: str) -> str:
 
 # ----------------------------------------------------------------------------------- loading
 def _default_data() -> dict[str, Any]:
-    text = resources.files("baxter_tutor.gamepad").joinpath(_DEFAULT_FILE).read_text("utf-8")
+    text = resources.files("baxter_tutor.robot.gamepad").joinpath(_DEFAULT_FILE).read_text("utf-8")
     return json.loads(text)
 
 

@@ -3,14 +3,14 @@
 ``learning/data/labelled.csv`` is the file ``baxter-tutor calibrate`` reads by default and
 from which :data:`baxter_tutor.learning.primitives.DEFAULT_ETA` is computed. It is one
 demonstration of the gold standard by a simulated expert
-(:func:`baxter_tutor.experts.simulate_demonstration`, skill :data:`SKILL`, seed :data:`SEED`;
+(:func:`baxter_tutor.study.experts.simulate_demonstration`, skill :data:`SKILL`, seed :data:`SEED`;
 the cohort uses other seeds, so eta is not calibrated on the data it is evaluated on), with a
 direction label for every joint on every row.
 
 How the labels are made (what a careful person marking the recording would mark): the true
 control inputs give the commanded velocity per 10 ms period, including the arm controller's
-40 ms ramps (:data:`baxter_tutor.experts.RAMP`); integrating it with
-:func:`baxter_tutor.teleop.jog_step` from the script's start pose reproduces the noise-free
+40 ms ramps (:data:`baxter_tutor.study.experts.RAMP`); integrating it with
+:func:`baxter_tutor.robot.teleop.jog_step` from the script's start pose reproduces the noise-free
 motion, joint limits included (a joint pushed against its limit does not move, whatever the
 stick says). A joint's label at a sample is the sign of the noise-free central difference
 ``q[i+1] - q[i-1]``: 1 if it increases, 3 if it decreases, 2 if it is at rest. So a sample
@@ -18,7 +18,7 @@ is moving as soon as the noise-free pose leaves it (the first ramp sample includ
 until it has stopped. :func:`motion_labels` checks that the reconstruction agrees with the
 recording to within the sensor noise before labelling.
 
-Regenerate with ``python -m baxter_tutor.learning.labels``.
+Regenerate with ``python -m baxter_tutor.study.labels``.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_tutor.joints import CONTROL_HZ, SHORT_NAMES
+from baxter_tutor.robot.joints import CONTROL_HZ, SHORT_NAMES
 
 #: The simulated expert of the shipped file.
 SKILL = 0.7
@@ -40,7 +40,7 @@ MAX_RESIDUAL = 0.0025
 def commanded_velocity(times: np.ndarray, inputs: object, n_joints: int = 7) -> np.ndarray:
     """Per-period commanded velocity, shape ``(n, n_joints)``: row ``k`` moves sample ``k`` to
     ``k + 1``; each input held over its periods with the controller's ramps at both ends."""
-    from baxter_tutor.experts import RAMP
+    from baxter_tutor.study.experts import RAMP
 
     n = len(times)
     out = np.zeros((n, n_joints))
@@ -58,11 +58,11 @@ def commanded_velocity(times: np.ndarray, inputs: object, n_joints: int = 7) -> 
 def motion_labels(demo: object, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Labels ``(n, 7)`` in {1, 2, 3} and the noise-free positions ``(n, 7)`` of ``demo``.
 
-    ``demo`` is an :class:`baxter_tutor.experts.Demonstration`; ``start`` the pose (7,) its
+    ``demo`` is an :class:`baxter_tutor.study.experts.Demonstration`; ``start`` the pose (7,) its
     script starts from. Raises ``ValueError`` if the reconstruction does not match the
     recording (then the labels would not describe it).
     """
-    from baxter_tutor.teleop import jog_step
+    from baxter_tutor.robot.teleop import jog_step
 
     traj = demo.trajectory  # type: ignore[attr-defined]
     vel = commanded_velocity(traj.times, demo.inputs)  # type: ignore[attr-defined]
@@ -88,7 +88,7 @@ def motion_labels(demo: object, start: np.ndarray) -> tuple[np.ndarray, np.ndarr
 def labelled_demonstration() -> tuple[object, np.ndarray]:
     """The shipped demonstration (left arm, 7 joints) and its labels ``(n, 7)``."""
     from baxter_tutor.data import load_gold_script
-    from baxter_tutor.experts import simulate_demonstration
+    from baxter_tutor.study.experts import simulate_demonstration
 
     script = load_gold_script()
     demo = simulate_demonstration(script, skill=SKILL, seed=SEED)

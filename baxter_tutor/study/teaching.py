@@ -1,7 +1,7 @@
 """``baxter-tutor experiment teaching``: the paper's section 5 study on simulated novices.
 
 One expert session (the bundled default expert's demonstrations, answered by the simulated
-expert, :mod:`baxter_tutor.oracle`) teaches; then each simulated participant
+expert, :mod:`baxter_tutor.study.oracle`) teaches; then each simulated participant
 (:class:`baxter_tutor.study.novices.SimulatedNovice`) goes through the **same**
 :class:`~baxter_tutor.session.novice.NoviceSession` protocol a person does, fed call by call:
 the proficiency answer, the demonstration of every subtask, ``replay N`` while the novice
@@ -9,7 +9,7 @@ wants to see a subtask again, three ``practice`` attempts each followed by the f
 ``replay`` of the subtask it names while wanted, ``perform``; and days later (a simulated gap,
 through the session clock) the retention session with its one performance. Every session is
 journalled and scored on disk like a real one, and the report is
-:func:`baxter_tutor.tutoring.report.build_report` over that folder.
+:func:`baxter_tutor.study.report.build_report` over that folder.
 
 It is a simulation, not evidence about people: docs/study.md lists the model's assumptions.
 """
@@ -56,8 +56,8 @@ class _Clock:
 def make_expert_session(root: Path, name: str = EXPERT_NAME) -> None:
     """Create and finish the bundled default expert's session, answered by the oracle."""
     from baxter_tutor.dialogue.effects import RequestDemonstration
-    from baxter_tutor.oracle import default_oracle
     from baxter_tutor.session.expert import ExpertSession
+    from baxter_tutor.study.oracle import default_oracle
 
     with ExpertSession.create(name, root=root) as s:
         oracle = default_oracle(s.dialogue.learned_trajectory, arm=s.side)  # type: ignore[arg-type]
@@ -187,7 +187,7 @@ def run_teaching_experiment(
     from baxter_tutor.data import load_gold_script
     from baxter_tutor.session.folder import SessionFolder
     from baxter_tutor.study.novices import draw_proficiency
-    from baxter_tutor.tutoring.report import build_report
+    from baxter_tutor.study.report import build_report
 
     root = Path(sessions_dir)
     root.mkdir(parents=True, exist_ok=True)

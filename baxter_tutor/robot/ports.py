@@ -1,7 +1,7 @@
 """The small interfaces the core talks to: a robot arm and a gamepad.
 
 A driver for a real Baxter (baxter_interface over ROS) would implement :class:`Arm`; this
-repository ships the PyBullet one in :mod:`baxter_tutor.sim.pybullet_arm`. The core (dialogue,
+repository ships the PyBullet one in :mod:`baxter_tutor.robot.sim.pybullet_arm`. The core (dialogue,
 tutoring, control scripts) only ever sees these protocols, so it runs unchanged against a
 simulator, a fake in a unit test, or a robot.
 """
@@ -14,8 +14,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from baxter_tutor.joints import Side
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import Side
+from baxter_tutor.robot.trajectory import Trajectory
 
 
 @dataclass(frozen=True)
@@ -98,7 +98,7 @@ class GamepadState:
 
 @runtime_checkable
 class Gamepad(Protocol):
-    """A source of gamepad snapshots (pygame in :mod:`baxter_tutor.gamepad`)."""
+    """A source of gamepad snapshots (pygame in :mod:`baxter_tutor.robot.gamepad`)."""
 
     def poll(self) -> GamepadState:
         """The latest state; ``connected`` is False when no pad is attached."""

@@ -1,7 +1,7 @@
 """Simulated experts: seeded, realistic gamepad demonstrations of any control script.
 
 A person who knows a motion still does not reproduce a control script exactly. This module
-plays a :class:`~baxter_tutor.control_script.ControlScript` the way a person with a given
+plays a :class:`~baxter_tutor.robot.control_script.ControlScript` the way a person with a given
 ``skill`` (0 = clumsy, 1 = machine-like) would on the SDK gamepad, and records the result the
 way the Baxter SDK's ``joint_recorder`` does. Every control input the simulated person really
 made is returned with its true start and end, so change-point detection can be scored against
@@ -22,11 +22,11 @@ The behaviour model, per scripted input (all numbers scale with ``1 - skill``):
 * the SDK recorder's quirks: the first time is 0.4 to 3.6 s, the first two rows are 0.1 ms
   apart, times carry a little scheduling jitter.
 
-Motion is integrated at 100 Hz with :func:`baxter_tutor.teleop.jog_step`, the same rule the
+Motion is integrated at 100 Hz with :func:`baxter_tutor.robot.teleop.jog_step`, the same rule the
 gamepad uses, so no joint limit is ever passed. A demonstration that would bring the arm into
 contact (checked with an optional ``collision_check``) is re-drawn with the next attempt seed.
 
-This is domain core: no PyBullet import here except lazily in :func:`write_bundle`.
+This is domain core: no PyBullet import; the CLI hands :func:`write_bundle` a collision check.
 """
 
 from __future__ import annotations
@@ -34,14 +34,16 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 
-from baxter_tutor.control_script import ControlInput, ControlScript, Wait
-from baxter_tutor.errors import BaxterTutorError
-from baxter_tutor.joints import (
+from baxter_tutor import data
+from baxter_tutor.common.errors import BaxterTutorError
+from baxter_tutor.robot.control_script import ControlInput, ControlScript, Wait
+from baxter_tutor.robot.joints import (
     CONTROL_HZ,
     LOWER,
     SHORT_NAMES,
@@ -52,8 +54,8 @@ from baxter_tutor.joints import (
     frames,
     joint_names,
 )
-from baxter_tutor.teleop import jog_step
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.teleop import jog_step
+from baxter_tutor.robot.trajectory import Trajectory
 
 InputKind = Literal["intended", "nudge", "correction"]
 
@@ -202,7 +204,8 @@ _PEDESTAL = (0.16, -0.84, 0.0)  # radius, z range
 
 def _steps(arm: Side) -> np.ndarray:
     """The chain's fixed step transforms, shape ``(9, 4, 4)``, recovered from
-    :func:`baxter_tutor.joints.frames` at q = 0 (where every joint rotation is the identity)."""
+    :func:`baxter_tutor.robot.joints.frames` at q = 0 (where every joint rotation is the
+    identity)."""
     f0 = frames(arm, np.zeros(7))
     out = np.empty_like(f0)
     out[0] = f0[0]
@@ -212,7 +215,7 @@ def _steps(arm: Side) -> np.ndarray:
 
 
 def _batch_frames(arm: Side, q: np.ndarray) -> np.ndarray:
-    """:func:`baxter_tutor.joints.frames` for many poses: ``(n, 7)`` -> ``(n, 9, 4, 4)``."""
+    """:func:`baxter_tutor.robot.joints.frames` for many poses: ``(n, 7)`` -> ``(n, 9, 4, 4)``."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
     n = q.shape[0]
     steps = _steps(arm)
@@ -577,7 +580,7 @@ def simulate_cohort(
 # ------------------------------------------------------------------------------ files
 def read_truth(path: str | Path) -> dict[str, Any]:
     """The truth JSON written by :func:`write_bundle` (shape in ``docs/experts.md``)."""
-    from baxter_tutor.errors import InputFileError
+    from baxter_tutor.common.errors import InputFileError
 
     p = Path(path)
     try:
@@ -607,57 +610,45 @@ def write_bundle(
     experts: int = 1,
     demos: int = 4,
     skill: float | None = None,
-    check_collisions: bool = True,
+    collision_check: Callable[[np.ndarray], str | None] | None = None,
 ) -> list[Path]:
     """Write simulated demonstrations as Baxter SDK CSVs plus ``truth.json``.
 
     One expert (``experts == 1``) gets skill ``skill`` (default :data:`DEFAULT_SKILL`), seed
     ``seed`` and files ``demo1.csv``...; several experts get :func:`simulate_cohort` skills and
-    files ``E01/demo1.csv``.... The other arm is written at untuck. With ``check_collisions``
-    every sample is checked on the PyBullet model (imported here, lazily). Returns the paths
-    written, truth file last.
+    files ``E01/demo1.csv``.... The other arm is written at untuck. ``collision_check`` (for
+    example a :class:`~baxter_tutor.robot.ports.Arm`'s ``check_collision``, which the CLI
+    passes from the PyBullet model) vets every sample. Returns the paths written, truth file
+    last.
     """
-    from baxter_tutor.sdk_csv import write_sdk_csv
+    from baxter_tutor.robot.sdk_csv import write_sdk_csv
 
     if script is None:
-        from baxter_tutor.data import load_gold_script
-
-        script = load_gold_script()
+        script = data.load_gold_script()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    arm = None
-    check = None
-    if check_collisions:
-        from baxter_tutor.sim.pybullet_arm import PyBulletArm
-
-        arm = PyBulletArm(script.arm)
-        check = arm.check_collision
-    try:
-        if experts == 1:
-            sk = DEFAULT_SKILL if skill is None else float(skill)
-            records = [
-                ExpertRecord(
-                    "E01",
-                    sk,
-                    int(seed),
-                    tuple(
-                        simulate_expert(
-                            script, n_demos=demos, skill=sk, seed=seed, collision_check=check
-                        )
-                    ),
-                )
-            ]
-        else:
-            records = simulate_cohort(
-                script, n_experts=experts, n_demos=demos, seed=seed, collision_check=check
+    if experts == 1:
+        sk = DEFAULT_SKILL if skill is None else float(skill)
+        records = [
+            ExpertRecord(
+                "E01",
+                sk,
+                int(seed),
+                tuple(
+                    simulate_expert(
+                        script, n_demos=demos, skill=sk, seed=seed, collision_check=collision_check
+                    )
+                ),
             )
-    finally:
-        if arm is not None:
-            arm.close()
+        ]
+    else:
+        records = simulate_cohort(
+            script, n_experts=experts, n_demos=demos, seed=seed, collision_check=collision_check
+        )
     written: list[Path] = []
     truth: dict[str, Any] = {
         "schema": TRUTH_SCHEMA,
-        "generator": "baxter_tutor.experts",
+        "generator": "baxter_tutor.study.experts",
         "script": Path(script.path).name if script.path else None,
         "arm": script.arm,
         "seed": int(seed),
@@ -684,3 +675,40 @@ def write_bundle(
     truth_path.write_text(json.dumps(truth, indent=1) + "\n", encoding="utf-8")
     written.append(truth_path)
     return written
+
+
+# --------------------------------------------------- the bundled demonstrations' truth, the cohort
+#: Seed of the cohort returned by :func:`cohort`.
+COHORT_SEED = 2024
+#: The paper's n = 9 experts per condition.
+N_EXPERTS = 9
+
+
+def default_truth() -> dict[str, Any]:
+    """The bundled ``data/demos/truth.json`` (shape in ``docs/experts.md``)."""
+    return read_truth(data.default_truth_path())
+
+
+def default_true_inputs() -> list[list[TrueInput]]:
+    """The true control inputs of each bundled demonstration, in file order."""
+    demos = default_truth()["experts"][0]["demos"]
+    return [[TrueInput.from_json(i) for i in d["inputs"]] for d in demos]
+
+
+@lru_cache(maxsize=1)
+def _cohort() -> tuple[ExpertRecord, ...]:
+    return tuple(
+        simulate_cohort(
+            data.load_gold_script(), n_experts=N_EXPERTS, n_demos=data.N_DEMOS, seed=COHORT_SEED
+        )
+    )
+
+
+def cohort() -> list[ExpertRecord]:
+    """9 simulated experts x 4 demonstrations of the gold standard, with their truth.
+
+    The cohort is not shipped as files (as SDK CSVs it would be about 11 MB): it is generated
+    deterministically (seed :data:`COHORT_SEED`) and cached for the process; a test checks
+    every demonstration is collision free on the PyBullet model.
+    """
+    return list(_cohort())

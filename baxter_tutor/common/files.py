@@ -12,7 +12,7 @@ them behind per writer. :func:`clean_stale_temps` removes those whose writer is 
 session folder calls it when a session is opened). No temp file is ever read.
 
 Loaders (:func:`load_json`, :func:`load_npz`) turn every way a file can be bad into
-:class:`~baxter_tutor.errors.SessionFileError` naming the file, so a corrupt or hand-edited
+:class:`~baxter_tutor.common.errors.SessionFileError` naming the file, so a corrupt or hand-edited
 session file never produces a traceback. NPZ files are always loaded with
 ``allow_pickle=False``: nothing in a session file can run code.
 """
@@ -31,7 +31,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from baxter_tutor.errors import SessionError, SessionFileError
+from baxter_tutor.common.errors import SessionError, SessionFileError
 
 if TYPE_CHECKING:  # numpy is imported lazily: only the NPZ helpers need it
     import numpy as np

@@ -3,9 +3,10 @@
 A control script says what a person does with the gamepad: which joints they push, in which
 direction, for how long, with pauses between (``docs/control-scripts.md``). The gold standard
 "Hello, please" and the simulated experts are written in it. :func:`run_control_script` turns a
-script into a :class:`~baxter_tutor.trajectory.Trajectory` through the same jog integration
-the gamepad uses (:func:`baxter_tutor.teleop.jog_step`, or an :class:`~baxter_tutor.ports.Arm`
-so that a collision stops it), so a scripted motion obeys exactly the limits a human's does.
+script into a :class:`~baxter_tutor.robot.trajectory.Trajectory` through the same jog integration
+the gamepad uses (:func:`baxter_tutor.robot.teleop.jog_step`, or an
+:class:`~baxter_tutor.robot.ports.Arm` so that a collision stops it), so a scripted motion
+obeys exactly the limits a human's does.
 
 Example::
 
@@ -28,8 +29,8 @@ from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
 
-from baxter_tutor.errors import CollisionError, ControlScriptError, open_user_file
-from baxter_tutor.joints import (
+from baxter_tutor.common.errors import CollisionError, ControlScriptError, open_user_file
+from baxter_tutor.robot.joints import (
     CONTROL_HZ,
     LOWER,
     POSES,
@@ -39,11 +40,11 @@ from baxter_tutor.joints import (
     Side,
     joint_names,
 )
-from baxter_tutor.teleop import jog_step
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.teleop import jog_step
+from baxter_tutor.robot.trajectory import Trajectory
 
 if TYPE_CHECKING:
-    from baxter_tutor import ports
+    from baxter_tutor.robot import ports
 
 #: Speed (rad/s) of a joint token without a rate, before any ``rate`` line.
 DEFAULT_RATE = 0.5
@@ -444,7 +445,7 @@ def _show(token: str, limit: int = 40) -> str:
 def parse_control_script(text: str, path: str | Path | None = None) -> ControlScript:
     """Parse a control script's text; ``path`` only names it in errors.
 
-    Raises :class:`~baxter_tutor.errors.ControlScriptError` with the 1-based line of the
+    Raises :class:`~baxter_tutor.common.errors.ControlScriptError` with the 1-based line of the
     first problem (``docs/control-scripts.md`` lists them).
     """
     if "\x00" in text:
@@ -516,7 +517,7 @@ class CollisionStop:
         return f"{self.where}, line {self.line}: {self.reason}"
 
     def error(self) -> CollisionError:
-        """The :class:`~baxter_tutor.errors.CollisionError` a strict run raises."""
+        """The :class:`~baxter_tutor.common.errors.CollisionError` a strict run raises."""
         return CollisionError(
             self.message,
             hint="change that control input (direction or duration) so the arm "
@@ -557,8 +558,8 @@ def run_control_script(
     """Integrate the script at ``hz`` into a trajectory of the script's arm.
 
     Each control period applies the line's joint velocities through
-    :func:`~baxter_tutor.teleop.jog_step` (clipped at the position and velocity limits), or
-    through ``arm.jog`` when an :class:`~baxter_tutor.ports.Arm` is given (which is first put
+    :func:`~baxter_tutor.robot.teleop.jog_step` (clipped at the position and velocity limits), or
+    through ``arm.jog`` when an :class:`~baxter_tutor.robot.ports.Arm` is given (which is first put
     at ``script.start`` and whose collision check then applies). Durations are rounded to whole
     periods cumulatively, every step lasting at least one period.
 
@@ -574,7 +575,7 @@ def run_control_script(
         whole script ran.
 
     When the arm refuses a step because it would collide: with ``on_collision="raise"``
-    (the default) :class:`~baxter_tutor.errors.CollisionError` naming the script line is
+    (the default) :class:`~baxter_tutor.common.errors.CollisionError` naming the script line is
     raised; with ``"stop"`` the run ends there, as a person's demonstration does when the
     simulator holds the arm: the trajectory holds the samples up to the last safe pose
     (``n_steps = 1 +`` the periods run before the refused one; 1 when the very first was

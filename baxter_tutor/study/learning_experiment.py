@@ -4,7 +4,7 @@ For every expert of a cohort (the bundled one: 9 experts x 4 demonstrations, the
 n = 9): learn the motion from its demonstrations without the dialogue (:func:`learn_motion`: DBA,
 segmentation, projection onto the primitives; "DBA only" in the tables), then run
 the query dialogue on that learned motion with the simulated expert
-(:class:`~baxter_tutor.oracle.OracleExpert`) and take the semantic motion it yields. Both are
+(:class:`~baxter_tutor.study.oracle.OracleExpert`) and take the semantic motion it yields. Both are
 scored against the gold standard with both RMSE definitions of ``docs/metrics.md``
 (:func:`baxter_tutor.learning.pipeline.score`: time-normalised and DTW-aligned, over the arm's
 7 joints), and a paired t-test (``scipy.stats.ttest_rel``) compares them per definition.
@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from baxter_tutor.control_script import ControlScript
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.control_script import ControlScript
+from baxter_tutor.robot.trajectory import Trajectory
 
 #: The two error measures, keys of the per-expert figures: docs/metrics.md.
 METRICS: tuple[str, str] = ("time_normalised", "dtw")
@@ -164,7 +164,7 @@ def chained_motion(dialogue: Any) -> Trajectory:
     rule matters, not instead of it. Pieces are put on the 100 Hz grid; the first starts
     where the learned motion starts.
     """
-    from baxter_tutor.joints import CONTROL_HZ
+    from baxter_tutor.robot.joints import CONTROL_HZ
 
     pieces = dialogue.trajectories()
     learned = dialogue.learned_trajectory
@@ -204,8 +204,9 @@ def run_expert(
 ) -> ExpertResult:
     """DBA-only and semantic learning for one expert's demonstrations, scored on the gold."""
     from baxter_tutor.dialogue import normalize_label
+    from baxter_tutor.dialogue.answers import label_components
     from baxter_tutor.learning.pipeline import learn_motion
-    from baxter_tutor.oracle import OracleExpert, label_components
+    from baxter_tutor.study.oracle import OracleExpert
 
     lm = learn_motion(list(demos), arm=arm)
     oracle = OracleExpert(
@@ -256,7 +257,7 @@ def run_learning_experiment(
     ``gold_script``/``gold`` default to the bundled gold standard. ``progress(i, n)`` is
     called after each expert.
     """
-    from baxter_tutor.control_script import run_control_script
+    from baxter_tutor.robot.control_script import run_control_script
 
     if gold_script is None:
         from baxter_tutor.data import load_gold_script
@@ -265,7 +266,7 @@ def run_learning_experiment(
     if gold is None:
         gold, _ = run_control_script(gold_script)
     if cohort is None:
-        from baxter_tutor.data import cohort as bundled
+        from baxter_tutor.study.experts import cohort as bundled
 
         cohort = bundled()
     entries = list(cohort)

@@ -40,18 +40,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
-from baxter_tutor.control_script import (
-    ControlInput,
-    ControlScript,
-    InputSpan,
-    Wait,
-    parse_control_script,
-    run_control_script,
-)
 from baxter_tutor.dialogue import (
     DEFAULT_STILL_THRESHOLD,
     Ask,
@@ -59,9 +51,17 @@ from baxter_tutor.dialogue import (
     RequestDemonstration,
     normalize_label,
 )
-from baxter_tutor.dialogue.answers import MAX_LABEL_LENGTH
+from baxter_tutor.dialogue.answers import combined_label, label_components
 from baxter_tutor.dialogue.machine import SegmentLike
-from baxter_tutor.joints import (
+from baxter_tutor.robot.control_script import (
+    ControlInput,
+    ControlScript,
+    InputSpan,
+    Wait,
+    parse_control_script,
+    run_control_script,
+)
+from baxter_tutor.robot.joints import (
     CONTROL_HZ,
     LOWER,
     SHORT_NAMES,
@@ -70,7 +70,7 @@ from baxter_tutor.joints import (
     Side,
     joint_names,
 )
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.trajectory import Trajectory
 
 #: Largest displacement error (rad, any joint) of a segment that the expert still accepts.
 #: 0.1 rad is about 6 degrees: at the hand of an outstretched arm (about 1 m) some 10 cm,
@@ -152,34 +152,6 @@ def _still_threshold(dialogue: ExpertDialogue) -> float:
 
 def _seg_key(segments: Sequence[SegmentLike]) -> tuple[tuple[int, float, float], ...]:
     return tuple((int(s.index), float(s.start), float(s.end)) for s in segments)
-
-
-def combined_label(labels: Sequence[str]) -> str:
-    """One label for a demonstration of several gold inputs: ``a + b``; when that is longer
-    than a label may be and all share a ``prefix:``, ``prefix: a + b``; else the first label
-    and ``+ ...``."""
-    label = " + ".join(labels)
-    if len(labels) < 2 or len(label) <= MAX_LABEL_LENGTH:
-        return label
-    heads = {lab.split(":", 1)[0] for lab in labels}
-    if len(heads) == 1 and all(":" in lab for lab in labels):
-        head = heads.pop()
-        short = f"{head}: " + " + ".join(lab.split(":", 1)[1].strip() for lab in labels)
-        if len(short) <= MAX_LABEL_LENGTH:
-            return short
-    return (labels[0] + " + ...")[:MAX_LABEL_LENGTH]
-
-
-def label_components(label: str) -> list[str]:
-    """The gold labels a :func:`combined_label` stands for (``["x"]`` for a plain label)."""
-    if label.endswith(" + ..."):
-        return [label[: -len(" + ...")]]
-    parts = label.split(" + ")
-    if len(parts) > 1 and ":" in parts[0] and not any(":" in p for p in parts[1:]):
-        head = parts[0].split(":", 1)[0]
-        full = [parts[0]] + [f"{head}: {p}" for p in parts[1:]]
-        return full
-    return parts
 
 
 def _fmt_rate(name: str, rate: float) -> str:
@@ -680,9 +652,34 @@ def default_oracle(learned: Trajectory, arm: Side = "left", **kwargs: float) -> 
     return OracleExpert(load_gold_script(), gold_trajectory(), learned=learned, arm=arm, **kwargs)
 
 
+def complete_expert_session(session: Any, oracle: OracleExpert | None = None) -> None:
+    """Answer every question an open expert session has left with the simulated expert.
+
+    ``session`` is an :class:`~baxter_tutor.session.expert.ExpertSession`; every answer and
+    demonstration goes through it, so it is journalled like a person's. ``oracle`` defaults to
+    :func:`default_oracle` on the session's learned motion. This is what the app uses to make
+    a finished expert session when a novice session needs one and there is none.
+    """
+    if oracle is None:
+        oracle = default_oracle(session.dialogue.learned_trajectory, arm=session.side)
+    while not session.finished:
+        lines = oracle.answer_pending(session.dialogue)
+        if not lines:  # pragma: no cover - the oracle always answers
+            return
+        if lines[0] == "script":
+            req = next(
+                e for e in session.dialogue.prompt_effects() if isinstance(e, RequestDemonstration)
+            )
+            session.feed_demonstration(oracle.demonstration_trajectory(lines, req.start_pose))
+            continue
+        for line in lines:
+            session.feed_answer(line)
+
+
 __all__ = [
     "SUBSTANTIAL",
     "combined_label",
+    "complete_expert_session",
     "label_components",
     "DEFAULT_GOOD_COVER",
     "DEFAULT_MERGE_COVER",

@@ -23,8 +23,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from baxter_tutor.joints import JOINT_TITLES
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import JOINT_TITLES
+from baxter_tutor.robot.trajectory import Trajectory
 
 #: Below this RMSE (rad) in every subtask and joint the feedback is only praise.
 GOOD_ENOUGH = 0.05
@@ -61,7 +61,7 @@ class Subtask(NamedTuple):
 
 
 def subtasks_from_spans(spans: Sequence[Any]) -> list[Subtask]:
-    """Subtasks from :class:`~baxter_tutor.control_script.InputSpan` objects.
+    """Subtasks from :class:`~baxter_tutor.robot.control_script.InputSpan` objects.
 
     An unlabelled input is called "input N" (1-based) and an input outside any part gets the
     part "" so the tuple stays all strings.

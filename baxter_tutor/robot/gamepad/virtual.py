@@ -8,7 +8,7 @@ the exact code path a USB pad would, from SDL's joystick layer up.
 It must be the *same* SDL library instance pygame uses (a second copy would have its own,
 empty, device list). We therefore load SDL through ctypes by the exact path of the copy pygame
 has already loaded (found in ``/proc/self/maps``, else pygame's bundled ``pygame.libs``), after
-pygame's joystick module is initialised (:func:`baxter_tutor.gamepad.pygame_pad.init_pygame`).
+pygame's joystick module is initialised (:func:`baxter_tutor.robot.gamepad.pygame_pad.init_pygame`).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import glob
 import os
 from collections.abc import Sequence
 
-from baxter_tutor.errors import DeviceError
+from baxter_tutor.common.errors import DeviceError
 
 SDL_JOYSTICK_TYPE_GAMECONTROLLER = 1
 SDL_VIRTUAL_JOYSTICK_DESC_VERSION = 1
@@ -78,7 +78,7 @@ def sdl_library() -> ctypes.CDLL:
     global _sdl
     if _sdl is not None:
         return _sdl
-    from baxter_tutor.gamepad.pygame_pad import init_pygame
+    from baxter_tutor.robot.gamepad.pygame_pad import init_pygame
 
     init_pygame()
     lib = ctypes.CDLL(_loaded_sdl_path())

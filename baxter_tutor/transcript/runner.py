@@ -14,7 +14,7 @@ docs/transcripts.md is the user documentation; the rules in short:
   demonstration is ``demo PATH.csv`` (a Baxter SDK recording, relative to the transcript
   file's folder, or to the current folder for stdin) or an inline control script between a
   line ``script`` and a line ``end`` (without a ``start`` line it starts where the robot asks).
-- **a bad line stops the run** with a :class:`~baxter_tutor.errors.TranscriptError` naming
+- **a bad line stops the run** with a :class:`~baxter_tutor.common.errors.TranscriptError` naming
   its line (exit code 2); everything before it is saved and the session resumes at the same
   question. Answers the dialogue does not accept are not bad lines: the robot re-asks.
 - **end of input** before the session is finished: exit code 3 (INCOMPLETE), the session is
@@ -23,7 +23,7 @@ docs/transcripts.md is the user documentation; the rules in short:
   demonstration stops at the last safe pose, a note says so, and the shortened one is fed to
   the session, which carries on (``strict_collisions``: exit code 5 instead).
 
-The novice front end (:mod:`baxter_tutor.transcript_novice`) is this runner with its own
+The novice front end (:mod:`baxter_tutor.transcript.novice`) is this runner with its own
 wording, driven by the same :func:`drive_session`.
 
 Front end: may import pybullet (lazily, only when the simulator is on).
@@ -46,6 +46,16 @@ from typing import IO, Any, Literal
 
 import numpy as np
 
+from baxter_tutor.common.errors import (
+    BaxterTutorError,
+    CollisionError,
+    ControlScriptError,
+    ExitCode,
+    SessionError,
+    TrajectoryFileError,
+    TranscriptError,
+    open_user_file,
+)
 from baxter_tutor.dialogue.effects import (
     Ask,
     Effect,
@@ -58,18 +68,8 @@ from baxter_tutor.dialogue.effects import (
     Say,
 )
 from baxter_tutor.dialogue.machine import DialogueError
-from baxter_tutor.errors import (
-    BaxterTutorError,
-    CollisionError,
-    ControlScriptError,
-    ExitCode,
-    SessionError,
-    TrajectoryFileError,
-    TranscriptError,
-    open_user_file,
-)
-from baxter_tutor.joints import LOWER, UPPER
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.robot.joints import LOWER, UPPER
+from baxter_tutor.robot.trajectory import Trajectory
 
 __all__ = [
     "DEFAULT_SPEED",
@@ -253,7 +253,7 @@ class _Sim:
     def arm(self) -> Any:
         if self._arm is None:
             with _stdout_to_stderr():
-                from baxter_tutor.sim import PyBulletArm
+                from baxter_tutor.robot.sim import PyBulletArm
 
                 self._arm = PyBulletArm(self.side)  # type: ignore[arg-type]
         return self._arm
@@ -304,7 +304,7 @@ class TranscriptRunner:
     on a PyBullet arm (collisions become a line); ``speed`` its playback factor.
     ``base_dir``: where ``demo`` paths are resolved. ``source``: the transcript's name in
     messages. ``verbose``: a stderr line per input once it is durably recorded.
-    ``voice``: a :class:`~baxter_tutor.voice.Voice` (``--voice``) that speaks the robot's
+    ``voice``: a :class:`~baxter_tutor.robot.voice.Voice` (``--voice``) that speaks the robot's
     lines and, during playback, the label of a known motion; None: silent. Speech never
     changes what is printed. ``strict_collisions``: an inline-script demonstration that
     would collide stops the run (CollisionError, exit 5) instead of being kept up to its
@@ -464,7 +464,7 @@ class TranscriptRunner:
             )
 
     def _demo_from_file(self, item: TranscriptItem) -> Trajectory:
-        from baxter_tutor.sdk_csv import read_sdk_csv
+        from baxter_tutor.robot.sdk_csv import read_sdk_csv
 
         path = Path(item.text).expanduser()
         if not path.is_absolute():
@@ -479,7 +479,7 @@ class TranscriptRunner:
             ) from None
 
     def _demo_from_script(self, item: TranscriptItem) -> Trajectory:
-        from baxter_tutor.control_script import parse_control_script, run_control_script
+        from baxter_tutor.robot.control_script import parse_control_script, run_control_script
 
         def first_word(line: str) -> str:
             code = line.partition("#")[0].split()
@@ -807,11 +807,11 @@ def drive_session(
 
 
 def make_voice(enabled: bool, err: IO[str] | None = None) -> Any:
-    """A :class:`~baxter_tutor.voice.Voice` for ``--voice`` (None when not asked for). When
+    """A :class:`~baxter_tutor.robot.voice.Voice` for ``--voice`` (None when not asked for). When
     espeak-ng is missing the Voice says so once on ``err`` and stays silent."""
     if not enabled:
         return None
-    from baxter_tutor.voice import Voice
+    from baxter_tutor.robot.voice import Voice
 
     return Voice(True, stderr=err)
 
@@ -834,7 +834,7 @@ def _echo(runner: TranscriptRunner) -> Callable[[list[str]], None]:
 
 
 def _make_oracle(session: Any) -> Any:
-    from baxter_tutor.oracle import default_oracle
+    from baxter_tutor.study.oracle import default_oracle
 
     return default_oracle(session.dialogue.learned_trajectory, arm=session.side)
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from baxter_tutor.errors import BaxterTutorError
+from baxter_tutor.common.errors import BaxterTutorError
 
-_PACKAGE = Path(__file__).resolve().parents[1]
+_PACKAGE = Path(__file__).resolve().parents[2]
 
 #: Places tried in order: the wheel copy (pyproject force-includes ``urdf/`` as
 #: ``baxter_tutor/_urdf/``), then the repository's ``urdf/`` next to the package.

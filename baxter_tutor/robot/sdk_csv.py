@@ -6,7 +6,7 @@ row per sample with the time (``%f``), the 7 left joints, the left gripper, the 
 and the right gripper. Files we write are accepted by the SDK's two playback scripts, and a
 file read and written again keeps every value bit for bit.
 
-Every problem with a file raises :class:`~baxter_tutor.errors.TrajectoryFileError` naming the
+Every problem with a file raises :class:`~baxter_tutor.common.errors.TrajectoryFileError` naming the
 file, the 1-based line and the problem, with a hint, so the CLI can print one clear message.
 Reading uses numpy's C ``loadtxt`` on the whole body (a few seconds for 10^6 rows) and only scans
 line by line to locate a problem once the fast path has failed.
@@ -22,9 +22,9 @@ from typing import NoReturn
 
 import numpy as np
 
-from baxter_tutor.errors import TrajectoryFileError, open_user_file
-from baxter_tutor.joints import ARMS, LOWER, POSES, SHORT_NAMES, UPPER, Side, joint_names
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.common.errors import TrajectoryFileError, open_user_file
+from baxter_tutor.robot.joints import ARMS, LOWER, POSES, SHORT_NAMES, UPPER, Side, joint_names
+from baxter_tutor.robot.trajectory import Trajectory
 
 #: The header ``joint_recorder.py`` writes, column for column.
 SDK_COLUMNS: tuple[str, ...] = (

@@ -24,7 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from baxter_tutor.errors import BaxterTutorError, SessionError
+from baxter_tutor.common.errors import BaxterTutorError, SessionError
+from baxter_tutor.learning.metrics import dtw_rmse
 from baxter_tutor.study.stats import SUBTASK_PREFIX, StudyReport, study_report, write_tidy_csv
 
 __all__ = [
@@ -110,7 +111,7 @@ def novice_rows_of(scores: dict[str, Any]) -> dict[str, Any]:
 def expert_rows_of(folder: Any) -> list[dict[str, Any]]:
     """DBA-only (learned.csv) and semantic (semantic.csv) against the gold, both RMSEs."""
     from baxter_tutor.data import gold_trajectory
-    from baxter_tutor.sdk_csv import read_sdk_csv
+    from baxter_tutor.robot.sdk_csv import read_sdk_csv
 
     gold = gold_trajectory()
     meta = folder.read_meta()
@@ -127,7 +128,7 @@ def expert_rows_of(folder: Any) -> list[dict[str, Any]]:
                 "participant": folder.name,
                 "method": method,
                 "rmse_time": float(a.rmse(g)),
-                "rmse_dtw": float(a.dtw_rmse(g)),
+                "rmse_dtw": float(dtw_rmse(a, g)),
             }
         )
     return out
@@ -135,7 +136,7 @@ def expert_rows_of(folder: Any) -> list[dict[str, Any]]:
 
 def _fresh_scores(root: Path, name: str) -> dict[str, Any]:
     """scores.json of a novice session, rebuilt from the journal first if it lags behind."""
-    from baxter_tutor.session.atomic import load_json
+    from baxter_tutor.common.files import load_json
     from baxter_tutor.session.folder import SessionFolder
     from baxter_tutor.session.lock import lock_holder
     from baxter_tutor.session.novice import SCORES, NoviceSession
@@ -202,7 +203,7 @@ def collect(
 def _write_expert_csv(rows: list[dict[str, Any]], path: Path) -> None:
     import io
 
-    from baxter_tutor.session.atomic import atomic_write_text
+    from baxter_tutor.common.files import atomic_write_text
 
     buf = io.StringIO()
     w = csv.writer(buf)
@@ -236,7 +237,7 @@ def build_report(root: str | Path, out_dir: str | Path | None = None) -> ReportR
     for session, key in (("day1", "figure3"), ("retention", "figure4")):
         if any(r["session"] == session for r in rows):
             result.files[key] = str(plot_day(rows, session, out / FIGURES[session]))
-    from baxter_tutor.session.atomic import atomic_write_text
+    from baxter_tutor.common.files import atomic_write_text
 
     result.files["report_json"] = str(out / REPORT_JSON)
     atomic_write_text(out / REPORT_JSON, json.dumps(result.to_json(), indent=2) + "\n")

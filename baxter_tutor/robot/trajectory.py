@@ -1,9 +1,10 @@
-"""An immutable joint-space trajectory and the two error measures the project reports.
+"""An immutable joint-space trajectory and its time-normalised error measure.
 
 A :class:`Trajectory` is what a Baxter SDK ``joint_recorder`` file holds: sample times and
 joint angles, optionally the grippers. Every array is read-only, every operation returns a
 new trajectory, so a recording handed to the learning code or the dialogue can never be
-changed behind its owner's back. The error measures are defined in ``docs/metrics.md``.
+changed behind its owner's back. The DTW-aligned error lives in :mod:`baxter_tutor.learning.metrics`
+(it needs DTW); both are defined in ``docs/metrics.md``.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from baxter_tutor.joints import CONTROL_HZ, short_name
+from baxter_tutor.robot.joints import CONTROL_HZ, short_name
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -236,7 +237,8 @@ class Trajectory:
         return np.gradient(self.positions, self.times, axis=0)
 
     # ------------------------------------------------------------------ error measures
-    def _common(self, other: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    def common_positions(self, other: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+        """Both trajectories' positions over their shared joints, in this one's order."""
         names = [n for n in self.joint_names if n in other.joint_names]
         if not names:
             raise ValueError("the trajectories share no joint")
@@ -250,23 +252,6 @@ class Trajectory:
         Returns a float, or an array shape ``(n_shared,)`` with ``per_joint=True``.
         """
         n = max(self.n_steps, other.n_steps, 2)
-        a, b = self.resample(n=n)._common(other.resample(n=n))
+        a, b = self.resample(n=n).common_positions(other.resample(n=n))
         sq = (a - b) ** 2
-        return np.sqrt(sq.mean(axis=0)) if per_joint else float(np.sqrt(sq.mean()))
-
-    def dtw_rmse(
-        self, other: Trajectory, *, per_joint: bool = False, radius: float | None = None
-    ) -> float | np.ndarray:
-        """RMSE (rad) along the DTW alignment with ``other`` over their shared joints.
-
-        DTW uses the squared Euclidean distance over the shared joints; the RMSE averages
-        over the pairs on the warping path (docs/metrics.md). ``radius`` is an optional
-        Sakoe-Chiba band as a fraction of the longer length.
-        """
-        from baxter_tutor.learning.dtw import dtw_path
-
-        a_full, b_full = self._common(other)
-        path, _ = dtw_path(a_full, b_full, radius=radius)
-        d = a_full[path[:, 0]] - b_full[path[:, 1]]
-        sq = d**2
         return np.sqrt(sq.mean(axis=0)) if per_joint else float(np.sqrt(sq.mean()))

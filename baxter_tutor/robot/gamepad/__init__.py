@@ -5,7 +5,7 @@ pygame, so this package's top level does not either; the pygame device lives in
 :mod:`.pygame_pad` and the SDL virtual joystick used by the tests in :mod:`.virtual`.
 """
 
-from baxter_tutor.gamepad.mapping import (
+from baxter_tutor.robot.gamepad.mapping import (
     CONTROLLERS,
     KeyboardMapper,
     MappingConfig,
@@ -15,7 +15,7 @@ from baxter_tutor.gamepad.mapping import (
     load_mapping,
     mapping_from_dict,
 )
-from baxter_tutor.gamepad.recorder import TeleopRecorder
+from baxter_tutor.robot.gamepad.recorder import TeleopRecorder
 
 __all__ = [
     "CONTROLLERS",

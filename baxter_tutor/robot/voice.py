@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 from typing import TextIO
 
-from baxter_tutor.errors import DeviceError
+from baxter_tutor.common.errors import DeviceError
 
 ENV_PROGRAM = "BAXTER_TUTOR_ESPEAK"
 MISSING_MESSAGE = (
@@ -118,7 +118,7 @@ class Voice:
     def to_wav(self, text: str, path: str | Path, *, timeout: float = 30.0) -> Path | None:
         """Write ``text`` as speech to the WAV file ``path`` (waits); None when unavailable.
 
-        Raises :class:`~baxter_tutor.errors.DeviceError` when espeak-ng fails.
+        Raises :class:`~baxter_tutor.common.errors.DeviceError` when espeak-ng fails.
         """
         if self._exe is None:
             self._exe = shutil.which(program())

@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_tutor.errors import BaxterTutorError
-from baxter_tutor.joints import (
+from baxter_tutor.common.errors import BaxterTutorError
+from baxter_tutor.robot.joints import (
     ARMS,
     CONTROL_DT,
     LOWER,
@@ -34,9 +34,9 @@ from baxter_tutor.joints import (
     Side,
     joint_names,
 )
-from baxter_tutor.ports import JogResult, PlaybackFrame
-from baxter_tutor.sim.urdf import default_urdf_path
-from baxter_tutor.teleop import jog_step
+from baxter_tutor.robot.ports import JogResult, PlaybackFrame
+from baxter_tutor.robot.sim.urdf import default_urdf_path
+from baxter_tutor.robot.teleop import jog_step
 
 
 def _import_pybullet():
@@ -60,7 +60,7 @@ def _import_pybullet():
         os.close(saved)
 
 
-from baxter_tutor.trajectory import Trajectory  # noqa: E402
+from baxter_tutor.robot.trajectory import Trajectory  # noqa: E402
 
 p = _import_pybullet()
 
@@ -329,7 +329,7 @@ class PyBulletArm:
     def jog(self, velocities: np.ndarray) -> JogResult:
         """One control period of teleoperation at ``velocities`` (shape ``(7,)``, rad/s).
 
-        Integration is :func:`baxter_tutor.teleop.jog_step`, so no position or velocity limit
+        Integration is :func:`baxter_tutor.robot.teleop.jog_step`, so no position or velocity limit
         is ever passed. A step that would bring the forearm, wrist or hand into contact is
         refused: the arm stays where it was and ``blocked`` says why. If the arm already
         touches (it was put there with :meth:`set_positions`), steps that move it away are

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from baxter_tutor.joints import CONTROL_DT, LOWER, SHORT_NAMES, UPPER, VELOCITY
+from baxter_tutor.robot.joints import CONTROL_DT, LOWER, SHORT_NAMES, UPPER, VELOCITY
 
 
 def jog_step(

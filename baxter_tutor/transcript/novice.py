@@ -1,6 +1,6 @@
 """The plain transcript front end for novice sessions (``baxter-tutor novice``).
 
-The same conventions as the expert transcripts (:mod:`baxter_tutor.transcript`,
+The same conventions as the expert transcripts (:mod:`baxter_tutor.transcript.runner`,
 docs/transcripts.md): one input per line (a command, the proficiency, ``demo PATH.csv`` or an
 inline ``script`` ... ``end`` block for an attempt; blank lines and ``#`` comments skipped);
 stdout carries only the robot's side (``Baxter: ...`` lines, ``Baxter (...)`` for what it
@@ -20,9 +20,9 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import IO, Any
 
+from baxter_tutor.common.errors import SessionError
 from baxter_tutor.dialogue.effects import Effect, Play, RequestDemonstration
-from baxter_tutor.errors import SessionError
-from baxter_tutor.transcript import (
+from baxter_tutor.transcript.runner import (
     DEFAULT_SPEED,
     TranscriptItem,
     TranscriptRunner,

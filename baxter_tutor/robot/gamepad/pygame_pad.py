@@ -1,4 +1,4 @@
-"""The pygame gamepad: :class:`PygameGamepad` (a :class:`baxter_tutor.ports.Gamepad`) and a
+"""The pygame gamepad: :class:`PygameGamepad` (a :class:`baxter_tutor.robot.ports.Gamepad`) and a
 background :class:`GamepadReader` thread with hot-plug.
 
 pygame is imported only here, and only when a pad is created.
@@ -19,9 +19,9 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
-from baxter_tutor.errors import DeviceError
-from baxter_tutor.gamepad.mapping import CONTROLLERS, detect_controller
-from baxter_tutor.ports import Gamepad, GamepadState
+from baxter_tutor.common.errors import DeviceError
+from baxter_tutor.robot.gamepad.mapping import CONTROLLERS, detect_controller
+from baxter_tutor.robot.ports import Gamepad, GamepadState
 
 _pygame: Any = None
 
@@ -79,7 +79,7 @@ def shutdown_pygame() -> None:
 
 
 class PygameGamepad:
-    """A pygame joystick as a :class:`baxter_tutor.ports.Gamepad`, with hot-plug.
+    """A pygame joystick as a :class:`baxter_tutor.robot.ports.Gamepad`, with hot-plug.
 
     ``index`` is the device index preferred at start; when it is absent the first pad found is
     used. Later pads are opened but ignored (reported as "second gamepad ... ignored") until the

@@ -1,6 +1,6 @@
 """Record a teleoperated demonstration at the control rate, surviving gamepad unplugs.
 
-Core-safe (no pygame): it takes :class:`~baxter_tutor.gamepad.mapping.TeleopCommand` objects
+Core-safe (no pygame): it takes :class:`~baxter_tutor.robot.gamepad.mapping.TeleopCommand` objects
 from any source (gamepad mapper, keyboard mapper, a test) and an arm's ``jog`` function.
 
 Unplugging the pad pauses the recording and says so; every sample recorded so far is kept;
@@ -17,11 +17,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from baxter_tutor.errors import SessionError
-from baxter_tutor.gamepad.mapping import GRIPPER_OPEN, TeleopCommand
-from baxter_tutor.joints import CONTROL_HZ, Side, joint_names
-from baxter_tutor.ports import JogResult
-from baxter_tutor.trajectory import Trajectory
+from baxter_tutor.common.errors import SessionError
+from baxter_tutor.robot.gamepad.mapping import GRIPPER_OPEN, TeleopCommand
+from baxter_tutor.robot.joints import CONTROL_HZ, Side, joint_names
+from baxter_tutor.robot.ports import JogResult
+from baxter_tutor.robot.trajectory import Trajectory
 
 JogFunction = Callable[[np.ndarray], JogResult | np.ndarray]
 
@@ -33,7 +33,7 @@ class TeleopRecorder:
     ----------
     jog : callable ``velocities (7,) -> JogResult | positions (7,)``
         Moves the arm one control period (``Arm.jog``, or a closure over
-        :func:`baxter_tutor.teleop.jog_step`).
+        :func:`baxter_tutor.robot.teleop.jog_step`).
     start : array, shape ``(7,)``, optional
         The arm's pose when recording starts; recorded as the first sample at ``start_time``.
     side : the arm's side (names the trajectory's joints ``left_s0``...).
