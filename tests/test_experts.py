@@ -219,3 +219,45 @@ def test_geometric_guard_never_misses_a_pybullet_contact():
     assert hits.sum() > 100  # the sample really probes contacts
     assert not np.any(hits & (guard >= GUARD_CLEARANCE))
     assert approx_clearance(gold).min() > GUARD_CLEARANCE
+
+
+def test_error_model_rates_scale_and_skips_and_extras_show_in_the_truth():
+    from baxter_tutor.study.experts import (
+        NAIVE_WHOLE_SEQUENCE,
+        REDEMONSTRATION,
+        WHOLE_SEQUENCE,
+        ErrorRates,
+        simulate_demonstration,
+    )
+
+    assert WHOLE_SEQUENCE.at("wrong_joint", 1.0) == pytest.approx(0.03)
+    assert WHOLE_SEQUENCE.at("overshoot", 0.0) == pytest.approx(0.48)
+    assert WHOLE_SEQUENCE.at("skip", 0.2) == 0.0 and NAIVE_WHOLE_SEQUENCE.at("skip", 0.0) > 0
+    double = NAIVE_WHOLE_SEQUENCE.scaled(2.0)
+    assert double.at("extra", 0.5) == pytest.approx(2 * NAIVE_WHOLE_SEQUENCE.at("extra", 0.5))
+    assert double.hold_sd == NAIVE_WHOLE_SEQUENCE.hold_sd  # spreads are not error rates
+    for name in ("wrong_joint", "overshoot", "skip", "extra"):
+        assert REDEMONSTRATION.at(name, 0.5) <= WHOLE_SEQUENCE.at(name, 0.5) + (
+            NAIVE_WHOLE_SEQUENCE.at(name, 0.5) if name == "extra" else 0.0
+        )
+    from baxter_tutor.data import load_gold_script
+
+    script = load_gold_script()
+    base = simulate_demonstration(script, skill=0.6, seed=11)
+    skipping = simulate_demonstration(script, skill=0.6, seed=11, rates=ErrorRates(skip=(0.5, 0)))
+    intended = {i.intended_index for i in skipping.inputs if i.kind == "intended"}
+    assert len(intended) < len(script.inputs)  # some inputs left out
+    # extras come from their own random stream: every other push is as without them (when
+    # neither draw had to be redrawn for a collision)
+    compared = 0
+    for seed in range(12):
+        base = simulate_demonstration(script, skill=0.8, seed=seed)
+        adding = simulate_demonstration(
+            script, skill=0.8, seed=seed, rates=ErrorRates(extra=(0.2, 0))
+        )
+        if adding.attempt or base.attempt or not any(i.kind == "extra" for i in adding.inputs):
+            continue
+        others = [i.rates for i in adding.inputs if i.kind != "extra"]
+        assert others == [i.rates for i in base.inputs]
+        compared += 1
+    assert compared >= 3

@@ -294,10 +294,13 @@ def novice_world(world):
     from baxter_tutor.study.novices import SimulatedNovice
 
     root = world["root"]
-    nov = SimulatedNovice("K", "semantic", 3, 0)
-    nov.watch_demonstration()
+    from baxter_tutor.data import gold_trajectory
+
+    gold = gold_trajectory()
+    nov = SimulatedNovice("K", 3, 0, start_pose=gold.positions[0])
+    nov.watch(gold, "whole")
     for k in range(3):
-        (root / f"natt{k}.csv").write_text(sdk_csv_text(nov.attempt(1, k)))
+        (root / f"natt{k}.csv").write_text(sdk_csv_text(nov.attempt(1)))
     text = (
         "# proficiency\nthree\n3\nreplay 2\nreplay 1\nreplay all\npractice\ndemo natt0.csv\n"
         "replay\nreplay 4\npractice\ndemo natt1.csv\nreplay 3\nperform\ndemo natt2.csv\n"

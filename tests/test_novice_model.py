@@ -1,21 +1,27 @@
-"""The simulated novice: determinism, the protocol, and the direction of the modelled effects."""
+"""The simulated novice: one model for both conditions, acting only on what it was shown."""
 
 from __future__ import annotations
+
+import dataclasses
+import inspect
 
 import numpy as np
 import pytest
 
-from baxter_tutor.robot.control_script import ControlInput, parse_control_script
+from baxter_tutor.learning.metrics import dtw_rmse
+from baxter_tutor.robot.control_script import parse_control_script, run_control_script
 from baxter_tutor.robot.joints import LOWER, UPPER
+from baxter_tutor.study import novices
 from baxter_tutor.study.novices import (
-    PAPER_PROFICIENCY,
+    DEFAULT_MODEL,
+    PARAMETER_SOURCES,
+    NoviceModel,
     SimulatedNovice,
+    assumptions,
     draw_proficiency,
-    gold_subtasks,
-    run_protocol,
-    simulate_cohort,
+    perceive,
+    read_joint_words,
 )
-from baxter_tutor.study.stats import COLUMNS
 
 GOLD = """\
 arm left
@@ -34,143 +40,153 @@ s1- 0.6s  # circle up
 e1- 0.6s  # circle out
 w1+ 0.4s  # rest the hand
 """
+#: The same task with the fourth input done with other joints (what a robot might play).
+OTHER = GOLD.replace("s0- e1- 1.0s", "w0+ w1- 1.0s")
 
 
 @pytest.fixture(scope="module")
-def script():
-    return parse_control_script(GOLD)
+def played():
+    traj, spans = run_control_script(parse_control_script(GOLD))
+    pieces = [traj.slice(s.start, s.end).relative() for s in spans]
+    return traj, pieces, spans
 
 
-def _taught(pid, cond, prof, seed, script):
-    """A novice through day 1's replays (the part of the protocol without scoring)."""
-    n = SimulatedNovice(pid, cond, prof, seed, script=script)
-    n.watch_demonstration()
-    for k in range(n.n_subtasks):
-        while n.wants_replay(k):
-            pass
-    for r in range(3):
-        n.attempt_script(1, r)
-    return n
+def _watch_whole(n, traj, times=1):
+    for _ in range(times):
+        n.watch(traj, "whole", None)
 
 
-def test_same_seed_same_attempts_other_seed_differs(script):
-    a = _taught("P1", "control", 3, 5, script).attempt(2, 0, 3.0)
-    b = _taught("P1", "control", 3, 5, script).attempt(2, 0, 3.0)
-    c = _taught("P1", "control", 3, 6, script).attempt(2, 0, 3.0)
-    d = _taught("P2", "control", 3, 5, script).attempt(2, 0, 3.0)
+def test_one_parameter_object_without_a_condition():
+    """Every parameter is a named field of one object, with a source or 'assumption'; the
+    novice takes no condition and the model has no per-group value."""
+    fields = [f.name for f in dataclasses.fields(NoviceModel)]
+    assert set(fields) == set(PARAMETER_SOURCES)
+    assert all(PARAMETER_SOURCES[f] for f in fields)
+    for f in fields:
+        assert "semantic" not in f and "control" not in f
+    params = inspect.signature(SimulatedNovice).parameters
+    assert "condition" not in params and "group" not in params
+    for name in ("watch", "attempt", "attempt_script", "next_replay", "wants"):
+        assert "condition" not in inspect.signature(getattr(SimulatedNovice, name)).parameters
+    rows = assumptions()
+    assert [r["name"] for r in rows] == fields
+    assert {r["value"] for r in rows if r["name"] == "capacity"} == {DEFAULT_MODEL.capacity}
+
+
+def test_perception_finds_the_moves_that_were_played(played):
+    traj, _, spans = played
+    moves = perceive(traj)
+    assert len(moves) == len(spans) == 9
+    script = parse_control_script(GOLD)
+    for mv, inp in zip(moves, script.inputs, strict=True):
+        assert mv.signs == {(j, 1 if r > 0 else -1) for j, r in inp.rates.items()}
+        assert mv.duration == pytest.approx(inp.duration, abs=0.15)
+
+
+def test_attempts_come_from_what_the_robot_played_not_the_gold():
+    gold, _ = run_control_script(parse_control_script(GOLD))
+    other, _ = run_control_script(parse_control_script(OTHER))
+    n = SimulatedNovice("P1", 4, 0, start_pose=gold.positions[0])
+    _watch_whole(n, other, times=6)
+    att = n.attempt(1)
+    assert dtw_rmse(att, other) < 0.5 * dtw_rmse(att, gold)
+    moved = np.ptp(att.select(["left_w0"]).positions)
+    assert moved > 0.3  # the played w0 move is there; the gold has none
+
+
+def test_labelled_units_are_chunks_with_cues_the_whole_motion_is_cut_by_capacity(played):
+    traj, pieces, spans = played
+    a = SimulatedNovice("A", 3, 0, start_pose=traj.positions[0])
+    for k, (p, s) in enumerate(zip(pieces, spans, strict=True)):
+        a.watch(p, k, s.label)
+    assert len(a.chunks) == 9 and all(c.cue for c in a.chunks)
+    assert a.notes == [s.label for s in spans]
+    b = SimulatedNovice("A", 3, 0, start_pose=traj.positions[0])
+    b.watch(traj, "whole", None)
+    assert [len(c.moves) for c in b.chunks] == [4, 4, 1] and not any(c.cue for c in b.chunks)
+    # a viewing of a 9-move unit encodes each chunk at weight 4/9, a 1-move unit at 1
+    assert b.chunks[0].encodings[0][1] == pytest.approx(4 / 9)
+    assert a.chunks[0].encodings[0][1] == 1.0
+
+
+def test_memory_grows_with_viewings_decays_with_time_and_cues_help(played):
+    traj, pieces, spans = played
+    n = SimulatedNovice("M", 3, 0, start_pose=traj.positions[0])
+    n.watch(pieces[0], 0, spans[0].label)
+    c = n.chunks[0]
+    once = n.p_recall(c, n.t + 600)
+    n.watch(pieces[0], 0, spans[0].label)
+    twice = n.p_recall(c, n.t + 600)
+    assert twice > once
+    later = n.p_recall(c, n.t + 86400 * 3 * DEFAULT_MODEL.gap_scale)
+    assert later < twice
+    cued = n.p_recall(c, n.t + 86400 * 3 * DEFAULT_MODEL.gap_scale, [f"1. {spans[0].label}."])
+    assert cued > later
+    # the mean perceived duration converges with viewings (Weber noise averages out)
+    assert c.moves[0].n == 2
+
+
+def test_replays_until_the_novice_feels_sure_and_the_judgement_is_shared(played):
+    traj, pieces, spans = played
+    n = SimulatedNovice("R", 3, 1, start_pose=traj.positions[0])
+    _watch_whole(n, traj)
+    asked = 0
+    while (u := n.next_replay()) is not None:
+        assert u == "whole"
+        n.replayed()
+        _watch_whole(n, traj)
+        asked += 1
+    assert 1 <= asked <= DEFAULT_MODEL.max_views
+    assert n.replays == asked and n.views["whole"] == asked + 1
+
+
+def test_joint_instructions_are_read_and_followed_when_memory_fails(played):
+    traj, pieces, spans = played
+    assert read_joint_words("3. Move s1 down and roll e0 cw.") == {("s1", 1), ("e0", -1)}
+    assert read_joint_words("e1 bends, w1 pitches up") == {("e1", 1), ("w1", -1)}
+    assert read_joint_words("3. Hello > salute outward.") == frozenset()
+    weak = dataclasses.replace(DEFAULT_MODEL, threshold=50.0)  # nothing is ever recalled
+    n = SimulatedNovice("I", 3, 0, start_pose=traj.positions[0], model=weak)
+    _watch_whole(n, traj)
+    n.attempt(2, instructions=["1. Move s1 up.", "2. Bend e1."], gap_days=3)
+    assert n.last is not None and n.last.outcomes == ("vague", "vague")
+    n.attempt(2, instructions=["1. Hello > raise the arm."], gap_days=3)
+    assert set(n.last.outcomes) == {"skip"}  # a label without memory gives nothing to do
+
+
+def test_same_seed_same_attempt_other_seed_or_person_differs(played):
+    traj, _, _ = played
+
+    def run(pid, seed):
+        n = SimulatedNovice(pid, 3, seed, start_pose=traj.positions[0])
+        _watch_whole(n, traj, 2)
+        return n.attempt(1)
+
+    a, b, c, d = run("P1", 5), run("P1", 5), run("P1", 6), run("P2", 5)
     assert a.allclose(b)
-    assert not (a.positions.shape == c.positions.shape and np.allclose(a.positions, c.positions))
-    assert not (a.positions.shape == d.positions.shape and np.allclose(a.positions, d.positions))
+    for other in (c, d):
+        assert not (a.positions.shape == other.positions.shape and a.allclose(other))
 
 
-def test_attempt_is_a_100hz_trajectory_from_the_gold_start_within_limits(script):
-    n = SimulatedNovice("P1", "semantic", 2, 0, script=script)
-    t = n.attempt(1, 0)
+def test_attempt_is_a_100hz_trajectory_from_the_start_pose_within_limits(played):
+    traj, _, _ = played
+    n = SimulatedNovice("P1", 2, 0, start_pose=traj.positions[0])
+    _watch_whole(n, traj)
+    t = n.attempt(1)
     assert t.joint_names[0] == "left_s0" and t.n_joints == 7
     assert np.allclose(np.diff(t.times), 0.01)
-    assert np.allclose(t.positions[0], script.start)
+    assert np.allclose(t.positions[0], traj.positions[0])
     assert np.all(t.positions >= LOWER - 1e-12) and np.all(t.positions <= UPPER + 1e-12)
-    assert n.last is not None and len(n.last.outcomes) == len(script.inputs)
-    assert n.views.min() == 1  # the first attempt implies the demonstration was watched
+    # nothing watched: nothing recalled, the attempt is a still hold
+    blank = SimulatedNovice("P0", 3, 0, start_pose=traj.positions[0]).attempt(1)
+    assert np.ptp(blank.positions, axis=0).max() == 0.0
 
 
-def test_semantic_novices_ask_for_fewer_replays(script):
-    sem = [_taught(f"S{i}", "semantic", 3, 1, script).replays for i in range(12)]
-    ctl = [_taught(f"C{i}", "control", 3, 1, script).replays for i in range(12)]
-    assert np.mean(sem) < 0.8 * np.mean(ctl)
-    assert all(r > 0 for r in sem + ctl)
-
-
-def test_control_novices_skip_more_and_choose_wrong_more_at_retention(script):
-    counts = {}
-    for cond in ("semantic", "control"):
-        skips = wrong = 0
-        for i in range(15):
-            n = _taught(f"{cond}{i}", cond, 3, 2, script)
-            n.attempt_script(2, 0, 4.0)
-            skips += len(n.last.skipped)
-            wrong += len(n.last.wrong)
-        counts[cond] = (skips, wrong)
-    assert counts["control"][0] > 1.5 * counts["semantic"][0]
-    assert counts["control"][1] > counts["semantic"][1]
-
-
-def test_recall_decays_with_the_gap_and_slower_with_labels(script):
-    sem = _taught("X", "semantic", 3, 0, script)
-    ctl = _taught("X", "control", 3, 0, script)
-    ctl.recall[:] = sem.recall  # same day-1 memory, to isolate forgetting
-    for n in (sem, ctl):
-        short, long = n.recall_probability(2, 2.0), n.recall_probability(2, 10.0)
-        assert np.all(long < short) and np.all(short < n.recall_probability(1))
-    assert np.all(sem.recall_probability(2, 5.0) > ctl.recall_probability(2, 5.0))
-
-
-def test_motor_error_shrinks_with_practice_and_proficiency(script):
-    n_low = SimulatedNovice("A", "control", 1, 0, script=script)
-    n_high = SimulatedNovice("A", "control", 5, 0, script=script)
-    assert n_high._sigma(1, 0, 0) < n_low._sigma(1, 0, 0)
-    assert n_low._sigma(1, 3, 0) < n_low._sigma(1, 0, 0)
-
-    def mean_scale(nov):
-        nov.recall[:] = 1.0  # remembers everything: only motor error is left
-        nov.views[:] = 1
-        scales = []
-        for rnd in range(20):
-            s = nov.attempt_script(1, 0, gap_days=rnd)  # gap_days only varies the draw here
-            ins = [st for st in s.steps if isinstance(st, ControlInput)]
-            scales += [
-                abs(a.duration / g.duration - 1) for a, g in zip(ins, script.inputs, strict=True)
-            ]
-        return np.mean(scales)
-
-    expert = mean_scale(SimulatedNovice("B", "semantic", 5, 0, script=script))
-    beginner = mean_scale(SimulatedNovice("B", "semantic", 1, 0, script=script))
-    assert expert < 0.8 * beginner
-
-
-def test_proficiency_draws_mirror_the_paper():
+def test_proficiency_is_drawn_from_one_population_unless_mirroring_the_paper():
     rng = np.random.default_rng(0)
-    for cond, mean in PAPER_PROFICIENCY.items():
-        v = [draw_proficiency(cond, rng) for _ in range(4000)]
-        assert set(v) <= {1, 2, 3, 4, 5}
-        assert np.mean(v) == pytest.approx(mean, abs=0.05)
-    flat = [draw_proficiency("semantic", rng, mirror_paper=False) for _ in range(4000)]
-    assert np.mean(flat) == pytest.approx(2.80, abs=0.05)
-
-
-def test_protocol_and_small_cohort_give_tidy_rows(script):
-    gold, subs = gold_subtasks(script)
-    out = run_protocol(
-        SimulatedNovice("S1", "semantic", 3, 0, script=script),
-        gold,
-        subs,
-        practice_rounds=2,
-        gap_days=3.0,
-    )
-    day1, ret = out["rows"]
-    assert day1["session"] == "day1" and ret["session"] == "retention"
-    assert ret["retention_gap_days"] == 3.0 and np.isnan(day1["retention_gap_days"])
-    assert set(COLUMNS) <= set(day1)
-    assert "rmse_dtw__circle down" in day1
-    assert 0 < day1["rmse_dtw"] < 1.0 and 0 < ret["rmse_time"] < 1.0
-    rows = simulate_cohort(script, n_semantic=2, n_control=2, seed=1, practice_rounds=1)
-    assert [r["participant"] for r in rows] == [
-        "S01",
-        "S01",
-        "S02",
-        "S02",
-        "C01",
-        "C01",
-        "C02",
-        "C02",
-    ]
-    assert rows == simulate_cohort(script, n_semantic=2, n_control=2, seed=1, practice_rounds=1)
-
-
-def test_bad_arguments(script):
-    with pytest.raises(ValueError, match="condition"):
-        SimulatedNovice("x", "labels", 3, script=script)
-    with pytest.raises(ValueError, match="Likert"):
-        SimulatedNovice("x", "control", 6, script=script)
-    with pytest.raises(IndexError):
-        SimulatedNovice("x", "control", 3, script=script).wants_replay(99)
+    pooled = [draw_proficiency(g, rng) for g in ("semantic", "control") for _ in range(400)]
+    assert np.mean(pooled) == pytest.approx(novices.POOLED_PROFICIENCY, abs=0.1)
+    rng = np.random.default_rng(1)
+    sem = np.mean([draw_proficiency("semantic", rng, mirror_paper=True) for _ in range(600)])
+    ctl = np.mean([draw_proficiency("control", rng, mirror_paper=True) for _ in range(600)])
+    assert sem == pytest.approx(2.51, abs=0.1) and ctl == pytest.approx(3.13, abs=0.1)

@@ -11,7 +11,7 @@ from baxter_tutor.common.errors import SessionError
 from baxter_tutor.dialogue.effects import Ask, Play, RequestDemonstration, Say
 from baxter_tutor.session import Journal
 from baxter_tutor.session.novice import NoviceSession
-from baxter_tutor.study.novices import SimulatedNovice
+from baxter_tutor.study.novices import SimulatedNovice, read_joint_words
 from baxter_tutor.study.teaching import EXPERT_NAME, make_expert_session
 from baxter_tutor.tutoring.machine import TutoringError, gold_to_teaching, parse_proficiency
 
@@ -33,11 +33,24 @@ def root(tmp_path_factory):
     return r
 
 
+class Attempts:
+    """Attempts of a simulated novice who watched the gold standard (any attempt will do)."""
+
+    def __init__(self) -> None:
+        from baxter_tutor.data import gold_trajectory
+
+        gold = gold_trajectory()
+        self.n = SimulatedNovice("X", 3, 0, start_pose=gold.positions[0])
+        for _ in range(3):
+            self.n.watch(gold, "whole")
+
+    def attempt(self, day: int = 1, gap_days: float = 0.0):
+        return self.n.attempt(day, gap_days=gap_days)
+
+
 @pytest.fixture(scope="module")
 def novice():
-    n = SimulatedNovice("X", "semantic", 3, 0)
-    n.watch_demonstration()
-    return n
+    return Attempts()
 
 
 def _says(effects):
@@ -55,7 +68,13 @@ def test_proficiency_parsing():
 def test_semantic_day1_replays_feedback_and_scores(root, novice):
     clock = Clock()
     s = NoviceSession.create(
-        "sem", expert=EXPERT_NAME, participant="P1", condition="semantic", root=root, clock=clock
+        "sem",
+        expert=EXPERT_NAME,
+        participant="P1",
+        condition="semantic",
+        root=root,
+        clock=clock,
+        strategies=("practice-feedback",),
     )
     try:
         opening = s.start()
@@ -81,7 +100,7 @@ def test_semantic_day1_replays_feedback_and_scores(root, novice):
         # practice -> feedback naming a taught subtask and a joint, offering its replay
         req = s.feed_answer("practice")
         assert isinstance(req[-1], RequestDemonstration)
-        fb = _says(s.feed_demonstration(novice.attempt(1, 0)))
+        fb = _says(s.feed_demonstration(novice.attempt(1)))
         assert len(fb) == 1 and fb[0].startswith("In '")
         att = s.tutoring.practice_attempts[-1]
         offered = s.tutoring.offered_replay
@@ -94,7 +113,7 @@ def test_semantic_day1_replays_feedback_and_scores(root, novice):
         n_before = s.total_replays
         s.feed_answer("perform")
         clock.t = T0 + timedelta(minutes=30)
-        done = s.feed_demonstration(novice.attempt(1, 3))
+        done = s.feed_demonstration(novice.attempt(1))
         assert s.finished and done[-1].kind == "finished"
         assert s.performed_at == "2025-03-03T09:30:00.000000Z"
         scores = json.loads((s.folder.path / "scores.json").read_text())
@@ -113,26 +132,67 @@ def test_semantic_day1_replays_feedback_and_scores(root, novice):
         assert again_s.tutoring.performance.score.rmse_dtw == pytest.approx(perf["rmse_dtw"], abs=0)
 
 
-def test_control_condition_never_shows_labels(root, novice):
+def test_practice_without_the_feedback_strategy_says_nothing_about_the_attempt(root, novice):
     with NoviceSession.create(
-        "ctl", expert=EXPERT_NAME, participant="P2", condition="control", proficiency=2, root=root
+        "nofb", expert=EXPERT_NAME, participant="P9", condition="semantic", proficiency=3, root=root
+    ) as s:
+        s.start()
+        s.feed_answer("practice")
+        effects = s.feed_demonstration(novice.attempt(1))
+        assert _says(effects) == ["Thank you. You can practise again, watch the task again, "
+                                  "or perform when you are ready."]  # fmt: skip
+        assert not any(e.kind == "note" for e in effects)  # no score shown either
+        att = s.tutoring.practice_attempts[-1]
+        assert att.feedback is None and att.score.rmse_dtw > 0  # scored, stored, not said
+        assert s.tutoring.offered_replay is None
+
+
+def test_control_condition_shows_the_whole_motion_without_labels_or_subtasks(root, novice):
+    """The paper's control group: the whole demonstration as often as wished, no subtasks,
+    no labels, no joint captions on day 1; at retention, the joints to move."""
+    with NoviceSession.create(
+        "ctl",
+        expert=EXPERT_NAME,
+        participant="P2",
+        condition="control",
+        proficiency=2,
+        root=root,
+        strategies=("practice-feedback",),
     ) as s:
         opening = s.start()
         labels = [st.label for st in s.subtasks]
-        text = " ".join(_says(opening))
+        plays = [e for e in opening if isinstance(e, Play)]
+        assert len(plays) == 1 and plays[0].segment_index is None and plays[0].label is None
+        assert plays[0].trajectory.duration == pytest.approx(s.whole.duration)
+        text = " ".join(_says(opening)) + " ".join(
+            e.question for e in opening if isinstance(e, Ask)
+        )
         assert all(lab not in text for lab in labels)
-        assert "Move s1" in text or "Move s0" in text
-        assert all(e.label is None for e in opening if isinstance(e, Play))
-        refused = s.feed_answer(f"replay {labels[0]}")
-        assert "by its number" in refused[-1].question and s.total_replays == 0
+        assert "ubtask" not in text and not read_joint_words(text)  # no joint captions
+        refused = s.feed_answer("replay 2")
+        assert "as a whole" in refused[-1].question and s.total_replays == 0
+        again = s.feed_answer("replay")
+        assert [e.segment_index for e in again if isinstance(e, Play)] == [None]
+        assert s.total_replays == 1
         s.feed_answer("practice")
-        fb = _says(s.feed_demonstration(novice.attempt(1, 0)))[0]
-        assert fb.startswith("In subtask ") and all(lab not in fb for lab in labels)
+        fb = _says(s.feed_demonstration(novice.attempt(1)))[0]
+        assert fb.startswith("About ") and "s into the task" in fb
+        assert "ubtask" not in fb and all(lab not in fb for lab in labels)
+        help_text = _says(s.feed_answer("help"))[0]
+        assert "ubtask" not in help_text
         s.feed_answer("perform")
-        s.feed_demonstration(novice.attempt(1, 1))
+        s.feed_demonstration(novice.attempt(1))
         assert s.finished
         with pytest.raises(TutoringError):
             s.feed_answer("late")
+    clock = Clock(T0 + timedelta(days=3))
+    with NoviceSession.create_retention("P2", root=root, clock=clock) as r:
+        lines = _says(r.start())
+        assert "Here are the joints to move, in order:" in " ".join(lines)
+        moves = [ln for ln in lines if ln[0].isdigit()]
+        assert len(moves) == len(labels)
+        assert all(read_joint_words(m) or "Hold" in m for m in moves)
+        assert all(lab not in " ".join(lines) for lab in labels)
 
 
 def test_kill_between_inputs_resumes_at_the_pending_question(root, novice):
@@ -148,7 +208,7 @@ def test_kill_between_inputs_resumes_at_the_pending_question(root, novice):
         assert r.pending.question_id == qid and r.state == "awaiting_demonstration"
         assert isinstance(r.start()[-1], RequestDemonstration)
         assert r.total_replays == 1
-        r.feed_demonstration(novice.attempt(1, 0))
+        r.feed_demonstration(novice.attempt(1))
     recs = Journal.read(s.folder.journal_path).records
     assert [r["type"] for r in recs] == ["answer", "answer", "demonstration"]
     assert all("clock" in r for r in recs)
@@ -166,7 +226,7 @@ def test_retention_gap_recorded_and_warned(root, novice):
         clock=clock,
     ) as s:
         s.start()
-        s.perform(novice.attempt(1, 0))
+        s.perform(novice.attempt(1))
     with NoviceSession.create(
         "ret-x", expert=EXPERT_NAME, participant="P5", condition="control", root=root
     ) as unfinished:
@@ -184,7 +244,7 @@ def test_retention_gap_recorded_and_warned(root, novice):
         assert not any(isinstance(e, Play) for e in opening)
         assert any(r.subtasks[0].label in t for t in texts)
         assert "no demonstration" in r.feed_answer("replay 1")[-1].question
-        r.feed_demonstration(novice.attempt(2, 0, 1.5))
+        r.feed_demonstration(novice.attempt(2, 1.5))
         assert r.finished
         sc = json.loads((r.folder.path / "scores.json").read_text())
         assert sc["retention_gap_days"] == pytest.approx(1.5) and sc["proficiency"] == 5
@@ -205,7 +265,7 @@ def test_retention_after_the_minimum_gap_does_not_warn(root, novice, monkeypatch
         clock=clock,
     ) as s:
         s.start()
-        s.perform(novice.attempt(1, 0))
+        s.perform(novice.attempt(1))
     clock.t = T0 + timedelta(days=2, minutes=1)
     with NoviceSession.create_retention("P6", root=root, clock=clock) as r:
         assert r.warnings == []

@@ -1,4 +1,10 @@
-"""Novice sessions driven by transcripts (in process and as the real ``baxter-tutor`` command)."""
+"""Novice sessions driven by transcripts (in process and as the real ``baxter-tutor`` command).
+
+The goldens ``tests/golden/novice_control_day1`` and ``novice_control_retention`` (``.in``
+the transcript, ``.out`` the stdout) pin what a control novice is shown: the whole motion,
+no label, no subtask. ``BAXTER_TUTOR_REGEN_GOLDEN=1`` rewrites the ``.out`` files and fails
+the test (check the diff, then run again without it).
+"""
 
 from __future__ import annotations
 
@@ -13,24 +19,29 @@ from pathlib import Path
 import pytest
 
 from baxter_tutor.common.errors import TranscriptError
+from baxter_tutor.data import gold_trajectory
 from baxter_tutor.robot import voice as voice_mod
 from baxter_tutor.robot.sdk_csv import sdk_csv_text
-from baxter_tutor.study.novices import SimulatedNovice
+from baxter_tutor.study.novices import SimulatedNovice, read_joint_words
 from baxter_tutor.study.teaching import EXPERT_NAME, make_expert_session
 from baxter_tutor.transcript.novice import NoviceTranscriptRunner, run_novice
 from baxter_tutor.tutoring.clock import parse_time
 
 CLI = str(Path(sys.executable).with_name("baxter-tutor"))
+GOLDEN = Path(__file__).resolve().parent / "golden"
+REGEN = os.environ.get("BAXTER_TUTOR_REGEN_GOLDEN") == "1"
 
 
 @pytest.fixture(scope="module")
 def world(tmp_path_factory):
     root = tmp_path_factory.mktemp("novtr")
     make_expert_session(root)
-    n = SimulatedNovice("T", "control", 3, 1)
-    n.watch_demonstration()
-    for k, (day, rnd, gap) in enumerate(((1, 0, 0.0), (1, 1, 0.0), (2, 0, 3.0))):
-        (root / f"att{k}.csv").write_text(sdk_csv_text(n.attempt(day, rnd, gap)))
+    gold = gold_trajectory()
+    n = SimulatedNovice("T", 3, 1, start_pose=gold.positions[0])
+    for _ in range(3):
+        n.watch(gold, "whole")
+    for k, (day, gap) in enumerate(((1, 0.0), (1, 0.0), (2, 3.0))):
+        (root / f"att{k}.csv").write_text(sdk_csv_text(n.attempt(day, gap_days=gap)))
     return root
 
 
@@ -75,31 +86,38 @@ demo att1.csv
 @pytest.mark.parametrize("condition", ["semantic", "control"])
 def test_day1_and_retention_through_transcripts(world, condition):
     pid = f"{condition[:3]}1"
+    semantic = condition == "semantic"
     code, out, err = _run(
         world,
-        DAY1.format(label="salute outward" if condition == "semantic" else "3"),
+        DAY1.format(label="salute outward" if semantic else "3"),
         expert=EXPERT_NAME,
         participant=pid,
         condition=condition,
+        strategies=("practice-feedback",),
     )
     assert code == 0, err
     lines = out.splitlines()
     assert lines and all(ln.startswith("Baxter") for ln in lines)
     assert lines.count("Baxter: Please answer with one whole number from 1 to 5.") == 1
-    assert sum("(plays subtask" in ln for ln in lines) >= 8 + 4
-    feedback = [ln for ln in lines if ln.startswith("Baxter: In ")]
-    assert len(feedback) == 2  # one sentence after each practice attempt
-    if condition == "semantic":
+    feedback = [ln for ln in lines if ln.startswith(("Baxter: In ", "Baxter: About "))]
+    assert len(feedback) == 2  # one sentence after each practice attempt (the strategy is on)
+    scores = json.loads((world / f"novice-{pid}" / "scores.json").read_text())
+    if semantic:
+        assert sum("(plays subtask" in ln for ln in lines) >= 8 + 4
         assert any(
             re.fullmatch(r"Baxter: Subtask 3 of \d+, again: Hello > salute outward\.", ln)
             for ln in lines
         )
         assert feedback[0].startswith("Baxter: In '")
+        assert scores["replays"] == 4 and scores["shown"] == "subtasks"
     else:
-        assert not any("salute" in ln or "Hello >" in ln for ln in lines)
-        assert feedback[0].startswith("Baxter: In subtask ")
-    scores = json.loads((world / f"novice-{pid}" / "scores.json").read_text())
-    assert scores["replays"] == 4 and scores["proficiency"] == 3
+        # the whole motion, as often as asked; "replay 2" and "replay 3" are refused
+        assert sum("(plays the whole task" in ln for ln in lines) == 3
+        assert not any("(plays subtask" in ln or "ubtask" in ln for ln in lines)
+        assert not any("salute" in ln or "Hello >" in ln or read_joint_words(ln) for ln in lines)
+        assert feedback[0].startswith("Baxter: About ")
+        assert scores["replays"] == 2 and scores["shown"] == "whole task"
+    assert scores["proficiency"] == 3 and scores["strategies"] == ["practice-feedback"]
     assert "--retention" in err
     # retention two days later: instructions, one performance, no warning
     code, out, err = _run(
@@ -108,17 +126,49 @@ def test_day1_and_retention_through_transcripts(world, condition):
     assert code == 0, err
     assert "warning" not in err
     lines = out.splitlines()
-    assert "today there is no demonstration" in lines[-5].lower() or any(
-        "no demonstration" in ln for ln in lines
-    )
-    assert not any("(plays subtask" in ln for ln in lines)
-    if condition == "semantic":
+    assert any("no demonstration" in ln for ln in lines)
+    assert not any("(plays" in ln for ln in lines)
+    if semantic:
         assert "Baxter: 3. Hello > salute outward." in lines
     else:
         assert any(ln.startswith("Baxter: 1. Move ") for ln in lines)
+        assert not any("salute" in ln for ln in lines)
     ret = json.loads((world / f"novice-{pid}-retention" / "scores.json").read_text())
     assert ret["retention_gap_days"] == pytest.approx(3 + 1 / 24)
-    assert ret["replays"] == 4  # the day-1 count is carried
+    assert ret["replays"] == scores["replays"]  # the day-1 count is carried
+
+
+def _golden(name: str, actual: str, rewritten: list[str]) -> None:
+    """Compare with the golden, or (REGEN) rewrite it; the caller fails after rewriting."""
+    path = GOLDEN / f"{name}.out"
+    if REGEN:
+        path.write_text(actual, encoding="utf-8")
+        rewritten.append(str(path))
+        return
+    assert actual == path.read_text(encoding="utf-8"), f"stdout differs from {path}"
+
+
+def test_control_novice_golden_shows_no_label_and_no_subtask(world):
+    """The golden transcript of a control novice: day 1 and the retention test."""
+    from baxter_tutor.session.novice import load_expert_task
+
+    labels = [s.label for s in load_expert_task(EXPERT_NAME, world).subtasks]
+    rewritten: list[str] = []
+    day1 = (GOLDEN / "novice_control_day1.in").read_text()
+    code, out, err = _run(
+        world, day1, expert=EXPERT_NAME, participant="G1", condition="control", proficiency=3
+    )
+    assert code == 0, err
+    _golden("novice_control_day1", out, rewritten)
+    assert not any(lab in out for lab in labels)
+    assert "ubtask" not in out and " > " not in out and not read_joint_words(out)
+    ret = (GOLDEN / "novice_control_retention.in").read_text()
+    code, out, err = _run(world, ret, at="2025-03-06T09:00:00Z", retention="G1")
+    assert code == 0, err
+    _golden("novice_control_retention", out, rewritten)
+    assert not any(lab in out for lab in labels) and "ubtask" not in out
+    if rewritten:
+        pytest.fail(f"rewrote {', '.join(rewritten)}: check the diff, then run without REGEN")
 
 
 def test_end_of_input_bad_line_and_resume(world):
@@ -280,7 +330,7 @@ def test_a_colliding_script_attempt_is_kept_up_to_the_last_safe_pose(world):
     t = float(stopped.fullmatch(lines[k]).group(1))
     assert 0.0 < t < 1.0
     assert lines[k - 1] == "Baxter (ready to record your attempt, from the start pose)"
-    assert lines[k + 1].startswith("Baxter (note): practice 1: ")
+    assert lines[k + 1].startswith("Baxter: Thank you.")  # no feedback: not the paper's
     assert "t.in, line 3: left hand would touch the torso" in err and "--strict-collisions" in err
     folder = world / "novice-col1"
     recs = [json.loads(x) for x in (folder / "journal.jsonl").read_text().splitlines()]

@@ -142,7 +142,7 @@ def test_good_segment_gets_its_label(gold_script, gold, corrupted):
 
 def test_bad_segment_gets_no_and_a_precise_demonstration(gold_script, gold, corrupted):
     _, traj, segs, _, bad, _ = corrupted
-    oracle = OracleExpert(gold_script, gold, learned=traj)
+    oracle = OracleExpert(gold_script, gold, learned=traj, skill=None)
     decision = oracle.plan(traj, segs)[bad]
     assert decision.verdict == "redo" and decision.inputs == (4,)
     assert decision.error > oracle.tolerance
@@ -190,7 +190,7 @@ def test_two_inputs_run_together_are_redone_as_one(gold_script, gold):
         Segment(s.index, s.start, s.end, s.classes, s.joint_names, s.displacement, s.description)
         for s in segs[2:]
     ]
-    oracle = OracleExpert(gold_script, gold, learned=traj)
+    oracle = OracleExpert(gold_script, gold, learned=traj, skill=None)
     decision = oracle.plan(traj, segs)[0]
     assert decision.verdict == "redo" and decision.inputs == (0, 1)
     lines = oracle.demonstration_lines(decision)
@@ -203,7 +203,7 @@ def test_two_inputs_run_together_are_redone_as_one(gold_script, gold):
 
 def test_full_dialogue_keeps_all_nine_labels_under_their_parts(gold_script, gold, corrupted):
     _, traj, segs, nudge, bad, _ = corrupted
-    oracle = OracleExpert(gold_script, gold, learned=traj)
+    oracle = OracleExpert(gold_script, gold, learned=traj, skill=None)  # an exact expert
     d = oracle.run_dialogue(traj, segs)
     assert d.finished
     h = d.hierarchy
@@ -225,7 +225,7 @@ def test_transcript_replays_to_the_same_hierarchy(gold_script, gold, corrupted):
     """The transcript is a complete, deterministic answer sheet: fed line by line into a
     fresh dialogue (inline scripts started from the requested pose) it gives the same tree."""
     _, traj, segs, _, _, _ = corrupted
-    oracle = OracleExpert(gold_script, gold, learned=traj)
+    oracle = OracleExpert(gold_script, gold, learned=traj, skill=None)
     lines = oracle.transcript_for(traj, segs, comments=True)
     assert any(ln.startswith("# segment") for ln in lines)
     assert "no" in lines and "unimportant" in lines and "script" in lines
@@ -276,3 +276,43 @@ def test_combined_labels_fit_and_split_back():
     assert short == "circle: across to the middle + down + out to the side"
     assert len(short) <= 60 and label_components(short) == circles
     assert label_components("circle: up") == ["circle: up"]
+
+
+def test_redemonstrations_are_made_at_the_experts_own_skill(gold_script, gold):
+    """Never a copy of the gold: the expert means the gold input, aimed from the requested
+    pose, and pushes it through the single-subtask error model; the clumsier the expert, the
+    further off. Deterministic per seed."""
+    from baxter_tutor.study.experts import REDEMONSTRATION
+
+    traj, segs = _learned(gold_script)
+    exact = OracleExpert(gold_script, gold, learned=traj, skill=None)
+    decision = exact.plan(traj, segs)[segs[4].index]
+    pose = gold.at(gold_script_span(gold_script, 4)[0]) + 0.05
+    meant = exact.demonstration_lines(decision, pose)
+
+    def errors(skill):
+        out = []
+        for seed in range(12):
+            o = OracleExpert(gold_script, gold, learned=traj, skill=skill, seed=seed)
+            lines = o.demonstration_lines(decision, pose)
+            assert lines[0] == "script" and lines[-1] == "end"
+            demo = o.demonstration_trajectory(lines, pose)
+            np.testing.assert_allclose(demo.positions[0], np.clip(pose, -9, 9), atol=1e-9)
+            target = exact.demonstration_trajectory(meant, pose).positions[-1]
+            out.append(float(np.abs(demo.positions[-1] - target).max()))
+            assert o.demonstration_lines(decision, pose) == lines  # deterministic
+        return np.array(out)
+
+    good, clumsy = errors(0.95), errors(0.3)
+    assert good.max() > 1e-4  # not the meant script
+    assert clumsy.mean() > 1.5 * good.mean()
+    lines = OracleExpert(gold_script, gold, learned=traj, skill=0.5, seed=3).demonstration_lines(
+        decision, pose
+    )
+    assert lines != meant
+    assert REDEMONSTRATION.at("skip", 0.0) == 0.0  # a re-demonstration never leaves it out
+
+
+def gold_script_span(script, k):
+    _, spans = run_control_script(script)
+    return spans[k].start, spans[k].end

@@ -12,6 +12,7 @@ from click.testing import CliRunner
 from scipy import stats
 
 from baxter_tutor.cli import main
+from baxter_tutor.session.novice import load_expert_task
 from baxter_tutor.study.novices import SimulatedNovice
 from baxter_tutor.study.report import FIGURES, build_report
 from baxter_tutor.study.stats import COLUMNS, read_tidy_csv
@@ -29,10 +30,11 @@ def folder(tmp_path_factory):
     make_expert_session(root)
     people = [("semantic", "S1", 2), ("semantic", "S2", 3), ("semantic", "S3", 4)]
     people += [("control", "C1", 2), ("control", "C2", 4), ("control", "C3", 5)]
+    start = load_expert_task("expert-default", root).reference.positions[0]
     for i, (cond, pid, prof) in enumerate(people):
-        nov = SimulatedNovice(pid, cond, prof, 3)
+        nov = SimulatedNovice(pid, prof, 3, start_pose=start)
         simulate_participant(
-            root, nov, _Clock(STUDY_START), practice_rounds=1, gap_days=2.0 + i / 4
+            root, nov, cond, _Clock(STUDY_START), practice_rounds=1, gap_days=2.0 + i / 4
         )
     # a folder that is not a session, and a novice session whose journal was damaged
     (root / "broken").mkdir()
@@ -82,6 +84,9 @@ def test_report_table_groups_and_welch_recomputed(folder, tmp_path):
     for name in FIGURES.values():
         png = out / name
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
+    # the day-1 watching time per group is in the report (control watched whole replays)
+    watched = doc["watched_seconds"]["summary"]
+    assert watched["control"]["mean"] > watched["semantic"]["mean"] > 0
 
 
 def test_report_command_json_and_tables(folder):

@@ -10,10 +10,15 @@ import pytest
 from baxter_tutor.learning.metrics import dtw_rmse
 from baxter_tutor.robot.control_script import parse_control_script, run_control_script
 from baxter_tutor.robot.trajectory import Trajectory
-from baxter_tutor.tutoring.scoring import (
-    Subtask,
+from baxter_tutor.tutoring.phrases import (
     direction_words,
     feedback,
+    feedback_numbered,
+    feedback_timed,
+)
+from baxter_tutor.tutoring.scoring import (
+    Subtask,
+    place_subtasks,
     score_attempt,
     subtask_keys,
     subtasks_from_spans,
@@ -141,7 +146,13 @@ def test_json_ready_and_unique_keys(gold):
     s = score_attempt(_offset(traj, subs[1], 1, 0.2), traj, subs)
     data = json.loads(json.dumps(s.to_json()))
     assert data["subtasks"][1]["label"] == "bend to the temple"
-    assert data["replay"] == 1 and "too low" in data["feedback"]
+    assert data["replay"] == 1 and "too low" in feedback(s)
+    # the other wordings of the same score: by number (no label), by time (no subtask)
+    assert feedback_numbered(s, 2).startswith("In subtask 2, ") and "bend" not in feedback_numbered(
+        s, 2
+    )
+    timed = feedback_timed(s)
+    assert timed.startswith(f"About {subs[1].start:.1f} s into the task") and "ubtask" not in timed
     keys = subtask_keys(
         [Subtask("circle", "P", 0, 1), Subtask("x", "P", 1, 2), Subtask("circle", "P", 2, 3)]
     )
@@ -157,3 +168,16 @@ def test_bad_subtask_and_disjoint_joints_raise(gold):
     )
     with pytest.raises(ValueError, match="share no joint"):
         score_attempt(other, traj, [])
+
+
+def test_taught_pieces_are_placed_on_a_reference_without_labels(gold):
+    """A reference with no labelled inputs (a recorded gold, the semantic motion): the
+    pieces, chained and DTW-aligned to it, land on the right spans."""
+    traj, subs = gold
+    pieces = [traj.slice(s.start, s.end).relative() for s in subs]
+    placed = place_subtasks(pieces, [(s.label, s.part) for s in subs], traj)
+    assert [p.label for p in placed] == [s.label for s in subs]
+    assert placed[0].start == traj.start and placed[-1].end == traj.end
+    for p, s in zip(placed[1:], subs[1:], strict=True):
+        assert p.start == pytest.approx(s.start, abs=0.35)
+    assert all(a.end <= b.start + 1e-9 for a, b in zip(placed, placed[1:], strict=False))

@@ -180,7 +180,7 @@ def test_plots_are_small_pngs(tmp_path):
     for sess in ("day1", "retention"):
         p = plot_day(rows, sess, tmp_path / f"{sess}.png")
         img = Image.open(p)
-        assert img.format == "PNG" and img.size == (500, 400)
+        assert img.format == "PNG" and img.size == (550, 440)
         assert p.stat().st_size < 100_000
         # not a blank canvas
         arr = np.asarray(img.convert("L"))
@@ -199,3 +199,38 @@ def test_plots_module_imports_no_matplotlib():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_figures_draw_each_point_once_keep_titles_inside_and_a_sensible_span():
+    """Issue 14 item 9: no flier drawn besides its dot; the title fits the figure; with one
+    or two nearly equal values the y axis still spans MIN_SPAN."""
+    from baxter_tutor.study import plots
+
+    plt = plots._pyplot()
+    values = [0.10, 0.11, 0.12, 0.13, 0.9]  # 0.9 is an outlier
+    fig = plots.box_figure(
+        [values, [0.2, 0.21]],
+        ["a", "b"],
+        "Robot learning: DBA only vs semantic\np = 0.123, paired t-test, n = 9",
+        "RMSE (rad)",
+        caption=plots.SIM_CAPTION,
+    )
+    try:
+        ax = fig.axes[0]
+        flier_points = [
+            y for line in ax.lines if line.get_marker() not in ("None", "", None)
+            for y in np.atleast_1d(line.get_ydata())
+        ]  # fmt: skip
+        assert 0.9 not in flier_points
+        dots = [y for c in ax.collections for y in c.get_offsets()[:, 1]]
+        assert dots.count(0.9) == 1
+        fig.canvas.draw()
+        box = ax.title.get_window_extent()
+        width, height = fig.canvas.get_width_height()
+        assert box.x0 >= 0 and box.x1 <= width and box.y1 <= height
+    finally:
+        plt.close(fig)
+    lo, hi = plots.y_span([0.0301, 0.0316])  # two experts, 0.0015 rad apart
+    assert hi - lo >= plots.MIN_SPAN and lo <= 0.0301 and hi >= 0.0316
+    lo, hi = plots.y_span([0.05, 0.45, 1.2])  # near zero: the axis starts at 0
+    assert lo == 0.0 and hi > 1.2

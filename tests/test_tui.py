@@ -432,13 +432,22 @@ def read_journal(folder: Path) -> list[dict]:
 @pytest.mark.slow
 @sync
 async def test_novice_day1_in_the_app_replays_practice_feedback_performance_and_resume(
-    sessions,
+    sessions, monkeypatch
 ):
     """A semantic day-1 session on the finished expert session: the opening plays every
     subtask with its label highlighted, replays are journalled and counted, the session is
     resumed from the home table, a keyboard practice attempt gets the feedback sentence (and
     its subtask replays with f), and the final performance is saved with its scores."""
     clock = lambda: T0  # noqa: E731
+    # Practice feedback is a teaching strategy, off by default (the paper gave none): on here.
+    from baxter_tutor.session.novice import NoviceSession
+
+    create = NoviceSession.create.__func__  # type: ignore[attr-defined]
+    monkeypatch.setattr(
+        NoviceSession,
+        "create",
+        classmethod(lambda cls, *a, **k: create(cls, *a, **k, strategies=("practice-feedback",))),
+    )
     app = make_app(sessions, clock=clock)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()

@@ -7,6 +7,7 @@ experiment adds ``experiment teaching`` to the same group.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -40,7 +41,8 @@ def _cohort(seed: int | None, n_experts: int):
     "--out",
     "out_dir",
     type=click.Path(path_type=Path, file_okay=False),
-    help="Write results.json and learning-experiment.png into this folder.",
+    help="Write results.json and learning-experiment.png (with --sweep also sweep.json and "
+    "learning-sweep.png) into this folder.",
 )
 @click.option(
     "--seed",
@@ -54,24 +56,46 @@ def _cohort(seed: int | None, n_experts: int):
     type=click.IntRange(2, 100),
     default=9,
     show_default=True,
-    help="How many simulated experts (the paper had 9).",
+    help="How many simulated experts (the paper had 9); with --sweep, per cell.",
+)
+@click.option(
+    "--sweep",
+    is_flag=True,
+    help="Instead of the cohort: a grid of expert skill (0.3-0.9) and error rate (x0.5-x2) "
+    "with fresh experts per cell, where the dialogue helps and where not.",
+)
+@click.option(
+    "--workers", type=click.IntRange(1, 16), default=1, show_default=True, help="Sweep only."
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON on stdout.")
-def learning(out_dir: Path | None, seed: int | None, n_experts: int, as_json: bool) -> None:
-    """DBA-only vs semantic learning for each simulated expert (the paper's Figure 2).
+def learning(
+    out_dir: Path | None,
+    seed: int | None,
+    n_experts: int,
+    sweep: bool,
+    workers: int,
+    as_json: bool,
+) -> None:
+    """DBA alone, DBA + projection and the semantic dialogue for each simulated expert (the
+    paper's Figure 2).
 
-    Each expert's 4 demonstrations are averaged by DBA; the learned motion then goes through
-    the query dialogue answered by the simulated expert (the oracle). Both motions are scored
-    against the gold standard with both RMSE definitions, and compared by a paired t-test.
+    Each expert's demonstrations are averaged by DBA (the paper's DBA alone), projected onto
+    the action primitives, and the projected motion goes through the query dialogue answered
+    by the simulated expert at the expert's own skill (its re-demonstrations go through the
+    error model). The three motions are scored against the gold standard with both RMSE
+    definitions and compared by paired t-tests. Simulated experts cannot confirm the paper.
     """
     import json
 
     from rich.console import Console
     from rich.progress import Progress
 
+    err = Console(stderr=True)
+    if sweep:
+        _sweep(out_dir, seed, n_experts if n_experts != 9 else 6, workers, as_json, err)
+        return
     from baxter_tutor.study.learning_experiment import run_learning_experiment, write_results
 
-    err = Console(stderr=True)
     entries = _cohort(seed, n_experts)
     settings = {"cohort": "bundled" if seed is None else f"simulated, seed {seed}"}
     settings["n_experts"] = len(entries)
@@ -93,21 +117,89 @@ def learning(out_dir: Path | None, seed: int | None, n_experts: int, as_json: bo
         err.print(f"wrote {js} and {png}")
 
 
-def result_tables(result):  # noqa: ANN001, ANN201 - rich objects
-    """Rich tables: per-expert RMSE (both definitions) and the paired t-tests."""
+def _sweep(
+    out_dir: Path | None, seed: int | None, n_experts: int, workers: int, as_json: bool, err: Any
+) -> None:
+    import json
+
+    from rich.console import Console
+    from rich.progress import Progress
+
+    from baxter_tutor.study.learning_experiment import plot_sweep, run_sweep
+
+    with Progress(console=err, transient=True) as progress:
+        task = progress.add_task("sweep cells", total=None)
+        result = run_sweep(
+            seed=0 if seed is None else seed,
+            n_experts=n_experts,
+            workers=workers,
+            progress=lambda i, n: progress.update(task, completed=i, total=n),
+        )
+    if as_json:
+        click.echo(json.dumps(result, indent=2))
+    else:
+        Console().print(sweep_table(result))
+    if out_dir is not None:
+        from baxter_tutor.common.files import atomic_write_text
+
+        out_dir.mkdir(parents=True, exist_ok=True)
+        js = out_dir / "sweep.json"
+        atomic_write_text(js, json.dumps(result, indent=2) + "\n")
+        png = plot_sweep(result, out_dir / "learning-sweep.png")
+        err.print(f"wrote {js} and {png}")
+
+
+def sweep_table(result: dict[str, Any]) -> Any:
+    """The sweep as a Rich table: per cell the three motions' mean DTW-aligned RMSE."""
+    from rich.table import Table
+
+    from baxter_tutor.study.learning_experiment import p_text
+
+    n = result["settings"]["n_experts"]
+    t = Table(title=f"Learning sweep: mean DTW-aligned RMSE (rad), {n} simulated experts per cell")
+    for col in (
+        "skill",
+        "errors",
+        "DBA alone",
+        "DBA + proj.",
+        "semantic",
+        "sem. vs DBA",
+        "paired p",
+        "better",
+        "redo/expert",
+    ):
+        t.add_column(col, justify="right")
+    for c in result["cells"]:
+        m = c["mean"]
+        test = c["tests"]["dtw"]
+        change = c["semantic_vs_dba"]["dtw"]
+        t.add_row(
+            f"{c['skill']:g}",
+            f"x{c['error_scale']:g}",
+            f"{m['dba']['dtw']:.4f}",
+            f"{m['projected']['dtw']:.4f}",
+            f"[{'green' if change < 0 else 'red'}]{m['semantic']['dtw']:.4f}",
+            f"{change:+.0%}",
+            p_text(test["p"]),
+            f"{test['semantic_better']}/{test['n']}",
+            f"{c['redo_per_expert']:.1f}",
+        )
+    return t
+
+
+def result_tables(result: Any) -> list[Any]:
+    """Rich tables: per-expert RMSE (three motions, both definitions) and the paired tests."""
     from rich.table import Table
 
     from baxter_tutor.study.learning_experiment import METRICS, p_text
 
     per = Table(title="Learning experiment: RMSE against the gold standard (rad)")
-    per.add_column("expert")
-    per.add_column("skill", justify="right")
-    per.add_column("segs", justify="right")
-    per.add_column("lab/redo/unimp/skip", justify="center")
-    per.add_column("DBA time", justify="right")
-    per.add_column("sem. time", justify="right")
-    per.add_column("DBA DTW", justify="right")
-    per.add_column("sem. DTW", justify="right")
+    for col in ("expert", "skill", "segs", "lab/redo/unimp/skip"):
+        per.add_column(col, justify="right" if col != "expert" else "left")
+    for m in METRICS:
+        short = "time" if m == "time_normalised" else "DTW"
+        for name in ("DBA", "proj.", "sem."):
+            per.add_column(f"{name} {short}", justify="right")
     for e in result.experts:
         v = e.verdicts
         counts = f"{v['label']}/{v['redo']}/{v['unimportant']}/{e.skipped}"
@@ -115,21 +207,36 @@ def result_tables(result):  # noqa: ANN001, ANN201 - rich objects
         cells = [e.name, skill, str(e.n_segments), counts]
         for m in METRICS:
             better = e.semantic[m] < e.dba[m]
-            cells += [f"{e.dba[m]:.4f}", f"[{'green' if better else 'red'}]{e.semantic[m]:.4f}"]
+            cells += [
+                f"{e.dba[m]:.4f}",
+                f"{e.projected[m]:.4f}",
+                f"[{'green' if better else 'red'}]{e.semantic[m]:.4f}",
+            ]
         per.add_row(*cells)
-    per.caption = "time = time-normalised RMSE, DTW = DTW-aligned RMSE (docs/metrics.md)"
-    tests = Table(title="Paired t-test (scipy.stats.ttest_rel), DBA only vs semantic")
-    for col in ("measure", "mean DBA", "mean sem.", "diff.", "t", "p", "better"):
+    per.caption = (
+        "DBA = DBA alone (the paper's), proj. = DBA + projection onto the primitives, sem. = "
+        "the dialogue; time = time-normalised, DTW = DTW-aligned RMSE (docs/metrics.md). "
+        "Simulated experts."
+    )
+    tests = Table(title="Paired t-tests (scipy.stats.ttest_rel)")
+    for col in ("measure", "pair", "mean first", "mean second", "diff.", "t", "p", "2nd better"):
         tests.add_column(col, justify="right")
+    pairs = (
+        ("", "DBA alone / semantic"),
+        ("projected_vs_semantic/", "DBA + proj. / semantic"),
+        ("dba_vs_projected/", "DBA alone / DBA + proj."),
+    )
     for m in METRICS:
-        t = result.tests[m]
-        tests.add_row(
-            "time-normalised" if m == "time_normalised" else "DTW-aligned",
-            f"{t['mean_dba']:.4f}",
-            f"{t['mean_semantic']:.4f}",
-            f"{t['mean_difference']:+.4f}",
-            f"{t['t']:.2f}",
-            p_text(t["p"]),
-            f"{t['semantic_better']}/{t['n']}",
-        )
+        for prefix, label in pairs:
+            t = result.tests[f"{prefix}{m}"]
+            tests.add_row(
+                "time-normalised" if m == "time_normalised" else "DTW-aligned",
+                label,
+                f"{t['mean_dba']:.4f}",
+                f"{t['mean_semantic']:.4f}",
+                f"{t['mean_difference']:+.4f}",
+                f"{t['t']:.2f}",
+                p_text(t["p"]),
+                f"{t['semantic_better']}/{t['n']}",
+            )
     return [per, tests]

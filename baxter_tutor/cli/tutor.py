@@ -54,79 +54,92 @@ def _run_novice(script: Path | None, **kwargs: Any) -> int:
     )
 
 
-def _novice_options(f: Any) -> Any:
-    return apply_options(
-        f,
-        [
-            click.option(
-                "--from",
-                "expert",
-                default=None,
-                metavar="EXPERT_SESSION",
-                help="The finished expert session whose learned task is taught.",
-            ),
-            click.option("--participant", default=None, help="The participant's id (e.g. P01)."),
-            click.option(
-                "--condition",
-                type=click.Choice(["semantic", "control"]),
-                default=None,
-                help="semantic: labels and tree shown; control: only the joints to move.",
-            ),
-            click.option(
-                "--proficiency",
-                type=click.IntRange(1, 5),
-                default=None,
-                help="Self-reported gamepad proficiency 1-5 (else the robot asks).",
-            ),
-            click.option(
-                "--session",
-                "name",
-                default=None,
-                help="Session name (default novice-<participant>; an existing one is resumed).",
-            ),
-            click.option(
-                "--retention",
-                "retention",
-                default=None,
-                metavar="ID",
-                help="Run participant ID's retention test (no demonstration).",
-            ),
-            click.option(
-                "--day1",
-                default=None,
-                metavar="NAME",
-                help="With --retention: the day-1 session, if the participant has several.",
-            ),
-            click.option(
-                "--min-gap-days",
-                "min_gap",
-                type=float,
-                default=None,
-                help="Warn when the retention test comes sooner than this (default 2, or "
-                "$BAXTER_TUTOR_MIN_GAP_DAYS).",
-            ),
-            script_option("Read the inputs from this transcript file instead of stdin."),
-            JSONL,
-            voice_option("Speak the robot's lines and the labels with espeak-ng (if installed)."),
-            SESSIONS_DIR,
-            speed_option("Playback speed (default 4)."),
-            NO_SIM,
-            SKIP_ANSWERED,
-            verbose_option("A stderr line per saved input."),
-            STRICT_COLLISIONS,
-            click.option(
-                "--now",
-                default=None,
-                hidden=True,
-                help="Tests and simulations only: take this ISO time as the clock.",
-            ),
-        ],
-    )
+def _day1_options() -> list[Any]:
+    """Options that only a new day-1 session takes (retention gets them from day 1)."""
+    from baxter_tutor.tutoring.machine import STRATEGIES
+
+    return [
+        click.option(
+            "--from",
+            "expert",
+            default=None,
+            metavar="EXPERT_SESSION",
+            help="The finished expert session whose learned task is taught.",
+        ),
+        click.option("--participant", default=None, help="The participant's id (e.g. P01)."),
+        click.option(
+            "--condition",
+            type=click.Choice(["semantic", "control"]),
+            default=None,
+            help="semantic: the subtasks with their labels and tree; control: the whole "
+            "motion only (no subtasks, no labels), as the paper ran it.",
+        ),
+        click.option(
+            "--proficiency",
+            type=click.IntRange(1, 5),
+            default=None,
+            help="Self-reported gamepad proficiency 1-5 (else the robot asks).",
+        ),
+        click.option(
+            "--strategy",
+            "strategies",
+            multiple=True,
+            type=click.Choice(list(STRATEGIES)),
+            help="A teaching strategy on top of the paper's protocol (repeatable): "
+            "practice-feedback says after each practice attempt what was furthest off. "
+            "Off by default; the paper gave no feedback.",
+        ),
+        click.option(
+            "--retention",
+            "retention",
+            default=None,
+            metavar="ID",
+            help="Run participant ID's retention test (no demonstration).",
+        ),
+    ]
 
 
-def _novice(retention_only: bool, **kw: Any) -> None:
-    del retention_only
+def _common_options(session_help: str) -> list[Any]:
+    """Options of both `novice` and `retention`."""
+    return [
+        click.option("--session", "name", default=None, help=session_help),
+        click.option(
+            "--day1",
+            default=None,
+            metavar="NAME",
+            help="For the retention test: the day-1 session, if the participant has several.",
+        ),
+        click.option(
+            "--min-gap-days",
+            "min_gap",
+            type=float,
+            default=None,
+            help="Warn when the retention test comes sooner than this (default 2, or "
+            "$BAXTER_TUTOR_MIN_GAP_DAYS).",
+        ),
+        script_option("Read the inputs from this transcript file instead of stdin."),
+        JSONL,
+        voice_option("Speak the robot's lines and the labels with espeak-ng (if installed)."),
+        SESSIONS_DIR,
+        speed_option("Playback speed (default 4)."),
+        NO_SIM,
+        SKIP_ANSWERED,
+        verbose_option("A stderr line per saved input."),
+        STRICT_COLLISIONS,
+        click.option(
+            "--now",
+            default=None,
+            hidden=True,
+            help="Tests and simulations only: take this ISO time as the clock.",
+        ),
+    ]
+
+
+def _novice(**kw: Any) -> None:
     script = kw.pop("script")
+    for key in ("expert", "participant", "condition", "proficiency", "retention"):
+        kw.setdefault(key, None)
+    kw.setdefault("strategies", ())
     if script is None and not kw["jsonl"] and sys.stdin.isatty():
         # A person at a terminal gets the app's novice screen on the same session object.
         from baxter_tutor.cli.dialogue import _app_hook
@@ -164,33 +177,50 @@ def _novice(retention_only: bool, **kw: Any) -> None:
         clock=_clock(kw["now"]),
         min_gap=kw["min_gap"],
         strict_collisions=kw["strict_collisions"],
+        strategies=tuple(kw["strategies"]),
     )
     sys.exit(code)
 
 
+def _novice_command(f: Any) -> Any:
+    return apply_options(
+        f,
+        _day1_options()
+        + _common_options(
+            "Session name (default novice-<participant>; an existing one is resumed)."
+        ),
+    )
+
+
+def _retention_command(f: Any) -> Any:
+    return apply_options(
+        f, _common_options("Name of the retention session (default <day-1 session>-retention).")
+    )
+
+
 @main.command("novice")
-@_novice_options
+@_novice_command
 def novice(**kw: Any) -> None:
     """Teach a novice the task a finished expert session learned (day 1), or run a
     participant's retention test with --retention ID.
 
-    Day 1: the robot asks the gamepad proficiency (unless --proficiency), demonstrates every
-    subtask (with its label and place in the task in the semantic condition, the joints to
-    move in the control condition), then takes commands: replay N, practice, perform. The
-    inputs are read line by line (stdin or --script); docs/tutoring.md.
+    Day 1: the robot asks the gamepad proficiency (unless --proficiency) and demonstrates
+    the task: in the semantic condition subtask by subtask with each label and its place in
+    the task, in the control condition the whole motion with no labels. Then it takes
+    commands: replay, practice, perform. The inputs are read line by line (stdin or
+    --script); docs/tutoring.md.
     """
-    _novice(False, **kw)
+    _novice(**kw)
 
 
 @main.command("retention")
 @click.argument("participant_id", metavar="ID")
-@_novice_options
+@_retention_command
 def retention(participant_id: str, **kw: Any) -> None:
-    """The retention test of participant ID (the same as `novice --retention ID`)."""
-    if kw.get("retention") not in (None, participant_id):
-        raise click.BadParameter("give the participant once", param_hint="--retention")
+    """The retention test of participant ID (the same as `novice --retention ID`): the
+    instructions (labels, or the joints to move), then one performance from memory."""
     kw["retention"] = participant_id
-    _novice(True, **kw)
+    _novice(**kw)
 
 
 @main.command("report")
@@ -256,6 +286,58 @@ def _print_report(root: Path, out_dir: Path | None, as_json: bool) -> Any:
     "--seed", type=int, default=0, show_default=True, help="Seed of the simulated people."
 )
 @click.option(
+    "--task",
+    "task_key",
+    type=click.Choice(["hello-please", "hello-please-listen-to-me"]),
+    default="hello-please",
+    show_default=True,
+    help="The bundled task taught (hello-please-listen-to-me: its expert session is made from "
+    "simulated demonstrations of that gold standard).",
+)
+@click.option(
+    "--strategy",
+    "strategies",
+    multiple=True,
+    type=click.Choice(["practice-feedback"]),
+    help="A teaching strategy on for both groups (off by default, as in the paper).",
+)
+@click.option(
+    "--mirror-paper-proficiency",
+    is_flag=True,
+    help="Draw each group's proficiency with the paper's group means (2.51 / 3.13) instead "
+    "of one population for both.",
+)
+@click.option(
+    "--effect",
+    type=float,
+    default=0.0,
+    show_default=True,
+    help="Power analysis: the hypothesised effect, a relative error reduction of the "
+    "semantic group (0.2 = 20 %% smaller RMSE), added to the simulated outcomes (the sessions "
+    "are not changed).",
+)
+@click.option(
+    "--power-pool",
+    type=click.IntRange(0, 2000),
+    default=0,
+    show_default=True,
+    help="Power analysis: simulate this many more participants per group in memory as the "
+    "populations (0: use the study's own participants).",
+)
+@click.option(
+    "--power-reps",
+    type=click.IntRange(50, 100000),
+    default=2000,
+    show_default=True,
+    help="Power analysis: resampled studies per estimate.",
+)
+@click.option(
+    "--paper-effects",
+    is_flag=True,
+    help="Power analysis: also find the effect giving the paper's p (day 1 0.5, retention "
+    "0.18) and the power and n at it.",
+)
+@click.option(
     "--out",
     "out_dir",
     type=click.Path(file_okay=False, path_type=Path),
@@ -274,21 +356,40 @@ def teaching(
     n_semantic: int,
     n_control: int,
     seed: int,
+    task_key: str,
+    strategies: tuple[str, ...],
+    mirror_paper_proficiency: bool,
+    effect: float,
+    power_pool: int,
+    power_reps: int,
+    paper_effects: bool,
     out_dir: Path | None,
     sessions_dir: Path | None,
     workers: int,
     as_json: bool,
 ) -> None:
     """The teaching study (the paper's section 5) on simulated novices, through real
-    novice sessions, then the same report as `baxter-tutor report`."""
+    novice sessions, then the same report as `baxter-tutor report`, the model's assumptions
+    and a power analysis.
+
+    The simulated novices have one set of parameters for both groups; the groups differ only
+    in what the robot presents. Simulated people cannot confirm the paper.
+    """
     import json
     import tempfile
 
     from rich.console import Console
     from rich.progress import Progress
 
-    from baxter_tutor.study.teaching import run_teaching_experiment
+    from baxter_tutor.study.teaching import (
+        EXPERT_NAME,
+        make_bundled_expert,
+        power_for_run,
+        run_teaching_experiment,
+    )
 
+    if not -1.0 < effect < 1.0:
+        raise click.BadParameter("must be between -1 and 1 (exclusive)", param_hint="--effect")
     err = Console(stderr=True)
     tmp = None
     if sessions_dir is None:
@@ -306,8 +407,10 @@ def teaching(
             f"`baxter-tutor report {sessions_dir}`",
         )
     try:
+        if not (sessions_dir / EXPERT_NAME).exists():
+            make_bundled_expert(sessions_dir, task_key)
         with Progress(console=err, transient=True) as progress:
-            task = progress.add_task("participants", total=n_semantic + n_control)
+            bar = progress.add_task("participants", total=n_semantic + n_control)
             run = run_teaching_experiment(
                 sessions_dir,
                 n_semantic=n_semantic,
@@ -315,24 +418,57 @@ def teaching(
                 seed=seed,
                 out_dir=out_dir,
                 workers=workers,
-                progress=lambda i, n: progress.update(task, completed=i),
+                strategies=strategies,
+                mirror_paper=mirror_paper_proficiency,
+                progress=lambda i, n: progress.update(bar, completed=i),
             )
+        power = power_for_run(
+            run, effect=effect, pool=power_pool, reps=power_reps, paper=paper_effects
+        )
         secs = ", ".join(f"{k} {v:.1f} s" for k, v in run.seconds.items())
         err.print(f"simulated {n_semantic} + {n_control} participants in {sessions_dir} ({secs})")
+        if out_dir is not None:
+            from baxter_tutor.common.files import atomic_write_text
+
+            doc = {"power": power.to_json(), "assumptions": run.assumptions}
+            path = Path(out_dir) / "power.json"
+            atomic_write_text(path, json.dumps(doc, indent=2) + "\n")
+            run.report.files["power_json"] = str(path)
         if as_json:
             doc = run.report.to_json()
             doc["settings"] = run.settings
             doc["seconds"] = run.seconds
+            doc["assumptions"] = run.assumptions
+            doc["power"] = power.to_json()
             click.echo(json.dumps(doc, indent=2))
         else:
+            from baxter_tutor.study.power import rich_power_table
             from baxter_tutor.study.stats import rich_tables
 
             con = Console()
-            con.print("[bold]Simulated study[/] (simulated novices; docs/study.md lists the model)")
+            con.print(
+                "[bold]Simulated study[/]: simulated novices, one model for both groups. "
+                "Simulated people cannot confirm the paper; the assumptions are below."
+            )
             for t in rich_tables(run.report.study):
                 con.print(t)
+            con.print(rich_power_table(power))
+            con.print(assumptions_table(run.assumptions))
         for key, path in run.report.files.items():
             err.print(f"wrote {key}: {path}", markup=False)
     finally:
         if tmp is not None:
             tmp.cleanup()
+
+
+def assumptions_table(rows: list[dict[str, Any]]) -> Any:
+    """The simulated novices' parameters, their values and sources, as a Rich table."""
+    from rich.table import Table
+
+    t = Table(title="Simulated novice model: every parameter (the same for both groups)")
+    t.add_column("parameter")
+    t.add_column("value", justify="right")
+    t.add_column("source", overflow="fold")
+    for r in rows:
+        t.add_row(r["name"], f"{r['value']:g}", r["source"])
+    return t

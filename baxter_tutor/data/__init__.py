@@ -1,8 +1,11 @@
-"""The bundled data: the "Hello, please" gold standard, one expert's demonstrations, a cohort.
+"""The bundled data: two tasks' gold standards, one expert's demonstrations, a cohort.
 
 Layout (``docs/experts.md``)::
 
-    baxter_tutor/data/gold.ctl          the gold standard as a control script (9 inputs)
+    baxter_tutor/data/gold.ctl          the gold standard "Hello, please" (9 inputs)
+    baxter_tutor/data/hello_please_listen_to_me.ctl
+                                        the whole sentence the paper first planned (20 inputs,
+                                        with repeated subtasks)
     baxter_tutor/data/demos/demo1..4.csv  one simulated expert (skill 0.8, seed 0), SDK CSVs
     baxter_tutor/data/demos/truth.json  the true control inputs and boundaries of those demos
 
@@ -26,6 +29,34 @@ DEMOS_DIR = DATA_DIR / "demos"
 #: Seed and skill of the bundled default expert (``demos/``).
 DEFAULT_SEED = 0
 N_DEMOS = 4
+
+
+#: The bundled tasks: key -> (task name, control script file in this folder).
+TASKS: dict[str, tuple[str, str]] = {
+    "hello-please": ("Hello, please", "gold.ctl"),
+    "hello-please-listen-to-me": ("Hello, please listen to me", "hello_please_listen_to_me.ctl"),
+}
+#: The default task (the paper's experiments).
+DEFAULT_TASK = "hello-please"
+
+
+def task_script_path(key: str = DEFAULT_TASK) -> Path:
+    """Path of a bundled task's gold standard (a control script); KeyError for an unknown key."""
+    if key not in TASKS:
+        raise KeyError(f"no bundled task {key!r}; the tasks are {', '.join(TASKS)}")
+    return DATA_DIR / TASKS[key][1]
+
+
+def load_task_script(key: str = DEFAULT_TASK) -> ControlScript:
+    """A bundled task's gold standard, parsed."""
+    from baxter_tutor.robot.control_script import load_control_script
+
+    return load_control_script(task_script_path(key))
+
+
+def task_name(key: str = DEFAULT_TASK) -> str:
+    """The task's name as the robot says it ("Hello, please listen to me")."""
+    return TASKS[key][0]
 
 
 def gold_script_path() -> Path:

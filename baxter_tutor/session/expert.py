@@ -13,7 +13,10 @@ Files it writes in ``<sessions root>/<name>/`` (see docs/sessions.md and docs/tr
 ``finished``), ``demos/demo_NNNN.csv``, ``learned.csv`` (the DBA-only motion),
 ``segments.json``, ``journal.jsonl`` (records ``answer``, ``demonstration``, ``undo``),
 ``recordings/rec_NNNN.csv``, and the derived ``hierarchy.json``, ``semantic.csv`` and
-``motions/segment_NNN.csv``.
+``motions/segment_NNN.csv``. When the task's gold standard is given (``gold``: a control
+script or a recorded CSV; the bundled demonstrations come with the bundled gold) it is stored
+as ``gold.ctl`` or ``gold.csv`` and named in meta.json's ``gold``: the novice sessions taught
+from this session are scored against it, and the simulated expert answers from it.
 
 Headless core: no textual, pygame, pybullet or click.
 """
@@ -23,6 +26,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +34,7 @@ from baxter_tutor.common.errors import BaxterTutorError, SessionFileError
 from baxter_tutor.common.files import load_json
 from baxter_tutor.dialogue.effects import Effect, Note, Save
 from baxter_tutor.dialogue.machine import DEFAULT_STILL_THRESHOLD, DialogueError, ExpertDialogue
+from baxter_tutor.robot.control_script import ControlScript
 from baxter_tutor.robot.sdk_csv import read_sdk_csv_text, sdk_csv_text
 from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.session.base import (
@@ -52,7 +57,13 @@ __all__ = [
     "STATE_DEMONSTRATION",
     "STATE_FINISHED",
     "ExpertSession",
+    "GOLD_CSV",
+    "GOLD_SCRIPT",
+    "GoldSource",
     "StoredSegment",
+    "TaskGold",
+    "gold_files",
+    "read_gold",
 ]
 
 #: Journal record types of an expert session.
@@ -60,6 +71,78 @@ JOURNAL_TYPES = ("answer", "demonstration", "undo")
 #: ``schema_version`` of segments.json.
 SEGMENTS_SCHEMA_VERSION = 1
 MOTIONS_DIR = "motions"
+#: Where an expert session keeps the task's gold standard (one of the two, or neither).
+GOLD_SCRIPT = "gold.ctl"
+GOLD_CSV = "gold.csv"
+
+#: A gold standard as given to :meth:`ExpertSession.create`: a ``.ctl`` control script or a
+#: Baxter SDK ``.csv`` (a path), or a parsed :class:`ControlScript`.
+GoldSource = str | Path | ControlScript
+
+
+@dataclass(frozen=True, eq=False)
+class TaskGold:
+    """The task's gold standard as an expert session stores it.
+
+    ``trajectory``: the arm's 7 joints from t = 0 (shape ``(n, 7)``); ``script``: the control
+    script (labelled inputs) when the gold is one, else None; ``subtasks``: one
+    :class:`~baxter_tutor.tutoring.scoring.Subtask` per scripted input, None for a CSV gold
+    (no labelled inputs: the novice session places the taught pieces on it).
+    """
+
+    file: str
+    trajectory: Trajectory
+    script: ControlScript | None
+    subtasks: list[Any] | None
+
+
+def gold_files(gold: GoldSource, arm: str) -> dict[str, str]:
+    """The file (``{name: text}``) a new expert session stores for ``gold``, checked first:
+    a control script must parse and be for ``arm``; a CSV must read as a recording."""
+    from baxter_tutor.common.errors import InputFileError
+    from baxter_tutor.robot.control_script import format_control_script, load_control_script
+    from baxter_tutor.robot.sdk_csv import read_sdk_csv
+
+    if isinstance(gold, ControlScript):
+        script, text = gold, format_control_script(gold)
+    else:
+        path = Path(gold)
+        if path.suffix.lower() == ".csv":
+            return {GOLD_CSV: sdk_csv_text(read_sdk_csv(path).arm(arm))}  # type: ignore[arg-type]
+        script = load_control_script(path)
+        text = path.read_text(encoding="utf-8")
+    if script.arm != arm:
+        raise InputFileError(
+            script.path or "gold",
+            f"is a gold standard for the {script.arm} arm; the session teaches the {arm} arm",
+            hint="give a gold standard for the same arm (--arm)",
+        )
+    return {GOLD_SCRIPT: text}
+
+
+def read_gold(folder: SessionFolder, side: str) -> TaskGold | None:
+    """The gold standard stored in an expert session's folder, or None when it has none."""
+    from baxter_tutor.robot.control_script import parse_control_script, run_control_script
+    from baxter_tutor.tutoring.scoring import subtasks_from_spans
+
+    name = folder.read_meta().get("gold")
+    if name is None:
+        return None
+    path = folder.file(str(name), source=folder.meta_path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise SessionFileError(
+            path, f"cannot be read ({exc.strerror or exc})", hint="restore the gold standard"
+        ) from None
+    if name == GOLD_CSV:
+        traj = read_sdk_csv_text(raw, path).arm(side)  # type: ignore[arg-type]
+        return TaskGold(GOLD_CSV, traj.relative() if traj.start else traj, None, None)
+    if name != GOLD_SCRIPT:
+        raise SessionFileError(folder.meta_path, f"'gold' {name!r} is not {GOLD_SCRIPT}")
+    script = parse_control_script(raw.decode("utf-8"), path)
+    traj, spans = run_control_script(script)
+    return TaskGold(GOLD_SCRIPT, traj, script, subtasks_from_spans(spans))
 
 
 class StoredSegment:
@@ -233,8 +316,14 @@ class ExpertSession(SessionBase):
         arm: str = "left",
         exclude_outliers: bool = False,
         still_threshold: float = DEFAULT_STILL_THRESHOLD,
+        gold: GoldSource | None = None,
     ) -> ExpertSession:
         """Learn from ``demos`` (None: the bundled ``default_demos()``) and save a new session.
+
+        ``gold``: the task's gold standard (a ``.ctl`` or ``.csv`` path, or a ControlScript),
+        stored in the session; with the bundled demonstrations it defaults to the bundled
+        gold standard, otherwise there is none (novices are then scored against the semantic
+        motion).
 
         Writes meta.json, ``demos/demo_NNNN.csv``, learned.csv, segments.json,
         hierarchy.json and an empty journal in one atomic step (the session appears complete
@@ -244,9 +333,12 @@ class ExpertSession(SessionBase):
         """
         new_session_folder(root, name, f"baxter-tutor resume {name}")  # before learning
         if demos is None:
-            from baxter_tutor.data import default_demos
+            from baxter_tutor.data import default_demos, gold_script_path
 
             demos = list(default_demos())
+            if gold is None:
+                gold = gold_script_path()
+        gold_text = gold_files(gold, arm) if gold is not None else {}
         demos = list(demos)
         from baxter_tutor.learning.pipeline import learn_motion
 
@@ -272,6 +364,7 @@ class ExpertSession(SessionBase):
             arm=arm,
             still_threshold=still_threshold,
             learned_info=info,
+            gold=gold_text or None,
         )
         session.learned = learned
         return session
@@ -290,15 +383,21 @@ class ExpertSession(SessionBase):
         arm: str = "left",
         still_threshold: float = DEFAULT_STILL_THRESHOLD,
         learned_info: dict[str, Any] | None = None,
+        gold: GoldSource | dict[str, str] | None = None,
     ) -> ExpertSession:
         """Save a new session on an already learned motion (``learned``, shape
         ``(n_steps, >=7)``, with its ``segments``): what :meth:`create` does after learning.
 
         For callers that learn themselves (the learning experiment) and for tests that need a
         learned motion independent of the pipeline. ``learned_info`` goes to meta.json's
-        ``learned``; ``demos`` are saved under demos/.
+        ``learned``; ``demos`` are saved under demos/; ``gold`` as for :meth:`create` (no
+        default here).
         """
         folder = new_session_folder(root, name, f"baxter-tutor resume {name}")
+        if gold is None or isinstance(gold, dict):
+            gold_text = dict(gold or {})
+        else:
+            gold_text = gold_files(gold, arm)
         learned_text = sdk_csv_text(learned.arm(arm))
         stored = [StoredSegment.from_segment(s) for s in segments]
         seg_doc = _segments_doc(stored, arm)
@@ -320,6 +419,7 @@ class ExpertSession(SessionBase):
         }
         for k, demo in enumerate(demos):
             files[f"{SessionFolder.DEMOS}/demo_{k + 1:04d}.csv"] = sdk_csv_text(demo)
+        files.update(gold_text)
         info = dict(learned_info or {})
         info.update(
             n_steps=int(learned_traj.n_steps),
@@ -333,6 +433,7 @@ class ExpertSession(SessionBase):
             "arm": arm,
             "still_threshold": float(still_threshold),
             "learned": info,
+            "gold": next(iter(gold_text), None),
             "inputs": 0,
             "pending": _pending_json(dialogue),
         }
@@ -410,6 +511,11 @@ class ExpertSession(SessionBase):
     @property
     def hierarchy(self) -> Any:
         return self.dialogue.hierarchy
+
+    @property
+    def gold(self) -> TaskGold | None:
+        """The task's gold standard stored with this session, or None."""
+        return read_gold(self.folder, self.side)
 
     # ------------------------------------------------------------------ inputs
     # start(), feed_answer(text) / feed(text), feed_demonstration(traj) / feed_demo(traj):

@@ -11,11 +11,17 @@ session) and the retention test (``phase`` ``retention``: created from the parti
 finished day-1 session, at least two days later). Files in ``<sessions root>/<name>/``:
 
 - ``meta.json``: kind ``novice``; ``state`` ``asking`` / ``awaiting_demonstration`` /
-  ``finished``; ``participant``, ``condition``, ``phase``, ``expert``, ``started_at`` and,
+  ``finished``; ``participant``, ``condition``, ``phase``, ``expert``, ``strategies``,
+  ``started_at`` and,
   for a retention session, ``day1_session``, ``day1_performed_at``, ``gap_days``,
   ``min_gap_days``; plus ``inputs``, ``pending``, ``proficiency``, ``replays`` (derived);
 - ``subtasks.json`` and ``subtasks/subtask_NN.csv``: what is taught, copied from the expert
   session at creation (so the novice session does not depend on it afterwards);
+- ``whole.csv``: the whole learned motion (the expert session's semantic motion), which the
+  control condition shows;
+- ``reference.csv`` and ``reference.json``: what every attempt is scored against, and its
+  subtasks in reference time: the expert session's gold standard when it has one, else its
+  semantic motion (``reference.json``'s ``source`` says which);
 - ``journal.jsonl``: records ``answer`` (``text``) and ``demonstration`` (``file``), each
   with ``question_id`` and ``clock`` (the session clock's time, :mod:`baxter_tutor.tutoring.clock`);
 - ``recordings/rec_NNNN.csv``: every attempt (practice, performance), Baxter SDK CSV;
@@ -30,6 +36,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -60,11 +67,13 @@ from baxter_tutor.tutoring.clock import Clock, days_between, format_time
 from baxter_tutor.tutoring.clock import now as clock_now
 from baxter_tutor.tutoring.machine import (
     CONDITIONS,
+    STRATEGIES,
     NoviceTutoring,
     TeachingSubtask,
     TutoringError,
     joint_instruction,
 )
+from baxter_tutor.tutoring.scoring import Subtask, place_subtasks
 
 __all__ = [
     "DEFAULT_MIN_GAP_DAYS",
@@ -74,8 +83,10 @@ __all__ = [
     "SCORES_SCHEMA_VERSION",
     "SUBTASKS",
     "NoviceSession",
+    "TaughtTask",
     "find_day1_session",
     "load_expert_subtasks",
+    "load_expert_task",
     "min_gap_days",
 ]
 
@@ -83,6 +94,12 @@ JOURNAL_TYPES = ("answer", "demonstration")
 SUBTASKS = "subtasks.json"
 SUBTASKS_DIR = "subtasks"
 SCORES = "scores.json"
+WHOLE = "whole.csv"
+REFERENCE = "reference.csv"
+REFERENCE_JSON = "reference.json"
+REFERENCE_SCHEMA_VERSION = 1
+#: ``reference.json``'s ``source`` when the expert session had no gold standard.
+SOURCE_SEMANTIC = "semantic motion"
 SUBTASKS_SCHEMA_VERSION = 1
 SCORES_SCHEMA_VERSION = 1
 #: The paper's retention test came "after at least two days".
@@ -106,29 +123,58 @@ def min_gap_days(value: float | None = None) -> float:
     return DEFAULT_MIN_GAP_DAYS
 
 
-def _gold() -> tuple[Trajectory, list[Any]]:
+def _bundled_reference() -> tuple[Trajectory, list[Subtask], str]:
+    """The reference of a session saved before references were stored with it: the
+    bundled gold standard (the only task such sessions could teach)."""
     from baxter_tutor.data import gold_spans, gold_trajectory
     from baxter_tutor.tutoring.scoring import subtasks_from_spans
 
-    return gold_trajectory(), subtasks_from_spans(gold_spans())
+    return gold_trajectory(), subtasks_from_spans(gold_spans()), "bundled gold.ctl"
 
 
 # ----------------------------------------------------------------------------- expert side
+@dataclass(frozen=True, eq=False)
+class TaughtTask:
+    """What a finished expert session gives a novice session: the task, from the session.
+
+    ``subtasks``: the hierarchy's motions in order; ``whole``: the semantic motion (the
+    pieces joined, shape ``(n, 7)``, from t = 0); ``reference`` and ``reference_subtasks``:
+    what attempts are scored against (the gold standard if the expert session has one, else
+    the semantic motion, with the taught pieces placed on it), ``source`` says which.
+    """
+
+    subtasks: list[TeachingSubtask]
+    whole: Trajectory
+    reference: Trajectory
+    reference_subtasks: list[Subtask]
+    source: str
+    task: str
+    parts: list[str]
+    arm: str
+
+
 def load_expert_subtasks(
     expert: str, root: str | Path | None = None
 ) -> tuple[list[TeachingSubtask], dict[str, Any]]:
-    """The motions of the finished expert session ``expert``, in order, as taught subtasks.
+    """The motions of the finished expert session ``expert``, in order, as taught subtasks:
+    ``(subtasks, {task, parts, arm})`` (:func:`load_expert_task` gives everything)."""
+    t = load_expert_task(expert, root)
+    return t.subtasks, {"task": t.task, "parts": t.parts, "arm": t.arm}
 
-    Returns ``(subtasks, info)`` with ``info`` = ``{task, parts, arm}``. The pieces are the
-    expert session's stored subtask trajectories (``motions/segment_NNN.csv``, exactly the
-    pieces its semantic motion is joined from), read from its derived files when they are up
-    to date with its journal (nothing is written to the expert session); otherwise the
-    session is opened, which replays its journal and rewrites them. Raises SessionNotFound,
-    SessionError (not an expert session, not finished, no motion kept) or SessionLocked.
+
+def load_expert_task(expert: str, root: str | Path | None = None) -> TaughtTask:
+    """The task the finished expert session ``expert`` teaches (:class:`TaughtTask`).
+
+    The pieces are the expert session's stored subtask trajectories
+    (``motions/segment_NNN.csv``, exactly the pieces its semantic motion is joined from),
+    read from its derived files when they are up to date with its journal (nothing is
+    written to the expert session); otherwise the session is opened, which replays its
+    journal and rewrites them. Raises SessionNotFound, SessionError (not an expert session,
+    not finished, no motion kept) or SessionLocked.
     """
     from baxter_tutor.dialogue.hierarchy import SemanticHierarchy
     from baxter_tutor.session.expert import JOURNAL_TYPES as EXPERT_TYPES
-    from baxter_tutor.session.expert import ExpertSession
+    from baxter_tutor.session.expert import ExpertSession, read_gold
     from baxter_tutor.session.lock import lock_holder
 
     folder = SessionFolder(root, expert).open()
@@ -177,7 +223,69 @@ def load_expert_subtasks(
         )
     if not out:
         raise SessionError(f"expert session '{expert}' kept no motion: there is nothing to teach")
-    return out, {"task": hier.task, "parts": list(hier.parts), "arm": side}
+    whole = _read_arm(folder.semantic_path, side)
+    gold = read_gold(folder, side)
+    if gold is None:
+        reference, source = whole, SOURCE_SEMANTIC
+    else:
+        reference, source = gold.trajectory, gold.file
+    if gold is not None and gold.subtasks is not None:
+        ref_subs = list(gold.subtasks)
+    else:
+        ref_subs = place_subtasks(
+            [s.trajectory for s in out], [(s.label, s.part) for s in out], reference
+        )
+    return TaughtTask(out, whole, reference, ref_subs, source, hier.task, list(hier.parts), side)
+
+
+def _read_arm(path: Path, side: str) -> Trajectory:
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise SessionFileError(
+            path, f"cannot be read ({exc.strerror or exc})", hint="resume the expert session"
+        ) from None
+    traj = read_sdk_csv_text(raw, path).arm(side)  # type: ignore[arg-type]
+    return traj.relative() if traj.start != 0 else traj
+
+
+def _task_files(t: TaughtTask) -> dict[str, str | bytes]:
+    """The files a day-1 session stores so it never needs the expert session again."""
+    doc = {
+        "schema_version": REFERENCE_SCHEMA_VERSION,
+        "source": t.source,
+        "subtasks": [
+            {"label": s.label, "part": s.part, "start": s.start, "end": s.end}
+            for s in t.reference_subtasks
+        ],
+    }
+    files: dict[str, str | bytes] = dict(_subtask_files(t.subtasks, t.arm))
+    files[WHOLE] = sdk_csv_text(t.whole)
+    files[REFERENCE] = sdk_csv_text(t.reference)
+    files[REFERENCE_JSON] = json.dumps(doc, indent=1, allow_nan=False) + "\n"
+    return files
+
+
+def _read_reference(folder: SessionFolder, side: str) -> tuple[Trajectory, list[Subtask], str]:
+    """reference.csv and reference.json of a novice session (the bundled gold for a session
+    saved before they existed)."""
+    path = folder.path / REFERENCE_JSON
+    if not path.exists():
+        return _bundled_reference()
+    doc = load_json(path)
+    try:
+        if doc["schema_version"] != REFERENCE_SCHEMA_VERSION:
+            raise ValueError(f"schema version {doc['schema_version']!r}")
+        subs = [
+            Subtask(str(d["label"]), str(d["part"]), float(d["start"]), float(d["end"]))
+            for d in doc["subtasks"]
+        ]
+        source = str(doc["source"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise SessionFileError(
+            path, f"is not a reference document ({exc})", hint="reference.json was damaged"
+        ) from None
+    return _read_arm(folder.path / REFERENCE, side), subs, source
 
 
 def _subtask_file(k: int) -> str:
@@ -323,19 +431,25 @@ class NoviceSession(SessionBase):
 
     # ------------------------------------------------------------------ construction
     @staticmethod
-    def _machine(meta: dict[str, Any], subtasks: Sequence[TeachingSubtask]) -> NoviceTutoring:
-        gold, gold_subs = _gold()
+    def _machine(
+        meta: dict[str, Any],
+        subtasks: Sequence[TeachingSubtask],
+        reference: tuple[Trajectory, list[Subtask], str],
+        whole: Trajectory | None,
+    ) -> NoviceTutoring:
         prof = meta.get("proficiency_given")
         return NoviceTutoring(
             subtasks,
-            gold,
-            gold_subs,
+            reference[0],
+            reference[1],
             condition=str(meta["condition"]),
             phase=str(meta["phase"]),
             proficiency=None if prof is None else int(prof),
-            task=str(meta.get("task", "Hello, please")),
+            task=str(meta.get("task", "the task")),
             gap_days=meta.get("gap_days"),
             participant=str(meta["participant"]),
+            whole=whole,
+            strategies=tuple(meta.get("strategies") or ()),
         )
 
     @classmethod
@@ -348,12 +462,16 @@ class NoviceSession(SessionBase):
         root: str | Path | None,
         clock: Clock | None,
         warnings: Sequence[str] = (),
+        *,
+        reference: tuple[Trajectory, list[Subtask], str],
+        whole: Trajectory | None,
     ) -> NoviceSession:
         folder = new_session_folder(root, name, f"baxter-tutor novice --session {name}")
-        tutoring = cls._machine(meta, subtasks)
+        tutoring = cls._machine(meta, subtasks, reference, whole)
         start_effects = tutoring.start()
         meta = {
             **meta,
+            "reference": reference[2],
             "state": _state_of(tutoring),
             "inputs": 0,
             "pending": _pending_json(tutoring),
@@ -384,11 +502,14 @@ class NoviceSession(SessionBase):
         proficiency: int | None = None,
         root: str | Path | None = None,
         clock: Clock | None = None,
+        strategies: Sequence[str] = (),
     ) -> NoviceSession:
         """A new day-1 session teaching what the finished expert session ``expert`` learned.
 
-        ``proficiency`` (1-5) when given on the command line; None: the robot asks. Copies
-        the subtasks into the new session (one atomic step) and takes its lock.
+        ``proficiency`` (1-5) when given on the command line; None: the robot asks.
+        ``strategies``: teaching strategies on (:data:`~baxter_tutor.tutoring.machine.STRATEGIES`;
+        none by default, as in the paper). Copies the subtasks, the whole motion and the
+        reference into the new session (one atomic step) and takes its lock.
         """
         if condition not in CONDITIONS:
             raise SessionError(
@@ -401,25 +522,37 @@ class NoviceSession(SessionBase):
             raise SessionError(
                 f"proficiency must be a whole number from 1 to 5, not {proficiency!r}"
             )
-        SessionFolder(root, name)  # validates the name before any work
-        subtasks, info = load_expert_subtasks(expert, root)
-        if info["arm"] != "left":
+        unknown = [x for x in strategies if x not in STRATEGIES]
+        if unknown:
             raise SessionError(
-                "the gold standard is for the left arm; this expert session taught the right arm"
+                f"unknown teaching strategy {unknown[0]!r}",
+                hint=f"the strategies are: {', '.join(STRATEGIES)}",
             )
+        SessionFolder(root, name)  # validates the name before any work
+        t = load_expert_task(expert, root)
         t0 = (clock or clock_now)()
         meta = {
-            "task": info["task"],
-            "parts": info["parts"],
-            "arm": info["arm"],
+            "task": t.task,
+            "parts": t.parts,
+            "arm": t.arm,
             "participant": participant.strip(),
             "condition": condition,
             "phase": "day1",
             "expert": expert,
+            "strategies": list(dict.fromkeys(strategies)),
             "proficiency_given": None if proficiency is None else int(proficiency),
             "started_at": format_time(t0),
         }
-        return cls._create(name, meta, _subtask_files(subtasks, info["arm"]), subtasks, root, clock)
+        return cls._create(
+            name,
+            meta,
+            _task_files(t),
+            t.subtasks,
+            root,
+            clock,
+            reference=(t.reference, t.reference_subtasks, t.source),
+            whole=t.whole,
+        )
 
     @classmethod
     def create_retention(
@@ -457,11 +590,18 @@ class NoviceSession(SessionBase):
             d1_meta = d1.meta
             proficiency = d1.tutoring.proficiency
             replays = d1.tutoring.total_replays
-            files: dict[str, str | bytes] = {SUBTASKS: (d1.folder.path / SUBTASKS).read_bytes()}
+            watched = d1.tutoring.watched_seconds
+            files: dict[str, str | bytes] = {}
+            for rel in (SUBTASKS, WHOLE, REFERENCE, REFERENCE_JSON):
+                if (d1.folder.path / rel).exists():
+                    files[rel] = d1.folder.file(rel).read_bytes()
             for s in d1.subtasks:
                 rel = _subtask_file(s.index)
                 files[rel] = d1.folder.file(rel).read_bytes()
             subtasks = list(d1.subtasks)
+            tut = d1.tutoring
+            reference = (tut.gold, list(tut.gold_subtasks), str(d1.meta.get("reference", "")))
+            whole = tut.whole
         rname = name or f"{day1_name}-retention"
         folder = SessionFolder(root, rname)
         if folder.exists():
@@ -488,22 +628,26 @@ class NoviceSession(SessionBase):
                 "days later). The test runs and the real gap is recorded."
             )
         meta = {
-            "task": d1_meta.get("task", "Hello, please"),
-            "parts": d1_meta.get("parts", ["Hello", "Please"]),
+            "task": d1_meta.get("task", "the task"),
+            "parts": d1_meta.get("parts", []),
             "arm": d1_meta.get("arm", "left"),
             "participant": participant,
             "condition": d1_meta["condition"],
             "phase": "retention",
             "expert": d1_meta.get("expert"),
+            "strategies": list(d1_meta.get("strategies") or ()),
             "proficiency_given": proficiency,
             "started_at": format_time(t),
             "day1_session": day1_name,
             "day1_performed_at": performed_at,
             "day1_replays": replays,
+            "day1_watched_seconds": watched,
             "gap_days": gap,
             "min_gap_days": minimum,
         }
-        return cls._create(rname, meta, files, subtasks, root, clock, warnings)
+        return cls._create(
+            rname, meta, files, subtasks, root, clock, warnings, reference=reference, whole=whole
+        )
 
     @classmethod
     def open(
@@ -527,9 +671,12 @@ class NoviceSession(SessionBase):
         warnings: list[str],
         **kw: Any,
     ) -> NoviceSession:
-        subtasks = _read_subtasks(folder, str(meta.get("arm", "left")))
+        side = str(meta.get("arm", "left"))
+        subtasks = _read_subtasks(folder, side)
+        reference = _read_reference(folder, side)
+        whole = _read_arm(folder.path / WHOLE, side) if (folder.path / WHOLE).exists() else None
         try:
-            tutoring = cls._machine(meta, subtasks)
+            tutoring = cls._machine(meta, subtasks, reference, whole)
         except TutoringError as exc:
             raise SessionFileError(folder.meta_path, exc.message) from None
         start_effects = tutoring.start()
@@ -554,6 +701,16 @@ class NoviceSession(SessionBase):
     @property
     def semantic(self) -> bool:
         return self.condition == "semantic"
+
+    @property
+    def shows_subtasks(self) -> bool:
+        """Day 1 shows labelled subtasks (semantic) or the whole motion (control)."""
+        return self.tutoring.shows_subtasks
+
+    @property
+    def whole(self) -> Trajectory:
+        """The whole learned motion the control condition shows."""
+        return self.tutoring.whole
 
     @property
     def task(self) -> str:
@@ -643,6 +800,14 @@ class NoviceSession(SessionBase):
                 int(self.meta.get("day1_replays", 0))
                 if self.phase == "retention"
                 else t.total_replays
+            ),
+            "shown": "subtasks" if t.shows_subtasks else "whole task",
+            "strategies": list(t.strategies),
+            "reference": self.meta.get("reference"),
+            "watched_seconds": (
+                float(self.meta.get("day1_watched_seconds", 0.0))
+                if self.phase == "retention"
+                else t.watched_seconds
             ),
             "replays_per_subtask": list(t.replay_counts),
             "replay_log": [k + 1 for k in t.replay_log],

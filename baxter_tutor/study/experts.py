@@ -57,7 +57,7 @@ from baxter_tutor.robot.joints import (
 from baxter_tutor.robot.teleop import jog_step
 from baxter_tutor.robot.trajectory import Trajectory
 
-InputKind = Literal["intended", "nudge", "correction"]
+InputKind = Literal["intended", "nudge", "correction", "extra"]
 
 #: Version of the truth JSON written by :func:`write_bundle`.
 TRUTH_SCHEMA = 1
@@ -309,23 +309,111 @@ def _nudge_joint(rng: np.random.Generator, inp: ControlInput) -> str:
     return str(rng.choice(sorted(set(cand)))) if cand else TASK_JOINTS[0]
 
 
+@dataclass(frozen=True)
+class ErrorRates:
+    """A simulated expert's error model: what goes wrong per scripted input, at what rate.
+
+    Every rate is ``base + slope * (1 - skill)`` (``(base, slope)`` pairs), so skill 1 is a
+    machine-like expert and skill 0 a clumsy one. One set is used for whole-sequence
+    demonstrations (:data:`WHOLE_SEQUENCE`) and one for a single subtask shown again on the
+    dialogue's request (:data:`REDEMONSTRATION`), as the paper's experts did both.
+
+    - ``wrong_joint``: a short push of a neighbouring joint in the gamepad cycle comes first
+      (a bumper pressed once too often or too few), not undone;
+    - ``overshoot``: the input is held 12-30 % too long, then corrected in the opposite
+      direction at 40-60 % of the rate;
+    - ``skip``: the input is left out;
+    - ``extra``: an extra input follows it: the same joints pushed again briefly (15-40 % of
+      its time, either direction), as when the expert is unsure the input was finished;
+    - ``hesitation``: the scale of the reaction pause before each input, 0.1 s +
+      Gamma(2, rate) s;
+    - ``stick_sd``, ``joint_sd``, ``hold_sd``: relative spread of the stick deflection per
+      input and per joint, and of the holding time.
+
+    Skip and extra decisions come from their own random stream, so rates of 0 give exactly
+    the demonstrations of a model without them (the bundled files).
+    """
+
+    wrong_joint: tuple[float, float] = (0.03, 0.3)
+    overshoot: tuple[float, float] = (0.08, 0.4)
+    skip: tuple[float, float] = (0.0, 0.0)
+    extra: tuple[float, float] = (0.0, 0.0)
+    hesitation: tuple[float, float] = (0.06, 0.22)
+    stick_sd: tuple[float, float] = (0.03, 0.12)
+    joint_sd: tuple[float, float] = (0.02, 0.08)
+    hold_sd: tuple[float, float] = (0.02, 0.1)
+
+    def at(self, name: str, skill: float) -> float:
+        base, slope = getattr(self, name)
+        return float(base + slope * (1.0 - skill))
+
+    def scaled(self, factor: float) -> ErrorRates:
+        """The same model with every error probability (wrong joint, overshoot, skip,
+        extra) multiplied by ``factor`` (capped at 1); spreads and hesitation unchanged."""
+        from dataclasses import replace
+
+        def sc(pair: tuple[float, float]) -> tuple[float, float]:
+            return (pair[0] * factor, pair[1] * factor)
+
+        return replace(
+            self,
+            wrong_joint=sc(self.wrong_joint),
+            overshoot=sc(self.overshoot),
+            skip=sc(self.skip),
+            extra=sc(self.extra),
+        )
+
+
+#: Whole-sequence demonstrations by the paper's practised experts ("at least 40 minutes"
+#: of supervised practice): no input left out or added. The bundled demonstrations and the
+#: cohort are made with these rates.
+WHOLE_SEQUENCE = ErrorRates()
+#: Whole-sequence demonstrations by experts "not well acquainted with robotic motions or
+#: with the control inputs" (the paper, section 4): they also leave inputs out and add
+#: some. Used by the learning sweep. The slopes (0.1 at skill 0) are an assumption.
+NAIVE_WHOLE_SEQUENCE = ErrorRates(skip=(0.0, 0.1), extra=(0.0, 0.1))
+#: One subtask shown again on request: short, with the attention on one input. Assumption:
+#: half the whole-sequence rates of wrong joints, overshoots and extra inputs, never a skip
+#: (the expert is showing that one input).
+REDEMONSTRATION = ErrorRates(
+    wrong_joint=(0.015, 0.15), overshoot=(0.04, 0.2), skip=(0.0, 0.0), extra=(0.0, 0.05)
+)
+
+
 def _plan(
-    script: ControlScript, rng: np.random.Generator, skill: float, style: _Style, hz: int
+    script: ControlScript,
+    rng: np.random.Generator,
+    skill: float,
+    style: _Style,
+    hz: int,
+    rates: ErrorRates = WHOLE_SEQUENCE,
+    lapses: np.random.Generator | None = None,
+    *,
+    lead_in: bool = True,
 ) -> tuple[list[_Command], int, int]:
-    """The commands of one demonstration: (commands, lead-in samples, total samples)."""
-    u = 1.0 - skill
-    dt = 1.0 / hz
+    """The commands of one demonstration: (commands, lead-in samples, total samples).
+
+    ``lapses``: the random stream of skip and extra decisions, separate from ``rng`` so that
+    they never shift the other draws. ``lead_in``: the still second at both ends of a
+    recording (False for a re-demonstration, which starts at once).
+    """
     cmds: list[_Command] = []
-    t = int(round(rng.uniform(0.5, 1.5) * hz))  # still at the start pose before moving
+    t = int(round(rng.uniform(0.5, 1.5) * hz)) if lead_in else 0  # still before moving
     lead = t
     pending_wait = 0.0
     n_input = 0
+    lapse = lapses if lapses is not None else np.random.default_rng([0x1A95E])
+    p_wrong = rates.at("wrong_joint", skill)
+    p_over = rates.at("overshoot", skill)
+    p_skip = rates.at("skip", skill)
+    p_extra = rates.at("extra", skill)
+    hes = rates.at("hesitation", skill)
 
     def periods(seconds: float) -> int:
         return max(int(round(seconds * hz)), 1)
 
     def pause(extra: float = 0.0) -> int:
-        react = 0.1 + rng.gamma(2.0, 0.06 + 0.22 * u)
+        react = 0.1 + rng.gamma(2.0, hes)
         return max(periods(react + extra), int(round(MIN_GAP * hz)))
 
     first = True
@@ -334,12 +422,14 @@ def _plan(
             pending_wait += step.duration
             continue
         inp: ControlInput = step
+        skipped = p_skip > 0 and lapse.random() < p_skip
+        mark = len(cmds), t
         if not first:
             t += pause(pending_wait * style.tempo * rng.uniform(0.5, 1.0))
         first = False
         pending_wait = 0.0
         # a wrong joint nudged first
-        if rng.random() < 0.03 + 0.3 * u:
+        if rng.random() < p_wrong:
             j = _nudge_joint(rng, inp)
             v = np.zeros(7)
             v[SHORT_NAMES.index(j)] = rng.choice([-1.0, 1.0]) * rng.uniform(0.15, 0.35)
@@ -347,17 +437,17 @@ def _plan(
             cmds.append(_Command(t, n, v, "nudge", n_input))
             t += n + pause(0.1)
         # the intended input: partial stick, held until the target seems reached
-        common = style.gain * float(np.clip(rng.normal(1.0, 0.03 + 0.12 * u), 0.6, 1.4))
+        common = style.gain * float(np.clip(rng.normal(1.0, rates.at("stick_sd", skill)), 0.6, 1.4))
         gains = {
-            j: common * float(np.clip(rng.normal(1.0, 0.02 + 0.08 * u), 0.7, 1.3))
+            j: common * float(np.clip(rng.normal(1.0, rates.at("joint_sd", skill)), 0.7, 1.3))
             for j in inp.rates
         }
         v = np.zeros(7)
         for j, r in inp.rates.items():
             v[SHORT_NAMES.index(j)] = r * gains[j]
         main = max(inp.rates, key=lambda j: abs(inp.rates[j]))
-        hold = inp.duration / gains[main] * (1.0 + rng.normal(0.0, 0.02 + 0.1 * u))
-        overshoot = rng.random() < 0.08 + 0.4 * u
+        hold = inp.duration / gains[main] * (1.0 + rng.normal(0.0, rates.at("hold_sd", skill)))
+        overshoot = rng.random() < p_over
         extra = hold * rng.uniform(0.12, 0.3) if overshoot else 0.0
         n = periods(max(hold + extra, MIN_INPUT))
         cmds.append(_Command(t, n, v, "intended", n_input))
@@ -368,9 +458,19 @@ def _plan(
             nc = periods(max(extra * rng.uniform(0.6, 1.0) / back, MIN_INPUT))
             cmds.append(_Command(t, nc, -v * back, "correction", n_input))
             t += nc
+        if skipped:  # the same draws were made, so later inputs are unchanged by the skip
+            del cmds[mark[0] :]
+            t = mark[1]
+        elif p_extra > 0 and lapse.random() < p_extra:
+            # its pause from the lapse stream too, so the other draws stay where they were
+            react = 0.2 + lapse.gamma(2.0, hes)
+            t += max(periods(react), int(round(MIN_GAP * hz)))
+            sign = lapse.choice([-1.0, 1.0])
+            ne = periods(max(hold * lapse.uniform(0.15, 0.4), MIN_INPUT))
+            cmds.append(_Command(t, ne, sign * v, "extra", n_input))
+            t += ne
         n_input += 1
-    t += int(round(rng.uniform(0.5, 1.5) * hz))  # still at the end before the recorder stops
-    del dt
+    t += int(round(rng.uniform(0.5, 1.5) * hz)) if lead_in else periods(0.3)
     return cmds, lead, t
 
 
@@ -443,9 +543,11 @@ def simulate_demonstration(
     collision_check: Callable[[np.ndarray], str | None] | None = None,
     check_every: int = 1,
     hz: int = CONTROL_HZ,
+    rates: ErrorRates = WHOLE_SEQUENCE,
     _style: _Style | None = None,
 ) -> Demonstration:
-    """One demonstration of ``script`` by a simulated person of ``skill`` in [0, 1].
+    """One demonstration of ``script`` by a simulated person of ``skill`` in [0, 1], with the
+    whole-sequence error model ``rates`` (:class:`ErrorRates`).
 
     Deterministic for a given ``(script, skill, seed)``. ``collision_check(q)`` (e.g.
     ``PyBulletArm.check_collision``) is asked every ``check_every`` samples (and at the last);
@@ -467,7 +569,8 @@ def simulate_demonstration(
     for attempt in range(MAX_ATTEMPTS):
         rng = np.random.default_rng([int(seed), attempt, 0x5EED])
         style = _style if _style is not None else _draw_style(rng, skill)
-        cmds, _lead, total = _plan(script, rng, skill, style, hz)
+        lapses = np.random.default_rng([int(seed), attempt, 0x1A95E])
+        cmds, _lead, total = _plan(script, rng, skill, style, hz, rates, lapses)
         vel = _velocity_profile(cmds, total, hz)
         clean = _integrate(script.start, vel, hz)
         low = approx_clearance(clean, script.arm)
@@ -523,6 +626,7 @@ def simulate_expert(
     seed: int = 0,
     collision_check: Callable[[np.ndarray], str | None] | None = None,
     check_every: int = 1,
+    rates: ErrorRates = WHOLE_SEQUENCE,
 ) -> list[Demonstration]:
     """``n_demos`` demonstrations by one expert: shared habits (gain, tempo), fresh variation
     per demonstration. Demonstration ``d`` uses seed ``seed * 100 + d``."""
@@ -534,10 +638,62 @@ def simulate_expert(
             seed=int(seed) * 100 + d,
             collision_check=collision_check,
             check_every=check_every,
+            rates=rates,
             _style=style,
         )
         for d in range(n_demos)
     ]
+
+
+def habit_gain(seed: int, skill: float) -> float:
+    """The habitual stick deflection of the expert :func:`simulate_expert` makes with this
+    ``seed`` and ``skill`` (so their re-demonstrations push the stick as their demos did)."""
+    return _draw_style(np.random.default_rng([int(seed), 0xE7]), float(skill)).gain
+
+
+def redemonstration_lines(
+    script: ControlScript,
+    *,
+    skill: float,
+    seed: int = 0,
+    rates: ErrorRates = REDEMONSTRATION,
+    gain: float | None = None,
+    hz: int = CONTROL_HZ,
+) -> list[str]:
+    """A single-subtask re-demonstration of ``script`` (the inputs the expert means, from
+    ``script.start``) as the expert of ``skill`` makes it: the control-script lines of what
+    they actually pushed (``wait`` pauses and ``joint+rate ... Ns`` inputs), with the error
+    model ``rates``. ``gain``: the expert's habitual stick deflection (default drawn from
+    the skill, as for their demonstrations). The 40 ms ramps of the arm's controller are
+    left out (a control script has none). Deterministic for a given seed.
+    """
+    rng = np.random.default_rng([int(seed), 0xD0])
+    style = _draw_style(np.random.default_rng([int(seed), 0xE7]), float(skill))
+    if gain is not None:
+        style = _Style(gain=float(gain), tempo=style.tempo, noise=style.noise)
+    cmds, _, _ = _plan(
+        script,
+        rng,
+        float(skill),
+        style,
+        hz,
+        rates,
+        np.random.default_rng([int(seed), 0xD1]),
+        lead_in=False,
+    )
+    lines: list[str] = []
+    end = 0
+    for c in sorted(cmds, key=lambda c: c.start):
+        if c.start > end:
+            lines.append(f"wait {(c.start - end) / hz:.6g}s")
+        tokens = []
+        for i in np.flatnonzero(c.v):
+            r = float(np.clip(c.v[i], -0.999 * VELOCITY[i], 0.999 * VELOCITY[i]))
+            tokens.append(f"{SHORT_NAMES[i]}{'+' if r > 0 else '-'}{abs(r):.6g}")
+        if tokens:
+            lines.append(f"{' '.join(tokens)} {c.n / hz:.6g}s")
+        end = max(end, c.start + c.n)
+    return lines or ["wait 0.3s"]
 
 
 def cohort_skills(n_experts: int, seed: int) -> np.ndarray:

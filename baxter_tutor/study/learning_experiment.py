@@ -1,19 +1,29 @@
 """The learning experiment (the paper's section 4 and Figure 2), with simulated experts.
 
 For every expert of a cohort (the bundled one: 9 experts x 4 demonstrations, the paper's
-n = 9): learn the motion from its demonstrations without the dialogue (:func:`learn_motion`: DBA,
-segmentation, projection onto the primitives; "DBA only" in the tables), then run
-the query dialogue on that learned motion with the simulated expert
-(:class:`~baxter_tutor.study.oracle.OracleExpert`) and take the semantic motion it yields. Both are
-scored against the gold standard with both RMSE definitions of ``docs/metrics.md``
-(:func:`baxter_tutor.learning.pipeline.score`: time-normalised and DTW-aligned, over the arm's
-7 joints), and a paired t-test (``scipy.stats.ttest_rel``) compares them per definition.
+n = 9) three motions are scored against the gold standard:
+
+1. **DBA alone**: the DTW barycenter average of the demonstrations, as the paper's
+   traditional LfD (``learn_motion(project=False)``);
+2. **DBA + projection**: that average projected onto its action primitives (ramps and
+   holds, :func:`baxter_tutor.learning.projection.fit_primitives`): what the robot learns
+   without the dialogue, and what the dialogue asks about;
+3. **semantic**: the query dialogue on the projected motion, answered by the simulated
+   expert (:class:`~baxter_tutor.study.oracle.OracleExpert`) at **the expert's own skill**:
+   every re-demonstration goes through the simulated experts' error model for a single
+   subtask (:data:`baxter_tutor.study.experts.REDEMONSTRATION`), from the pose where the last
+   kept subtask ended.
+
+Both RMSE definitions of ``docs/metrics.md`` (:func:`baxter_tutor.learning.pipeline.score`)
+and paired t-tests (``scipy.stats.ttest_rel``) between each pair of motions.
+:func:`run_sweep` repeats this over a grid of skill and error rate.
 
 Figures and the commands that made them: ``docs/results.md``.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,7 +46,8 @@ METRIC_TITLES = {
 class ExpertResult:
     """One simulated expert: the error of each learned motion and what the dialogue did.
 
-    ``dba``/``semantic`` map a metric of :data:`METRICS` to the RMSE (rad) against the gold.
+    ``dba`` (DBA alone), ``projected`` (DBA + projection) and ``semantic`` map a metric of
+    :data:`METRICS` to the RMSE (rad) against the gold.
     ``verdicts`` counts the oracle's answers (``label``, ``redo``, ``unimportant``);
     ``skipped`` the still segments the dialogue did not ask about; ``labels`` the labels of
     the kept subtasks in order; ``decisions`` the oracle's decision for each asked segment.
@@ -48,6 +59,7 @@ class ExpertResult:
     n_demos: int
     n_segments: int
     dba: dict[str, float]
+    projected: dict[str, float]
     semantic: dict[str, float]
     verdicts: dict[str, int]
     skipped: int
@@ -67,6 +79,7 @@ class ExpertResult:
             "n_segments": self.n_segments,
             "rmse": {
                 "dba": {m: self.dba[m] for m in METRICS},
+                "dba_projected": {m: self.projected[m] for m in METRICS},
                 "semantic": {m: self.semantic[m] for m in METRICS},
                 "chained_diagnostic": {m: self.chained[m] for m in self.chained},
             },
@@ -84,10 +97,13 @@ class ExpertResult:
 class LearningExperiment:
     """The whole experiment: per-expert results and the paired t-test per metric.
 
-    ``tests[metric]``: ``t``, ``p`` (two-sided), ``n``, ``mean_dba``, ``mean_semantic``,
-    ``mean_difference`` (DBA minus semantic; positive = the semantic motion is closer),
-    ``semantic_better`` (how many experts have a smaller semantic error). The keys
-    ``chained_diagnostic/<metric>`` hold the same test for :func:`chained_motion`.
+    ``tests[metric]``: DBA alone against semantic: ``t``, ``p`` (two-sided), ``n``,
+    ``mean_dba``, ``mean_semantic``, ``mean_difference`` (first minus second; positive = the
+    semantic motion is closer), ``semantic_better`` (how many experts have a smaller
+    semantic error). ``tests["projected_vs_semantic/<metric>"]`` and
+    ``tests["dba_vs_projected/<metric>"]`` the other pairs (the keys stay ``mean_dba`` and
+    ``mean_semantic`` for the first and second); ``chained_diagnostic/<metric>`` the test for
+    :func:`chained_motion`.
     """
 
     experts: tuple[ExpertResult, ...]
@@ -96,7 +112,8 @@ class LearningExperiment:
     settings: dict[str, Any] = field(default_factory=dict)
 
     def values(self, method: str, metric: str) -> np.ndarray:
-        """RMSE of ``method`` (``"dba"`` or ``"semantic"``) per expert, shape ``(n_experts,)``."""
+        """RMSE of ``method`` (``"dba"``, ``"projected"`` or ``"semantic"``) per expert, shape
+        ``(n_experts,)``."""
         return np.array([getattr(e, method)[metric] for e in self.experts], dtype=float)
 
     def to_json(self) -> dict[str, Any]:
@@ -191,6 +208,25 @@ def _scores(attempt: Trajectory, gold: Trajectory, arm: str) -> dict[str, float]
     }
 
 
+def learn_both(demos: Sequence[Trajectory], arm: str = "left") -> tuple[Trajectory, Any]:
+    """DBA alone (the average, shape ``(n, 7)``) and the learned motion projected onto its
+    primitives (a :class:`~baxter_tutor.learning.pipeline.LearnedMotion`, as
+    ``learn_motion()`` returns it), from one DBA run."""
+    from dataclasses import replace
+
+    from baxter_tutor.learning.pipeline import MIN_DURATION, learn_motion
+    from baxter_tutor.learning.projection import fit_primitives
+    from baxter_tutor.robot.joints import CONTROL_HZ
+
+    raw = learn_motion(list(demos), arm=arm, project=False)
+    q, segments = fit_primitives(
+        raw.trajectory.positions, raw.segments, hz=CONTROL_HZ, min_duration=MIN_DURATION
+    )
+    tr = raw.trajectory
+    projected = replace(raw, trajectory=Trajectory(tr.times, q, tr.joint_names), segments=segments)
+    return raw.trajectory, projected
+
+
 def run_expert(
     demos: Sequence[Trajectory],
     gold_script: ControlScript,
@@ -199,20 +235,34 @@ def run_expert(
     expert: int = 1,
     name: str | None = None,
     skill: float | None = None,
+    seed: int = 0,
     arm: str = "left",
+    redo_rates: Any = None,
     oracle_kwargs: dict[str, float] | None = None,
 ) -> ExpertResult:
-    """DBA-only and semantic learning for one expert's demonstrations, scored on the gold."""
+    """The three learned motions of one expert's demonstrations, scored on the gold.
+
+    The oracle re-demonstrates at ``skill`` (None: the bundled default 0.8) with the
+    single-subtask error model ``redo_rates`` (default
+    :data:`~baxter_tutor.study.experts.REDEMONSTRATION`); ``seed`` is the expert's seed.
+    """
     from baxter_tutor.dialogue import normalize_label
     from baxter_tutor.dialogue.answers import label_components
-    from baxter_tutor.learning.pipeline import learn_motion
+    from baxter_tutor.study.experts import DEFAULT_SKILL, REDEMONSTRATION
     from baxter_tutor.study.oracle import OracleExpert
 
-    lm = learn_motion(list(demos), arm=arm)
+    dba, lm = learn_both(demos, arm)
     oracle = OracleExpert(
-        gold_script, gold, learned=lm.trajectory, arm=arm, **(oracle_kwargs or {})
-    )  # type: ignore[arg-type]
-    dialogue = oracle.run_dialogue(lm.trajectory, lm.segments)
+        gold_script,
+        gold,
+        learned=lm.trajectory,
+        arm=arm,  # type: ignore[arg-type]
+        skill=DEFAULT_SKILL if skill is None else float(skill),
+        redo_rates=REDEMONSTRATION if redo_rates is None else redo_rates,
+        seed=seed,
+        **(oracle_kwargs or {}),
+    )
+    dialogue = oracle.run_dialogue(lm.trajectory, lm.segments, parts=gold_script.parts or None)
     semantic = dialogue.semantic_motion()
     plan = oracle.plan(lm.trajectory, lm.segments)
     verdicts = {"label": 0, "redo": 0, "unimportant": 0}
@@ -228,7 +278,8 @@ def run_expert(
         skill=skill,
         n_demos=len(demos),
         n_segments=len(lm.segments),
-        dba=_scores(lm.trajectory, gold, arm),
+        dba=_scores(dba, gold, arm),
+        projected=_scores(lm.trajectory, gold, arm),
         semantic=_scores(semantic, gold, arm),
         verdicts=verdicts,
         skipped=len(dialogue.hierarchy.skipped),
@@ -281,24 +332,33 @@ def run_learning_experiment(
                 expert=i + 1,
                 name=getattr(entry, "expert_id", None),
                 skill=getattr(entry, "skill", None),
+                seed=int(getattr(entry, "seed", 0)),
                 arm=arm,
                 oracle_kwargs=oracle_kwargs,
             )
         )
         if progress is not None:
             progress(i + 1, len(entries))
-    tests = {}
-    for m in METRICS:
-        tests[m] = paired_test([r.dba[m] for r in results], [r.semantic[m] for r in results])
-        tests[f"chained_diagnostic/{m}"] = paired_test(
-            [r.dba[m] for r in results], [r.chained[m] for r in results]
-        )
+    tests = _tests(results)
     return LearningExperiment(
         experts=tuple(results),
         tests=tests,
         n_gold_inputs=len(gold_script.inputs),
         settings=dict(settings or {}),
     )
+
+
+def _tests(results: Sequence[ExpertResult]) -> dict[str, dict[str, float]]:
+    tests = {}
+    for m in METRICS:
+        dba = [r.dba[m] for r in results]
+        proj = [r.projected[m] for r in results]
+        sem = [r.semantic[m] for r in results]
+        tests[m] = paired_test(dba, sem)
+        tests[f"projected_vs_semantic/{m}"] = paired_test(proj, sem)
+        tests[f"dba_vs_projected/{m}"] = paired_test(dba, proj)
+        tests[f"chained_diagnostic/{m}"] = paired_test(dba, [r.chained[m] for r in results])
+    return tests
 
 
 # ------------------------------------------------------------------------------ output
@@ -310,36 +370,43 @@ def p_text(p: float) -> str:
 
 
 def plot_learning_experiment(result: LearningExperiment, path: str | Path) -> Path:
-    """Box plots in the style of the paper's Figure 2: per metric, DBA only vs semantic.
-
-    Each panel shows the two boxes, every expert's point and a grey line joining each
-    expert's pair; the paired t-test's p is in the panel title. A small PNG (8 x 3.6 in,
-    90 dpi), drawn with matplotlib's Agg backend (no display).
-    """
+    """Box plots in the style of the paper's Figure 2: per metric, DBA alone, DBA +
+    projection and semantic, every expert's points joined by a grey line; the paired
+    t-tests against the semantic motion in the panel title. A small PNG (9 x 4 in, 90 dpi),
+    matplotlib's Agg backend (no display)."""
     import matplotlib
 
     matplotlib.use("Agg", force=True)
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(8, 3.6), dpi=90)
+    from baxter_tutor.study.plots import SIM_CAPTION, fliers_off, y_span
+
+    fig = Figure(figsize=(9, 4.2), dpi=90)
     axes = fig.subplots(1, 2)
+    names = ["DBA alone", "DBA +\nprojection", "semantic"]
+    colors = ["tab:red", "tab:orange", "tab:blue"]
     for ax, m in zip(axes, METRICS, strict=True):
-        a = result.values("dba", m)
-        b = result.values("semantic", m)
-        ax.boxplot([a, b], tick_labels=["DBA only", "semantic"], widths=0.5)
-        for x0, x1 in zip(a, b, strict=True):
-            ax.plot([1, 2], [x0, x1], color="0.75", lw=0.8, zorder=1)
-        ax.scatter(np.ones_like(a), a, s=14, color="tab:red", zorder=3)
-        ax.scatter(np.full_like(b, 2.0), b, s=14, color="tab:blue", zorder=3)
-        t = result.tests[m]
-        title = f"{METRIC_TITLES[m]}\npaired t-test {p_text(t['p'])}, n = {t['n']}"
-        ax.set_title(title, fontsize=9)
+        cols = [result.values(k, m) for k in ("dba", "projected", "semantic")]
+        ax.boxplot(cols, tick_labels=names, widths=0.5, **fliers_off())
+        for row in zip(*cols, strict=True):
+            ax.plot([1, 2, 3], row, color="0.75", lw=0.8, zorder=1)
+        for k, (v, c) in enumerate(zip(cols, colors, strict=True), start=1):
+            ax.scatter(np.full_like(v, float(k)), v, s=14, color=c, zorder=3)
+        t1 = result.tests[m]
+        t2 = result.tests[f"projected_vs_semantic/{m}"]
+        ax.set_title(
+            f"{METRIC_TITLES[m]}\nvs semantic: DBA {p_text(t1['p'])}, "
+            f"projected {p_text(t2['p'])} (n = {t1['n']})",
+            fontsize=8,
+        )
         ax.set_ylabel("RMSE vs gold standard (rad)", fontsize=8)
-        ax.set_ylim(bottom=0)
-        ax.tick_params(labelsize=8)
+        lo, hi = y_span(np.concatenate(cols))
+        ax.set_ylim(lo, hi)
+        ax.tick_params(labelsize=7)
         ax.grid(axis="y", alpha=0.3)
-    fig.suptitle("Learned motion: DBA alone vs semantic dialogue (simulated experts)", fontsize=10)
-    fig.tight_layout()
+    fig.suptitle("Learned motion: DBA alone, DBA + projection, semantic dialogue", fontsize=10)
+    fig.text(0.5, 0.01, SIM_CAPTION, ha="center", fontsize=7, color="0.3")
+    fig.tight_layout(rect=(0, 0.05, 1, 0.95))
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(p, format="png")
@@ -350,7 +417,7 @@ def write_results(result: LearningExperiment, out_dir: str | Path) -> tuple[Path
     """Write ``results.json`` and ``learning-experiment.png`` into ``out_dir`` (atomically)."""
     import json
 
-    from baxter_tutor.session.store import atomic_write_text
+    from baxter_tutor.common.files import atomic_write_text
 
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
@@ -360,8 +427,174 @@ def write_results(result: LearningExperiment, out_dir: str | Path) -> tuple[Path
     return js, png
 
 
+# ------------------------------------------------------------------------------ the sweep
+#: The sweep's default grid: the expert's skill, and a factor on every error probability.
+SWEEP_SKILLS: tuple[float, ...] = (0.3, 0.5, 0.7, 0.9)
+SWEEP_SCALES: tuple[float, ...] = (0.5, 1.0, 2.0)
+
+
+def _sweep_cell(job: tuple[int, float, float, int, int, int, Any]) -> dict[str, Any]:
+    """One cell of the sweep (a worker's unit): ``n_experts`` fresh experts."""
+    from baxter_tutor.robot.control_script import run_control_script
+    from baxter_tutor.study.experts import (
+        NAIVE_WHOLE_SEQUENCE,
+        REDEMONSTRATION,
+        simulate_expert,
+    )
+
+    index, skill, scale, n_experts, n_demos, seed, script = job
+    gold, _ = run_control_script(script)
+    whole = NAIVE_WHOLE_SEQUENCE.scaled(scale)
+    redo = REDEMONSTRATION.scaled(scale)
+    results = []
+    for k in range(n_experts):
+        s = int(seed) * 100000 + index * 100 + k + 1
+        demos = [
+            d.trajectory
+            for d in simulate_expert(script, n_demos=n_demos, skill=skill, seed=s, rates=whole)
+        ]
+        results.append(
+            run_expert(demos, script, gold, expert=k + 1, skill=skill, seed=s, redo_rates=redo)
+        )
+    return _cell_summary(skill, scale, results)
+
+
+def _cell_summary(skill: float, scale: float, results: Sequence[ExpertResult]) -> dict[str, Any]:
+    tests = _tests(results)
+    out: dict[str, Any] = {
+        "skill": skill,
+        "error_scale": scale,
+        "n": len(results),
+        "mean": {
+            method: {m: float(np.mean([getattr(r, method)[m] for r in results])) for m in METRICS}
+            for method in ("dba", "projected", "semantic")
+        },
+        "tests": {k: dict(v) for k, v in tests.items() if not k.startswith("chained")},
+        "redo_per_expert": float(np.mean([r.verdicts["redo"] for r in results])),
+        "labels_per_expert": float(np.mean([r.verdicts["label"] for r in results])),
+        "unimportant_per_expert": float(np.mean([r.verdicts["unimportant"] for r in results])),
+    }
+    for m in METRICS:
+        d, sm = out["mean"]["dba"][m], out["mean"]["semantic"][m]
+        out.setdefault("semantic_vs_dba", {})[m] = sm / d - 1.0 if d > 0 else math.nan
+        pj = out["mean"]["projected"][m]
+        out.setdefault("semantic_vs_projected", {})[m] = sm / pj - 1.0 if pj > 0 else math.nan
+    return out
+
+
+def run_sweep(
+    gold_script: ControlScript | None = None,
+    *,
+    skills: Sequence[float] = SWEEP_SKILLS,
+    scales: Sequence[float] = SWEEP_SCALES,
+    n_experts: int = 6,
+    n_demos: int = 4,
+    seed: int = 0,
+    workers: int = 1,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, Any]:
+    """The learning experiment over a grid of expert skill and error rate.
+
+    In each cell ``n_experts`` fresh simulated experts of that ``skill`` make ``n_demos``
+    whole-sequence demonstrations with
+    :data:`~baxter_tutor.study.experts.NAIVE_WHOLE_SEQUENCE` scaled by the cell's factor
+    (wrong joints, overshoots, skipped and extra inputs), and re-demonstrate on request with
+    :data:`~baxter_tutor.study.experts.REDEMONSTRATION` scaled by the same factor. Returns
+    ``{"settings": ..., "cells": [...]}`` (each cell: the three motions' mean RMSEs, the
+    paired tests, the relative change semantic against DBA alone and against DBA +
+    projection, the dialogue's verdict counts).
+    """
+    if gold_script is None:
+        from baxter_tutor.data import load_gold_script
+
+        gold_script = load_gold_script()
+    jobs = [
+        (i * len(scales) + j, float(sk), float(sc), n_experts, n_demos, seed, gold_script)
+        for i, sk in enumerate(skills)
+        for j, sc in enumerate(scales)
+    ]
+    cells: list[dict[str, Any]] = []
+    if workers <= 1:
+        for k, job in enumerate(jobs):
+            cells.append(_sweep_cell(job))
+            if progress is not None:
+                progress(k + 1, len(jobs))
+    else:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            for k, cell in enumerate(pool.map(_sweep_cell, jobs)):
+                cells.append(cell)
+                if progress is not None:
+                    progress(k + 1, len(jobs))
+    return {
+        "experiment": "learning sweep",
+        "unit": "rad",
+        "settings": {
+            "skills": list(skills),
+            "error_scales": list(scales),
+            "n_experts": n_experts,
+            "n_demos": n_demos,
+            "seed": seed,
+            "whole_sequence_rates": "NAIVE_WHOLE_SEQUENCE x scale",
+            "redemonstration_rates": "REDEMONSTRATION x scale",
+        },
+        "cells": cells,
+    }
+
+
+def plot_sweep(sweep: dict[str, Any], path: str | Path, metric: str = "dtw") -> Path:
+    """A heat map of the sweep: the semantic motion's relative change of error against DBA
+    alone (blue: the dialogue helps), each cell annotated with the change and the paired
+    p. PNG, Agg backend."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    from matplotlib.figure import Figure
+
+    from baxter_tutor.study.plots import SIM_CAPTION
+
+    skills = sweep["settings"]["skills"]
+    scales = sweep["settings"]["error_scales"]
+    grid = np.full((len(skills), len(scales)), np.nan)
+    notes = {}
+    for c in sweep["cells"]:
+        i, j = skills.index(c["skill"]), scales.index(c["error_scale"])
+        grid[i, j] = 100.0 * c["semantic_vs_dba"][metric]
+        notes[i, j] = f"{grid[i, j]:+.0f}%\n{p_text(c['tests'][metric]['p'])}"
+    fig = Figure(figsize=(6, 4.6), dpi=90)
+    ax = fig.subplots()
+    lim = max(5.0, float(np.nanmax(np.abs(grid)))) if np.isfinite(grid).any() else 5.0
+    im = ax.imshow(grid, cmap="RdBu_r", vmin=-lim, vmax=lim, origin="lower", aspect="auto")
+    for (i, j), text in notes.items():
+        ax.text(j, i, text, ha="center", va="center", fontsize=7)
+    ax.set_xticks(range(len(scales)), [f"x{s:g}" for s in scales])
+    ax.set_yticks(range(len(skills)), [f"{s:g}" for s in skills])
+    ax.set_xlabel("error rates (wrong joint, overshoot, skip, extra) x factor", fontsize=8)
+    ax.set_ylabel("expert skill", fontsize=8)
+    ax.set_title(
+        f"Semantic vs DBA alone, {METRIC_TITLES[metric]}: change in %\n"
+        f"({sweep['settings']['n_experts']} simulated experts per cell)",
+        fontsize=9,
+    )
+    fig.colorbar(im, ax=ax, label="% change of RMSE (negative: the dialogue helps)")
+    fig.text(0.5, 0.01, SIM_CAPTION, ha="center", fontsize=6.5, color="0.3")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(p, format="png")
+    return p
+
+
 __all__ = [
     "METRICS",
+    "SWEEP_SCALES",
+    "SWEEP_SKILLS",
+    "learn_both",
+    "plot_sweep",
+    "run_sweep",
     "chained_motion",
     "ExpertResult",
     "LearningExperiment",

@@ -71,6 +71,13 @@ from baxter_tutor.robot.joints import (
     joint_names,
 )
 from baxter_tutor.robot.trajectory import Trajectory
+from baxter_tutor.study.experts import (
+    DEFAULT_SKILL,
+    REDEMONSTRATION,
+    ErrorRates,
+    habit_gain,
+    redemonstration_lines,
+)
 
 #: Largest displacement error (rad, any joint) of a segment that the expert still accepts.
 #: 0.1 rad is about 6 degrees: at the hand of an outstretched arm (about 1 m) some 10 cm,
@@ -142,6 +149,27 @@ class Decision:
         }
 
 
+@dataclass
+class _Coverage:
+    """Where the asked segments lie in the intended motion (:meth:`OracleExpert._coverage`).
+
+    ``cover[si, k]``: the fraction of gold input ``k``'s span segment ``si`` covers;
+    ``share[si, k]``: the fraction of the input's motion it makes, the input's way;
+    ``disps``/``ranges``: each segment's net displacement and per-joint range, ``(7,)``.
+    """
+
+    lt: Trajectory
+    segs: list[SegmentLike]
+    cover: np.ndarray
+    share: np.ndarray
+    disps: list[np.ndarray]
+    ranges: list[np.ndarray]
+
+    @property
+    def relevant(self) -> np.ndarray:
+        return self.share > 0
+
+
 def _still_threshold(dialogue: ExpertDialogue) -> float:
     """The dialogue's skip threshold (s): its segments still and shorter are not asked about."""
     value = getattr(dialogue, "still_threshold", None)
@@ -177,6 +205,17 @@ class OracleExpert:
         The arm of both motions.
     tolerance, min_move, good_cover, merge_cover : float
         Decision thresholds (module constants document them).
+    skill : float or None
+        The expert's own skill on the gamepad (0-1): every re-demonstration is made through
+        the simulated experts' error model at this skill
+        (:func:`baxter_tutor.study.experts.redemonstration_lines`, rates ``redo_rates``),
+        from the pose the dialogue asks to start from. None: an idealised expert whose
+        re-demonstrations are exactly what they mean (for tests of the decisions only).
+    redo_rates : ErrorRates
+        The error model of a single-subtask re-demonstration.
+    seed : int
+        The expert's seed (:func:`baxter_tutor.study.experts.simulate_expert`): their habits
+        (stick deflection) and, with the segment index, each re-demonstration's draws.
     correct_offsets : bool
         Re-demonstrations bring the input's joints to the gold pose at the input's end (True,
         a careful person watching the arm) or repeat the gold rates from wherever the arm is.
@@ -194,6 +233,9 @@ class OracleExpert:
         good_cover: float = DEFAULT_GOOD_COVER,
         merge_cover: float = DEFAULT_MERGE_COVER,
         correct_offsets: bool = True,
+        skill: float | None = DEFAULT_SKILL,
+        redo_rates: ErrorRates = REDEMONSTRATION,
+        seed: int = 0,
     ) -> None:
         if tolerance <= 0 or min_move <= 0:
             raise ValueError("tolerance and min_move must be positive")
@@ -204,6 +246,11 @@ class OracleExpert:
         self.good_cover = float(good_cover)
         self.merge_cover = float(merge_cover)
         self.correct_offsets = bool(correct_offsets)
+        if skill is not None and not 0.0 <= float(skill) <= 1.0:
+            raise ValueError(f"skill must be in [0, 1], got {skill!r}")
+        self.skill = None if skill is None else float(skill)
+        self.redo_rates = redo_rates
+        self.seed = int(seed)
         self._names = tuple(joint_names(arm))
         self.gold = gold.select(list(self._names)).relative()
         _, spans = run_control_script(gold_script)
@@ -266,6 +313,10 @@ class OracleExpert:
         made looking at all of them. Segments the dialogue skips (still and shorter than
         ``still_threshold``, as :class:`ExpertDialogue` does) get no decision and claim no
         input. Deterministic: the same learned motion and segments give the same plan.
+
+        Three steps: where each segment lies in the intended motion (:meth:`_coverage`),
+        which segment carries each gold input (:meth:`_claims`), and the verdicts
+        (:meth:`_verdicts`).
         """
         gmap = self._mapping_for(learned)
         key = (id(learned), _seg_key(segments), float(still_threshold))
@@ -276,11 +327,18 @@ class OracleExpert:
             for s in segments
             if not (all(int(c) == 2 for c in s.classes) and s.end - s.start < still_threshold)
         ]
-        lt = learned.select(list(self._names))
-        n_in = len(self.inputs)
-        n_seg = len(segs)
-        cover = np.zeros((n_seg, n_in))  # fraction of each input's gold span in the segment
-        share = np.zeros((n_seg, n_in))  # fraction of the input's motion the segment makes
+        cov = self._coverage(learned.select(list(self._names)), gmap, segs)
+        claims, owner = self._claims(cov)
+        decisions = self._verdicts(cov, claims, owner)
+        self._plans[key] = decisions
+        return decisions
+
+    def _coverage(self, lt: Trajectory, gmap: np.ndarray, segs: list[SegmentLike]) -> _Coverage:
+        """Per asked segment and gold input: the share of the input's span the segment
+        covers and of the input's motion it makes (the input's way)."""
+        n_in, n_seg = len(self.inputs), len(segs)
+        cover = np.zeros((n_seg, n_in))
+        share = np.zeros((n_seg, n_in))
         disps: list[np.ndarray] = []
         ranges: list[np.ndarray] = []
         for si, s in enumerate(segs):
@@ -307,67 +365,67 @@ class OracleExpert:
                     if abs(d_in[q]) > self.min_move and abs(gi.displacement[q]) > 1e-9:
                         best = max(best, float(d_in[q] / gi.displacement[q]))
                 share[si, k] = best
-        relevant = share > 0
+        return _Coverage(lt, segs, cover, share, disps, ranges)
 
-        def problems(si: int, k: int) -> tuple[list[str], float]:
-            """Why segment ``si`` is not a good execution of input ``k`` alone (empty: it is)."""
-            gi = self.inputs[k]
-            d = disps[si]
-            err = self._error(d, ranges[si], gi.displacement, set(gi.joints))
-            out = []
-            if cover[si, k] < self.good_cover:
-                out.append(f"covers only {cover[si, k]:.0%} of it")
-            wrong = [
-                j
-                for j, rate in gi.rates.items()
-                if not (
-                    abs(d[SHORT_NAMES.index(j)]) > self.min_move
-                    and np.sign(d[SHORT_NAMES.index(j)]) == np.sign(rate)
-                )
-            ]
-            if wrong:
-                out.append(f"{', '.join(wrong)} not moved the right way")
-            if err > self.tolerance:
-                out.append(f"displacement error {err:.3f} rad > {self.tolerance:g}")
-            # Where the arm ends matters too: the input's joints must end near the intended
-            # pose (an offset left by earlier inputs shows here, and a redo can fix it).
-            q_end = lt.at(segs[si].end)
-            g_end = self.gold.at(gi.end)
-            off = max(
-                abs(q_end[SHORT_NAMES.index(j)] - g_end[SHORT_NAMES.index(j)]) for j in gi.joints
+    def _problems(self, cov: _Coverage, si: int, k: int) -> tuple[list[str], float]:
+        """Why segment ``si`` is not a good execution of input ``k`` alone (empty: it is)."""
+        gi = self.inputs[k]
+        d = cov.disps[si]
+        err = self._error(d, cov.ranges[si], gi.displacement, set(gi.joints))
+        out = []
+        if cov.cover[si, k] < self.good_cover:
+            out.append(f"covers only {cov.cover[si, k]:.0%} of it")
+        wrong = [
+            j
+            for j, rate in gi.rates.items()
+            if not (
+                abs(d[SHORT_NAMES.index(j)]) > self.min_move
+                and np.sign(d[SHORT_NAMES.index(j)]) == np.sign(rate)
             )
-            if off > self.tolerance:
-                out.append(f"ends {off:.3f} rad from the intended pose")
-            others = [
-                j
-                for j in range(n_in)
-                if j != k and relevant[si, j] and cover[si, j] >= self.merge_cover
-            ]
-            if others:
-                out.append(
-                    "it also carries " + ", ".join(repr(self.inputs[j].label) for j in others)
-                )
-            return out, err
+        ]
+        if wrong:
+            out.append(f"{', '.join(wrong)} not moved the right way")
+        if err > self.tolerance:
+            out.append(f"displacement error {err:.3f} rad > {self.tolerance:g}")
+        # Where the arm ends matters too: the input's joints must end near the intended
+        # pose (an offset left by earlier inputs shows here, and a redo can fix it).
+        q_end = cov.lt.at(cov.segs[si].end)
+        g_end = self.gold.at(gi.end)
+        off = max(abs(q_end[SHORT_NAMES.index(j)] - g_end[SHORT_NAMES.index(j)]) for j in gi.joints)
+        if off > self.tolerance:
+            out.append(f"ends {off:.3f} rad from the intended pose")
+        others = [
+            j
+            for j in range(len(self.inputs))
+            if j != k and cov.relevant[si, j] and cov.cover[si, j] >= self.merge_cover
+        ]
+        if others:
+            out.append("it also carries " + ", ".join(repr(self.inputs[j].label) for j in others))
+        return out, err
 
-        # Each gold input is claimed by one relevant segment, in input order and never by a
-        # segment before the previous input's: the one that executes it well (the best
-        # covering, if several do); else the first that makes a substantial part of it
-        # (share >= SUBSTANTIAL), preferring one that carries no other input yet, so that the
-        # re-demonstration starts where the input should start and as few inputs as possible
-        # are merged into one demonstration; else the first relevant one. The input's other
-        # fragments are then unimportant: it has been shown whole.
-        claims: dict[int, list[int]] = {si: [] for si in range(n_seg)}
+    def _claims(self, cov: _Coverage) -> tuple[dict[int, list[int]], dict[int, int]]:
+        """Which segment carries each gold input: ``(claims per segment, owner per input)``.
+
+        Each gold input is claimed by one relevant segment, in input order and never by a
+        segment before the previous input's: the one that executes it well (the best
+        covering, if several do); else the first that makes a substantial part of it
+        (share >= SUBSTANTIAL), preferring one that carries no other input yet, so that the
+        re-demonstration starts where the input should start and as few inputs as possible
+        are merged into one demonstration; else the first relevant one. The input's other
+        fragments are then unimportant: it has been shown whole.
+        """
+        claims: dict[int, list[int]] = {si: [] for si in range(len(cov.segs))}
         owner: dict[int, int] = {}
         floor = 0
-        for k in range(n_in):
-            cands = [int(si) for si in np.flatnonzero(relevant[:, k]) if si >= floor]
+        for k in range(len(self.inputs)):
+            cands = [int(si) for si in np.flatnonzero(cov.relevant[:, k]) if si >= floor]
             if not cands:
                 continue
-            goods = [si for si in cands if not claims[si] and not problems(si, k)[0]]
-            big = [si for si in cands if share[si, k] >= SUBSTANTIAL]
+            goods = [si for si in cands if not claims[si] and not self._problems(cov, si, k)[0]]
+            big = [si for si in cands if cov.share[si, k] >= SUBSTANTIAL]
             free = [si for si in big if not claims[si]]
             if goods:
-                best = max(goods, key=lambda si: cover[si, k])
+                best = max(goods, key=lambda si: cov.cover[si, k])
             elif free:
                 best = free[0]
             elif big:
@@ -377,27 +435,26 @@ class OracleExpert:
             claims[best].append(k)
             owner[k] = best
             floor = best
+        return claims, owner
+
+    def _verdicts(
+        self, cov: _Coverage, claims: dict[int, list[int]], owner: dict[int, int]
+    ) -> dict[int, Decision]:
+        """One decision per asked segment from the claims (unimportant, label or redo)."""
         decisions: dict[int, Decision] = {}
         n_labels = 0
-        for si, s in enumerate(segs):
+        for si, s in enumerate(cov.segs):
             ks = sorted(claims[si])
             if not ks:
-                part_of = [k for k in range(n_in) if relevant[si, k] and k in owner]
-                if part_of:
-                    k = max(part_of, key=lambda k: share[si, k])
-                    reason = (
-                        f"a fragment of '{self.inputs[k].label}', which segment "
-                        f"{segs[owner[k]].index} carries"
-                    )
-                else:
-                    reason = self._artefact_reason(disps[si], ranges[si])
-                decisions[s.index] = Decision(s.index, "unimportant", (), reason)
+                decisions[s.index] = Decision(
+                    s.index, "unimportant", (), self._unclaimed_reason(cov, si, owner)
+                )
                 continue
-            covs = tuple(float(cover[si, k]) for k in ks)
+            covs = tuple(float(cov.cover[si, k]) for k in ks)
             if len(ks) > 1:
                 gold_d = sum((self.inputs[k].displacement for k in ks), np.zeros(7))
                 in_joints = {j for k in ks for j in self.inputs[k].joints}
-                err = self._error(disps[si], ranges[si], gold_d, in_joints)
+                err = self._error(cov.disps[si], cov.ranges[si], gold_d, in_joints)
                 names = ", ".join(f"'{self.inputs[k].label}'" for k in ks)
                 decisions[s.index] = Decision(
                     s.index,
@@ -408,31 +465,39 @@ class OracleExpert:
                     cover=covs,
                 )
                 continue
-            k = ks[0]
-            gi = self.inputs[k]
-            why, err = problems(si, k)
+            gi = self.inputs[ks[0]]
+            why, err = self._problems(cov, si, ks[0])
             if why:
                 decisions[s.index] = Decision(
                     s.index,
                     "redo",
-                    (k,),
+                    (ks[0],),
                     f"badly executed '{gi.label}': " + "; ".join(why),
                     error=err,
                     cover=covs,
                 )
-            else:
-                decisions[s.index] = Decision(
-                    s.index,
-                    "label",
-                    (k,),
-                    f"matches '{gi.label}' (error {err:.3f} rad, covers {covs[0]:.0%})",
-                    direct=n_labels % 2 == 0,
-                    error=err,
-                    cover=covs,
-                )
-                n_labels += 1
-        self._plans[key] = decisions
+                continue
+            decisions[s.index] = Decision(
+                s.index,
+                "label",
+                (ks[0],),
+                f"matches '{gi.label}' (error {err:.3f} rad, covers {covs[0]:.0%})",
+                direct=n_labels % 2 == 0,
+                error=err,
+                cover=covs,
+            )
+            n_labels += 1
         return decisions
+
+    def _unclaimed_reason(self, cov: _Coverage, si: int, owner: dict[int, int]) -> str:
+        part_of = [k for k in range(len(self.inputs)) if cov.relevant[si, k] and k in owner]
+        if part_of:
+            k = max(part_of, key=lambda k: cov.share[si, k])
+            return (
+                f"a fragment of '{self.inputs[k].label}', which segment "
+                f"{cov.segs[owner[k]].index} carries"
+            )
+        return self._artefact_reason(cov.disps[si], cov.ranges[si])
 
     def _error(
         self, d: np.ndarray, rng: np.ndarray, gold_d: np.ndarray, in_joints: set[str]
@@ -503,6 +568,7 @@ class OracleExpert:
         first, last = where[ks[0]], where[ks[-1]]
         aim = start_pose is not None and self.correct_offsets
         q = None if start_pose is None else np.array(start_pose, dtype=float)
+        q0 = None if q is None else np.clip(q.copy(), LOWER, UPPER)
         body = ["script"]
         k = ks[0]
         for st in steps[first : last + 1]:
@@ -530,7 +596,20 @@ class OracleExpert:
             else:  # every joint already where the input should bring it
                 body.append(f"wait {_fmt_duration(st.duration)}")
         body.append("end")
-        return body
+        if self.skill is None:
+            return body
+        # What the expert means, then what they actually push at their skill.
+        pose = q0 if q0 is not None else self.gold.at(self.inputs[ks[0]].start)
+        head = [f"arm {self.arm}", "start " + " ".join(repr(float(x)) for x in pose)]
+        meant = parse_control_script("\n".join(head + body[1:-1]) + "\n")
+        done = redemonstration_lines(
+            meant,
+            skill=self.skill,
+            seed=self.seed * 1000 + int(decision.segment_index),
+            rates=self.redo_rates,
+            gain=habit_gain(self.seed, self.skill),
+        )
+        return ["script", *done, "end"]
 
     def respond(self, effect: Ask | RequestDemonstration, dialogue: ExpertDialogue) -> list[str]:
         """The transcript lines that answer ``effect`` (the pending question of ``dialogue``).
@@ -652,16 +731,40 @@ def default_oracle(learned: Trajectory, arm: Side = "left", **kwargs: float) -> 
     return OracleExpert(load_gold_script(), gold_trajectory(), learned=learned, arm=arm, **kwargs)
 
 
+def oracle_for_session(session: Any, **kwargs: Any) -> OracleExpert:
+    """The simulated expert for an expert session's own task: it answers from the gold
+    standard stored with the session (``ExpertSession.gold``), which must be a control
+    script (the intended motion as labelled inputs)."""
+    from baxter_tutor.common.errors import BaxterTutorError
+
+    gold = session.gold
+    if gold is None or gold.script is None:
+        what = "no gold standard" if gold is None else "a recorded (CSV) gold standard"
+        raise BaxterTutorError(
+            f"the simulated expert answers from the task's intended motion, and expert "
+            f"session '{session.name}' has {what}",
+            hint="create the session with --gold FILE.ctl: the intended motion as a "
+            "labelled control script (docs/control-scripts.md)",
+        )
+    return OracleExpert(
+        gold.script,
+        gold.trajectory,
+        learned=session.dialogue.learned_trajectory,
+        arm=session.side,
+        **kwargs,
+    )
+
+
 def complete_expert_session(session: Any, oracle: OracleExpert | None = None) -> None:
     """Answer every question an open expert session has left with the simulated expert.
 
     ``session`` is an :class:`~baxter_tutor.session.expert.ExpertSession`; every answer and
     demonstration goes through it, so it is journalled like a person's. ``oracle`` defaults to
-    :func:`default_oracle` on the session's learned motion. This is what the app uses to make
+    :func:`oracle_for_session` (the session's own gold standard). This is what the app uses to make
     a finished expert session when a novice session needs one and there is none.
     """
     if oracle is None:
-        oracle = default_oracle(session.dialogue.learned_trajectory, arm=session.side)
+        oracle = oracle_for_session(session)
     while not session.finished:
         lines = oracle.answer_pending(session.dialogue)
         if not lines:  # pragma: no cover - the oracle always answers
@@ -689,4 +792,5 @@ __all__ = [
     "GoldInput",
     "OracleExpert",
     "default_oracle",
+    "oracle_for_session",
 ]

@@ -102,6 +102,7 @@ def novice_rows_of(scores: dict[str, Any]) -> dict[str, Any]:
             _float(scores.get("retention_gap_days")) if phase == "retention" else math.nan
         ),
         "practice": float(len(scores.get("practice") or [])) if phase == "day1" else math.nan,
+        "watched_s": _float(scores.get("watched_seconds")),
     }
     for st in sc["subtasks"]:
         row[f"{SUBTASK_PREFIX}{st['key']}"] = float(st["rmse"])
@@ -109,13 +110,23 @@ def novice_rows_of(scores: dict[str, Any]) -> dict[str, Any]:
 
 
 def expert_rows_of(folder: Any) -> list[dict[str, Any]]:
-    """DBA-only (learned.csv) and semantic (semantic.csv) against the gold, both RMSEs."""
-    from baxter_tutor.data import gold_trajectory
+    """DBA-only (learned.csv) and semantic (semantic.csv) against the session's own gold
+    standard, both RMSEs; no rows for a session without a gold standard (nothing to score
+    against). A session saved before golds were stored is scored on the bundled one."""
     from baxter_tutor.robot.sdk_csv import read_sdk_csv
+    from baxter_tutor.session.expert import read_gold
 
-    gold = gold_trajectory()
     meta = folder.read_meta()
     side = str(meta.get("arm", "left"))
+    if "gold" in meta:
+        stored = read_gold(folder, side)
+        if stored is None:
+            return []
+        gold = stored.trajectory
+    else:
+        from baxter_tutor.data import gold_trajectory
+
+        gold = gold_trajectory()
     out = []
     for method, path in (("dba", folder.learned_path), ("semantic", folder.semantic_path)):
         traj = read_sdk_csv(path).arm(side)
@@ -213,11 +224,18 @@ def _write_expert_csv(rows: list[dict[str, Any]], path: Path) -> None:
     atomic_write_text(path, buf.getvalue())
 
 
-def build_report(root: str | Path, out_dir: str | Path | None = None) -> ReportResult:
+def build_report(
+    root: str | Path,
+    out_dir: str | Path | None = None,
+    *,
+    caption: str | None = None,
+    extra: dict[str, Any] | None = None,
+) -> ReportResult:
     """Collect the sessions under ``root``, compute the statistics, and (with ``out_dir``)
     write ``study.csv`` (the tidy table), ``experts.csv``, ``report.json`` and the figures
     (Figure 2 only when expert sessions are present; Figures 3 and 4 when there are day-1 /
-    retention rows)."""
+    retention rows). ``caption``: a line under every figure (the simulated study's);
+    ``extra``: more keys for report.json (the simulated study's assumptions)."""
     rows, experts, problems, unfinished = collect(root)
     study = study_report(rows, experts or None)
     result = ReportResult(Path(root), rows, experts, problems, unfinished, study)
@@ -233,14 +251,19 @@ def build_report(root: str | Path, out_dir: str | Path | None = None) -> ReportR
         _write_expert_csv(experts, out / EXPERT_CSV)
         result.files["experts_csv"] = str(out / EXPERT_CSV)
         _, dba, sem = expert_pairs(experts, "rmse_dtw")
-        result.files["figure2"] = str(plot_learning(dba, sem, out / FIGURES["learning"]))
+        result.files["figure2"] = str(
+            plot_learning(dba, sem, out / FIGURES["learning"], caption=caption)
+        )
     for session, key in (("day1", "figure3"), ("retention", "figure4")):
         if any(r["session"] == session for r in rows):
-            result.files[key] = str(plot_day(rows, session, out / FIGURES[session]))
+            result.files[key] = str(
+                plot_day(rows, session, out / FIGURES[session], caption=caption)
+            )
     from baxter_tutor.common.files import atomic_write_text
 
     result.files["report_json"] = str(out / REPORT_JSON)
-    atomic_write_text(out / REPORT_JSON, json.dumps(result.to_json(), indent=2) + "\n")
+    doc = {**result.to_json(), **(extra or {})}
+    atomic_write_text(out / REPORT_JSON, json.dumps(doc, indent=2) + "\n")
     return result
 
 

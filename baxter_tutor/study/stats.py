@@ -320,6 +320,7 @@ class StudyReport:
     retention_gap_days: dict[str, dict[str, float]]
     expert: dict[str, dict[str, Any]] | None = None
     notes: list[str] = field(default_factory=list)
+    watched: dict[str, Any] | None = None
 
     def to_json(self) -> dict[str, Any]:
         return _jsonable(
@@ -334,6 +335,7 @@ class StudyReport:
                 "proficiency": self.proficiency,
                 "retention_gap_days": self.retention_gap_days,
                 "expert": self.expert,
+                "watched_seconds": self.watched,
                 "notes": self.notes,
             }
         )
@@ -381,6 +383,12 @@ def study_report(
         "summary": group_summary(day1, None, "replays"),
         "welch": welch(day1, None, "replays"),
     }
+    watched = None
+    if any(r.get("watched_s") is not None for r in day1):
+        watched = {
+            "summary": group_summary(day1, None, "watched_s"),
+            "welch": welch(day1, None, "watched_s"),
+        }
     proficiency = {
         "summary": group_summary(per_person, None, "proficiency"),
         "welch": welch(per_person, None, "proficiency"),
@@ -414,6 +422,7 @@ def study_report(
         retention_gap_days=gap,
         expert=expert,
         notes=notes,
+        watched=watched,
     )
 
 
@@ -438,7 +447,7 @@ def rich_tables(report: StudyReport) -> list[Any]:
     tables: list[Any] = []
     titles = {"day1": "Day 1 (after practice)", "retention": "Retention (no demonstration)"}
     for s in report.sessions:
-        t = Table(title=f"{titles.get(s, s)}: RMSE (rad) to the gold standard")
+        t = Table(title=f"{titles.get(s, s)}: RMSE (rad) to the reference motion")
         for col in (
             "metric",
             "semantic mean (sd) n",
@@ -466,10 +475,13 @@ def rich_tables(report: StudyReport) -> list[Any]:
     t = Table(title="Participants")
     for col in ("measure", "semantic mean (sd) n", "control mean (sd) n", "Welch p"):
         t.add_column(col, justify="left" if col == "measure" else "right")
-    for name, block, fmt in (
+    blocks = [
         ("proficiency (1-5)", report.proficiency, ".2f"),
         ("replays asked (day 1)", report.replays, ".1f"),
-    ):
+    ]
+    if report.watched is not None:
+        blocks.append(("demonstration watched, s (day 1)", report.watched, ".0f"))
+    for name, block, fmt in blocks:
         cells = [name]
         for c in CONDITIONS:
             g = block["summary"][c]

@@ -54,7 +54,9 @@ class NoviceTranscriptRunner(TranscriptRunner):
 
     def _text(self, e: Effect) -> str | None:
         if isinstance(e, Play):
-            n = (e.segment_index or 0) + 1
+            if e.segment_index is None:  # the control condition: the whole motion, unlabelled
+                return f"Baxter (plays the whole task, {e.trajectory.duration:.2f} s)"
+            n = e.segment_index + 1
             return f"Baxter (plays subtask {n}, {e.trajectory.duration:.2f} s)"
         if isinstance(e, RequestDemonstration):
             return "Baxter (ready to record your attempt, from the start pose)"
@@ -86,6 +88,7 @@ def open_or_create(
     clock: Clock | None = None,
     min_gap: float | None = None,
     diag: Any = None,
+    strategies: tuple[str, ...] = (),
 ) -> Any:
     """The :class:`NoviceSession` a ``novice`` command means: the retention test of
     ``retention`` (a participant id), an existing session ``name`` (resumed), or a new day-1
@@ -178,11 +181,14 @@ def open_or_create(
         proficiency=proficiency,
         root=root,
         clock=clock,
+        strategies=strategies,
     )
+    from baxter_tutor.tutoring.phrases import plural
+
     say(
         f"created novice session '{s.name}' in {s.folder.root} (participant {participant}, "
         f"{condition} condition, teaching what expert session '{expert}' learned: "
-        f"{len(s.subtasks)} subtasks)"
+        f"{plural(len(s.subtasks), 'subtask')})"
     )
     return s
 
@@ -211,6 +217,7 @@ def run_novice(
     clock: Clock | None = None,
     min_gap: float | None = None,
     strict_collisions: bool = False,
+    strategies: tuple[str, ...] = (),
 ) -> int:
     """Run a novice session (day 1 or retention) from transcript ``lines``.
 
@@ -234,6 +241,7 @@ def run_novice(
         clock=clock,
         min_gap=min_gap,
         diag=diag,
+        strategies=strategies,
     )
     again = (
         f"baxter-tutor novice --retention {session.participant}"

@@ -834,9 +834,9 @@ def _echo(runner: TranscriptRunner) -> Callable[[list[str]], None]:
 
 
 def _make_oracle(session: Any) -> Any:
-    from baxter_tutor.study.oracle import default_oracle
+    from baxter_tutor.study.oracle import oracle_for_session
 
-    return default_oracle(session.dialogue.learned_trajectory, arm=session.side)
+    return oracle_for_session(session)
 
 
 def run_stdin(sessions_dir: str | Path | None = None) -> int:

@@ -7,38 +7,38 @@ returns a list of the same effects (:mod:`baxter_tutor.dialogue.effects`: Say, A
 RequestDemonstration, Note, Save, Finished) for a front end to carry out, and the same inputs
 in the same order give the same state, so a session is resumed by replaying its journal.
 
-The protocol (docs/tutoring.md):
+The two conditions differ only in what is presented (:data:`PRESENTATIONS`), as in the paper:
+
+- ``semantic``: day 1 shows the task subtask by subtask, each with its label and place in the
+  tree (``Hello > salute outward``); at retention the labels are the instructions.
+- ``control``: day 1 shows the whole learned motion, as often as the novice asks, with no
+  subtask, no label and no joint caption ("taught without semantic labels, so that there are
+  no associations between each smaller movement and any assigned categorization or word");
+  at retention the novice is told which joints to move, in order ("asked to move certain
+  joints").
 
 **Day 1** (``phase="day1"``). Unless the proficiency was given, the robot asks for the
 self-reported gamepad proficiency (1 to 5) and re-asks until it gets one. Then it
-demonstrates the task subtask by subtask: a Say with the caption and a Play of the subtask's
-motion. The caption in the ``semantic`` condition is the label and its place in the tree
-(``Hello > salute outward``); in the ``control`` condition only the joints to move
-(``Move s1 down, e0 rolls cw``), never a label. Then it waits for a command:
+demonstrates, and waits for a command: ``replay`` (semantic: ``replay N``, ``replay all``,
+``replay <label>`` too; every replay is counted), ``practice`` (one attempt at the whole task,
+scored and stored), ``perform`` (the recorded day-1 performance; the session then ends),
+``help``; ``cancel`` while an attempt is awaited goes back to the commands.
 
-- ``replay`` (the last subtask shown, or the one the last feedback named), ``replay N``
-  (1-based), ``replay all``, and in the semantic condition ``replay <label>``: every replayed
-  subtask is counted;
-- ``practice``: the novice shows the whole task (a demonstration); it is scored against the
-  gold standard and the robot says which subtask and joint were furthest off, offering to
-  replay that subtask;
-- ``perform``: the recorded day-1 performance (a demonstration), scored and stored; the
-  session is then finished;
-- ``help``. While a practice or performance is awaited, ``cancel`` goes back to the commands.
+**Teaching strategies** (``strategies``): the paper gave no feedback on practice. The
+``practice-feedback`` strategy (ours, off by default) says after each practice attempt what
+was furthest off and offers a replay: in the semantic condition naming the subtask, in the
+control condition only *when* in the task (never a subtask); it applies to both groups.
 
 **Retention** (``phase="retention"``): no demonstration and no replay. The robot gives the
-instructions (the labels in order for the semantic group, the joint instructions for the
-control group) and asks for one performance, which is scored and stored.
+instructions and asks for one performance, which is scored and stored.
 
-Scoring is :func:`baxter_tutor.tutoring.scoring.score_attempt` against the gold standard and
-its subtasks (one per gold input). The feedback sentence is
-:func:`~baxter_tutor.tutoring.scoring.feedback` with the gold subtask renamed to the subtask the
-novice was taught (its label, or "subtask N" in the control condition).
+Scoring is :func:`baxter_tutor.tutoring.scoring.score_attempt` against the task's reference
+motion (the gold standard when the expert session has one, else the semantic motion) and its
+subtasks. Every sentence is in :mod:`baxter_tutor.tutoring.phrases`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -60,20 +60,21 @@ from baxter_tutor.dialogue.effects import (
 )
 from baxter_tutor.dialogue.machine import QuestionMachine, check_recording
 from baxter_tutor.robot.trajectory import Trajectory
-from baxter_tutor.tutoring.scoring import AttemptScore, Subtask, feedback, score_attempt
+from baxter_tutor.tutoring import phrases
+from baxter_tutor.tutoring.scoring import AttemptScore, Subtask, score_attempt
 
 __all__ = [
     "CONDITIONS",
     "PHASES",
-    "Q_COMMAND",
-    "Q_PERFORM",
-    "Q_PRACTICE",
-    "Q_PROFICIENCY",
-    "Q_RETENTION",
+    "PRACTICE_FEEDBACK",
+    "PRESENTATIONS",
+    "STRATEGIES",
     "Attempt",
     "NoviceTutoring",
+    "Presentation",
     "TeachingSubtask",
     "TutoringError",
+    "chain_pieces",
     "gold_to_teaching",
     "joint_instruction",
     "parse_proficiency",
@@ -81,26 +82,30 @@ __all__ = [
 
 CONDITIONS: tuple[str, str] = ("semantic", "control")
 PHASES: tuple[str, str] = ("day1", "retention")
+#: The teaching strategy that answers each practice attempt with feedback (off by default).
+PRACTICE_FEEDBACK = "practice-feedback"
+STRATEGIES: tuple[str, ...] = (PRACTICE_FEEDBACK,)
 
-Q_PROFICIENCY = (
-    "Before we start: how well can you use a gamepad? Answer from 1 (never used one) "
-    "to 5 (very well)."
-)
-REASK_PROFICIENCY = "Please answer with one whole number from 1 to 5."
-Q_COMMAND = (
-    "What would you like to do? Type replay N to watch a subtask again, practice to try "
-    "the whole task, or perform when you are ready."
-)
-Q_PRACTICE = "Show me the whole task with the gamepad (practice)."
-Q_PERFORM = "Now perform the whole task once, from the start pose. This one is recorded."
-Q_RETENTION = "Please perform the whole task once, from memory. This one is recorded."
-REASK_DEMO = "Please show the motion with the gamepad, or type cancel to go back."
-REASK_RETENTION_DEMO = (
-    "Please perform the whole task with the gamepad; today there is no demonstration."
-)
+
+@dataclass(frozen=True)
+class Presentation:
+    """What a condition presents: the only thing the two conditions differ in.
+
+    ``subtasks``: day 1 shows the task cut into labelled subtasks (else the whole motion);
+    ``retention_cue``: the instructions at the retention test, ``"labels"`` or ``"joints"``.
+    """
+
+    subtasks: bool
+    retention_cue: Literal["labels", "joints"]
+
+
+PRESENTATIONS: dict[str, Presentation] = {
+    "semantic": Presentation(subtasks=True, retention_cue="labels"),
+    "control": Presentation(subtasks=False, retention_cue="joints"),
+}
 
 ALLOWED_PROFICIENCY: tuple[str, ...] = ("1", "2", "3", "4", "5")
-ALLOWED_COMMAND_SEMANTIC: tuple[str, ...] = (
+ALLOWED_COMMAND_SUBTASKS: tuple[str, ...] = (
     "replay",
     "replay <N>",
     "replay <label>",
@@ -109,14 +114,7 @@ ALLOWED_COMMAND_SEMANTIC: tuple[str, ...] = (
     "perform",
     "help",
 )
-ALLOWED_COMMAND_CONTROL: tuple[str, ...] = (
-    "replay",
-    "replay <N>",
-    "replay all",
-    "practice",
-    "perform",
-    "help",
-)
+ALLOWED_COMMAND_WHOLE: tuple[str, ...] = ("replay", "practice", "perform", "help")
 ALLOWED_DEMO: tuple[str, ...] = ("<demonstration>", "cancel")
 ALLOWED_RETENTION: tuple[str, ...] = ("<demonstration>",)
 
@@ -172,16 +170,15 @@ class TeachingSubtask:
         return self.index + 1
 
     def caption(self, condition: str) -> str:
-        """What is shown (and spoken) beside the playback in ``condition``."""
-        if condition == "semantic":
-            return f"{self.part} > {self.label}"
-        if self.instruction == "hold still":
-            return "Hold still"
-        return f"Move {self.instruction}"
+        """The instruction naming this subtask in ``condition``: its label and place
+        (semantic), or the joints to move (control, at the retention test only)."""
+        if PRESENTATIONS[condition].retention_cue == "labels":
+            return phrases.label_cue(self.part, self.label)
+        return phrases.joint_cue(self.instruction)
 
     def name(self, condition: str) -> str:
         """How the robot refers to it in words: its label, or "subtask N" without labels."""
-        return self.label if condition == "semantic" else f"subtask {self.number}"
+        return self.label if PRESENTATIONS[condition].subtasks else f"subtask {self.number}"
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -221,6 +218,26 @@ def gold_to_teaching(gold: Sequence[Subtask], taught: Sequence[TeachingSubtask])
             hit = min(n_t - 1, int(round((k + 0.5) * n_t / max(1, n_g) - 0.5)))
         out.append(hit)
     return out
+
+
+def chain_pieces(pieces: Sequence[Trajectory]) -> Trajectory:
+    """The pieces joined end to end at 100 Hz, each continuing from where the previous one
+    ended: shape ``(n, 7)``. The whole motion of a session saved before the whole motion was
+    stored with it (the expert session's semantic motion is used when there is one)."""
+    from baxter_tutor.robot.joints import CONTROL_HZ
+
+    names = list(pieces[0].joint_names)
+    cur = None
+    blocks = []
+    for p in pieces:
+        n = max(2, int(np.ceil(p.duration * CONTROL_HZ - 1e-9)) + 1)
+        q = p.select(names).at(np.linspace(p.start, p.end, n))
+        if cur is not None:
+            q = (q - q[0] + cur)[1:]
+        cur = q[-1]
+        blocks.append(q)
+    q = np.vstack(blocks)
+    return Trajectory(np.arange(q.shape[0]) / CONTROL_HZ, q, names)
 
 
 def parse_proficiency(text: str) -> int | None:
@@ -264,19 +281,24 @@ class NoviceTutoring(QuestionMachine):
     subtasks : sequence of TeachingSubtask
         The expert hierarchy's motions in order (at least one).
     gold : Trajectory, shape ``(n, 7)``
-        The gold standard every performance is scored against.
+        The reference every attempt is scored against (the task's gold standard, or the
+        semantic motion when the expert session has no gold).
     gold_subtasks : sequence of Subtask
-        Its subtasks in gold time (one per gold input).
-    condition : ``"semantic"`` or ``"control"``
+        The reference's subtasks in reference time.
+    condition : ``"semantic"`` or ``"control"`` (:data:`PRESENTATIONS`)
     phase : ``"day1"`` or ``"retention"``
     proficiency : int 1..5 or None
         None on day 1: the robot asks.
     start_pose : array shape ``(7,)``, optional
-        Where every attempt starts (default: the gold's first pose).
+        Where every attempt starts (default: the reference's first pose).
     task : str
         The task's name, for the robot's lines.
     gap_days : float, optional
         Retention only: days since the day-1 performance, said in the welcome.
+    whole : Trajectory, shape ``(m, 7)``, optional
+        The whole learned motion the control condition shows (default: the subtasks chained).
+    strategies : sequence of str
+        Teaching strategies on (:data:`STRATEGIES`); none by default, as in the paper.
     """
 
     ERROR = TutoringError
@@ -293,9 +315,11 @@ class NoviceTutoring(QuestionMachine):
         phase: str = "day1",
         proficiency: int | None = None,
         start_pose: Any = None,
-        task: str = "Hello, please",
+        task: str = "the task",
         gap_days: float | None = None,
         participant: str = "",
+        whole: Trajectory | None = None,
+        strategies: Sequence[str] = (),
     ) -> None:
         if condition not in CONDITIONS:
             raise TutoringError(f"condition must be semantic or control, not {condition!r}")
@@ -310,14 +334,25 @@ class NoviceTutoring(QuestionMachine):
             raise TutoringError(f"proficiency must be 1 to 5, not {proficiency!r}")
         if phase == "retention" and proficiency is None:
             raise TutoringError("the retention test needs the proficiency recorded on day 1")
+        unknown = [s for s in strategies if s not in STRATEGIES]
+        if unknown:
+            raise TutoringError(
+                f"unknown teaching strategy {unknown[0]!r}",
+                hint=f"the strategies are: {', '.join(STRATEGIES)}",
+            )
         self.subtasks: tuple[TeachingSubtask, ...] = tuple(subtasks)
         self.gold = gold
         self.gold_subtasks: tuple[Subtask, ...] = tuple(gold_subtasks)
         self.condition = condition
+        self.presentation = PRESENTATIONS[condition]
         self.phase = phase
         self.task = task
         self.participant = participant
         self.gap_days = gap_days
+        self.strategies: tuple[str, ...] = tuple(dict.fromkeys(strategies))
+        self.whole: Trajectory = (
+            whole if whole is not None else chain_pieces([s.trajectory for s in self.subtasks])
+        )
         self._given_proficiency = None if proficiency is None else int(proficiency)
         self.start_pose = np.array(
             gold.positions[0] if start_pose is None else start_pose, dtype=float
@@ -330,8 +365,9 @@ class NoviceTutoring(QuestionMachine):
         self._pending: Ask | None = None
         self._qn = 0
         self.proficiency: int | None = self._given_proficiency
-        self.replay_counts: list[int] = [0] * len(self.subtasks)
+        self.replay_counts: list[int] = [0] * self.n_units
         self.replay_log: list[int] = []
+        self.watched_seconds = 0.0
         self.attempts: list[Attempt] = []
         self.performance: Attempt | None = None
         self._last_shown: int | None = None
@@ -345,6 +381,20 @@ class NoviceTutoring(QuestionMachine):
         return self._stage
 
     @property
+    def shows_subtasks(self) -> bool:
+        """True when day 1 shows labelled subtasks; False when it shows the whole motion."""
+        return self.presentation.subtasks
+
+    @property
+    def n_units(self) -> int:
+        """What can be replayed: the subtasks, or the one whole motion."""
+        return len(self.subtasks) if self.shows_subtasks else 1
+
+    @property
+    def feedback_on(self) -> bool:
+        return PRACTICE_FEEDBACK in self.strategies
+
+    @property
     def total_replays(self) -> int:
         return sum(self.replay_counts)
 
@@ -354,14 +404,14 @@ class NoviceTutoring(QuestionMachine):
 
     @property
     def offered_replay(self) -> int | None:
-        """The taught subtask the last feedback offered to replay (0-based), or None."""
+        """The unit the last feedback offered to replay (0-based), or None."""
         return self._offered
 
     def teaching_index_of_gold(self, gold_index: int) -> int:
         return self.gold_map[int(gold_index)]
 
     def gold_indices_of(self, teaching_index: int) -> list[int]:
-        """The gold subtasks a taught subtask carries (may be empty)."""
+        """The reference subtasks a taught subtask carries (may be empty)."""
         return [k for k, t in enumerate(self.gold_map) if t == int(teaching_index)]
 
     # ------------------------------------------------------------------ effects helpers
@@ -378,24 +428,31 @@ class NoviceTutoring(QuestionMachine):
         self._pending = ask
         return ask
 
-    def _allowed_commands(self) -> tuple[str, ...]:
-        return ALLOWED_COMMAND_SEMANTIC if self.condition == "semantic" else ALLOWED_COMMAND_CONTROL
+    def _q_command(self) -> str:
+        return phrases.Q_COMMAND_SUBTASKS if self.shows_subtasks else phrases.Q_COMMAND_WHOLE
 
     def _show(self, k: int, *, again: bool = False) -> list[Effect]:
-        sub = self.subtasks[k]
+        """Play unit ``k``: subtask ``k`` with its caption, or (k = 0) the whole motion."""
         self._last_shown = k
-        caption = sub.caption(self.condition)
+        if not self.shows_subtasks:
+            traj = self.whole
+            self.watched_seconds += float(traj.duration)
+            return [
+                Say(phrases.whole_caption(again=again)),
+                Play(traj, None, None, 0.0, float(traj.duration)),
+            ]
+        sub = self.subtasks[k]
+        self.watched_seconds += float(sub.trajectory.duration)
         n = len(self.subtasks)
-        head = f"Subtask {sub.number} of {n}" + (", again" if again else "")
-        label = sub.label if self.condition == "semantic" else None
         return [
-            Say(f"{head}: {caption}."),
-            Play(sub.trajectory, k, label, 0.0, float(sub.trajectory.duration)),
+            Say(phrases.subtask_caption(sub.number, n, sub.part, sub.label, again=again)),
+            Play(sub.trajectory, k, sub.label, 0.0, float(sub.trajectory.duration)),
         ]
 
     def _command_prompt(self) -> Ask:
         self._stage = "command"
-        return self._ask(Q_COMMAND, "command", self._allowed_commands())
+        allowed = ALLOWED_COMMAND_SUBTASKS if self.shows_subtasks else ALLOWED_COMMAND_WHOLE
+        return self._ask(self._q_command(), "command", allowed)
 
     def _demo_request(self, stage: Stage, question: str) -> list[Effect]:
         self._stage = stage
@@ -415,51 +472,39 @@ class NoviceTutoring(QuestionMachine):
             return self._open_retention()
         if self.proficiency is None:
             self._stage = "proficiency"
-            who = f", {self.participant}" if self.participant else ""
             return [
-                Say(f'Hello{who}. I am Baxter, and today I will teach you "{self.task}".'),
-                self._ask(Q_PROFICIENCY, "rating", ALLOWED_PROFICIENCY),
+                Say(phrases.greeting(self.participant, self.task)),
+                self._ask(phrases.Q_PROFICIENCY, "rating", ALLOWED_PROFICIENCY),
             ]
         return self._open_day1(greet=True)
 
     def _open_day1(self, *, greet: bool) -> list[Effect]:
         out: list[Effect] = []
         if greet:
-            who = f", {self.participant}" if self.participant else ""
-            out.append(Say(f'Hello{who}. I am Baxter, and today I will teach you "{self.task}".'))
-        how = (
-            "I will name each subtask and show where it belongs in the task."
-            if self.condition == "semantic"
-            else "For each subtask I will tell you which joints to move."
-        )
-        out.append(
-            Say(
-                f"I will show you the task one subtask at a time: {len(self.subtasks)} "
-                f"subtasks. {how}"
-            )
-        )
-        for k in range(len(self.subtasks)):
+            out.append(Say(phrases.greeting(self.participant, self.task)))
+        if self.shows_subtasks:
+            out.append(Say(phrases.intro_subtasks(len(self.subtasks))))
+        else:
+            out.append(Say(phrases.INTRO_WHOLE))
+        for k in range(self.n_units):
             out.extend(self._show(k))
         out.append(Save(("state",)))
         out.append(self._command_prompt())
         return out
 
+    def _instructions(self) -> list[Effect]:
+        return [
+            Say(phrases.retention_item(sub.number, sub.caption(self.condition)))
+            for sub in self.subtasks
+        ]
+
     def _open_retention(self) -> list[Effect]:
         self._stage = "retention"
-        who = f", {self.participant}" if self.participant else ""
-        when = ""
-        if self.gap_days is not None:
-            when = f' It has been {self.gap_days:.1f} days since you learned "{self.task}".'
-        out: list[Effect] = [Say(f"Welcome back{who}.{when}")]
-        if self.condition == "semantic":
-            out.append(Say("Today there is no demonstration. Here are the subtasks, in order:"))
-        else:
-            out.append(
-                Say("Today there is no demonstration. Here are the joints to move, in order:")
-            )
-        for sub in self.subtasks:
-            out.append(Say(f"{sub.number}. {sub.caption(self.condition)}."))
-        return out + self._demo_request("retention", Q_RETENTION)
+        out: list[Effect] = [Say(phrases.welcome_back(self.participant, self.task, self.gap_days))]
+        labels = self.presentation.retention_cue == "labels"
+        out.append(Say(phrases.RETENTION_LABELS if labels else phrases.RETENTION_JOINTS))
+        out.extend(self._instructions())
+        return out + self._demo_request("retention", phrases.Q_RETENTION)
 
     def answer(self, text: str) -> list[Effect]:
         """A typed line: the proficiency, a command, or ``cancel`` while a demonstration is
@@ -479,7 +524,7 @@ class NoviceTutoring(QuestionMachine):
 
     def demonstration(self, traj: Trajectory, file: str | None = None) -> list[Effect]:
         """The novice's recorded attempt (the arm's 7 joints), asked for by the last
-        RequestDemonstration: scored against the gold standard."""
+        RequestDemonstration: scored against the reference."""
         self._need_question()
         if self._stage not in ("practice", "perform", "retention"):
             assert self._pending is not None
@@ -512,8 +557,7 @@ class NoviceTutoring(QuestionMachine):
             return []
         out: list[Effect] = []
         if self._stage == "retention":
-            for sub in self.subtasks:
-                out.append(Say(f"{sub.number}. {sub.caption(self.condition)}."))
+            out.extend(self._instructions())
         out.append(self._pending)
         if self._pending.awaiting == "demonstration":
             out.append(RequestDemonstration(self.start_pose, 0))
@@ -523,17 +567,18 @@ class NoviceTutoring(QuestionMachine):
     def _on_proficiency(self, text: str) -> list[Effect]:
         value = parse_proficiency(text)
         if value is None:
-            return [self._reask(REASK_PROFICIENCY)]
+            return [self._reask(phrases.REASK_PROFICIENCY)]
         self.proficiency = value
-        return [
-            Note(f"self-reported gamepad proficiency: {value} of 5"),
-            *self._open_day1(greet=False),
-        ]
+        return [Note(phrases.note_proficiency(value)), *self._open_day1(greet=False)]
 
     def _resolve(self, arg: str) -> tuple[list[int] | None, str | None]:
-        """Taught subtask indices named by ``arg`` (after ``replay``), or a problem."""
-        n = len(self.subtasks)
+        """Units named by ``arg`` (after ``replay``), or a problem."""
         a = arg.strip()
+        if not self.shows_subtasks:
+            if not a or normalize_label(a) in ("all", "task", "the whole task", "whole task"):
+                return [0], None
+            return None, phrases.NO_SUBTASKS_TODAY
+        n = len(self.subtasks)
         if not a:
             k = self._offered if self._offered is not None else self._last_shown
             return ([k] if k is not None else [0]), None
@@ -543,9 +588,7 @@ class NoviceTutoring(QuestionMachine):
             k = int(a.lstrip("#"))
             if 1 <= k <= n:
                 return [k - 1], None
-            return None, f"There is no subtask {k}: they are numbered 1 to {n}."
-        if self.condition != "semantic":
-            return None, f"Please name the subtask by its number, 1 to {n}."
+            return None, phrases.no_subtask(k, n)
         key = normalize_label(a)
         for sub in self.subtasks:
             if key in (normalize_label(sub.label), normalize_label(sub.caption("semantic"))):
@@ -553,8 +596,7 @@ class NoviceTutoring(QuestionMachine):
         for sub in self.subtasks:
             if key in _components(sub.label):
                 return [sub.index], None
-        known = "; ".join(s.label for s in self.subtasks)
-        return None, f"I do not know a subtask called {a!r}. The subtasks are: {known}."
+        return None, phrases.unknown_subtask(a, [s.label for s in self.subtasks])
 
     def _on_command(self, text: str) -> list[Effect]:
         words = text.strip().split(None, 1)
@@ -563,7 +605,7 @@ class NoviceTutoring(QuestionMachine):
         if verb in ("replay", "again", "watch"):
             ks, problem = self._resolve(rest)
             if ks is None:
-                return [self._reask(f"{problem} {Q_COMMAND}")]
+                return [self._reask(f"{problem} {self._q_command()}")]
             out: list[Effect] = []
             for k in ks:
                 self.replay_counts[k] += 1
@@ -574,91 +616,68 @@ class NoviceTutoring(QuestionMachine):
             out.append(self._command_prompt())
             return out
         if verb in ("practice", "practise") and not rest:
-            return self._demo_request("practice", Q_PRACTICE)
+            return self._demo_request("practice", phrases.Q_PRACTICE)
         if verb == "perform" and not rest:
-            return self._demo_request("perform", Q_PERFORM)
+            return self._demo_request("perform", phrases.Q_PERFORM)
         if verb in ("help", "?"):
-            return [Say(self._help_text()), self._reask(Q_COMMAND)]
-        return [self._reask(f"I did not understand {text.strip()!r}. {Q_COMMAND}")]
-
-    def _help_text(self) -> str:
-        n = len(self.subtasks)
-        by_name = " or its label" if self.condition == "semantic" else ""
-        return (
-            f"replay N shows subtask N (1 to {n}{by_name}) again; replay alone shows the last "
-            "one again; replay all shows the whole task; practice lets you try the whole task "
-            "and tells you what was furthest off; perform records your final attempt."
-        )
+            text_help = (
+                phrases.help_subtasks(len(self.subtasks))
+                if self.shows_subtasks
+                else phrases.HELP_WHOLE
+            )
+            return [Say(text_help), self._reask(self._q_command())]
+        return [self._reask(f"{phrases.not_understood(text.strip())} {self._q_command()}")]
 
     def _on_demo_text(self, text: str) -> list[Effect]:
         if self._stage != "retention" and normalize_label(text) == "cancel":
-            return [Note("attempt cancelled"), self._command_prompt()]
+            return [Note(phrases.NOTE_CANCELLED), self._command_prompt()]
         if self._stage == "retention":
-            return [self._reask(REASK_RETENTION_DEMO)]
-        return [self._reask(REASK_DEMO)]
+            return [self._reask(phrases.REASK_RETENTION_DEMO)]
+        return [self._reask(phrases.REASK_DEMO)]
 
-    def _named_feedback(self, score: AttemptScore) -> tuple[str, int | None]:
-        """The feedback sentence about the taught subtask carrying the worst gold subtask."""
+    def _feedback(self, score: AttemptScore) -> tuple[str, int | None]:
+        """The practice-feedback strategy's sentence and the unit it offers to replay."""
         worst = score.worst()
-        if worst is None:
-            return feedback(score), None
-        st, _ = worst
-        k = self.gold_map[st.index]
-        name = self.subtasks[k].name(self.condition)
-        renamed = dataclasses.replace(
-            score,
-            subtasks=tuple(
-                dataclasses.replace(s, label=name) if s.index == st.index else s
-                for s in score.subtasks
-            ),
-        )
-        text = feedback(renamed)
-        if self.condition != "semantic":
-            text = text.replace(f"'{name}'", name)
-        offered = k if score.replay_suggestion() is not None else None
-        return text, offered
+        offered = None
+        if score.replay_suggestion() is not None and worst is not None:
+            offered = self.gold_map[worst[0].index] if self.shows_subtasks else 0
+        if not self.shows_subtasks:
+            return phrases.feedback_timed(score), offered
+        if worst is None or offered is None:
+            return phrases.feedback(score), offered
+        return phrases.feedback(score, self.subtasks[offered].label), offered
 
     def _on_practice(self, score: AttemptScore, file: str | None) -> list[Effect]:
-        text, offered = self._named_feedback(score)
         number = len(self.practice_attempts) + 1
+        if not self.feedback_on:
+            self.attempts.append(Attempt("practice", number, file, score, None, None))
+            self._offered = None
+            return [Say(phrases.PRACTICE_THANKS), Save(("scores",)), self._command_prompt()]
+        text, offered = self._feedback(score)
         self.attempts.append(Attempt("practice", number, file, score, text, offered))
         self._offered = offered
-        out: list[Effect] = [
-            Note(
-                f"practice {number}: {score.rmse_dtw:.3f} rad off the gold standard (DTW-aligned)"
-            ),
+        return [
+            Note(phrases.note_practice(number, score.rmse_dtw)),
             Say(text),
             Save(("scores",)),
+            self._command_prompt(),
         ]
-        out.append(self._command_prompt())
-        return out
 
     def _on_performance(self, score: AttemptScore, file: str | None) -> list[Effect]:
-        kind = "performance"
-        self.performance = Attempt(kind, 1, file, score, None, None)
+        self.performance = Attempt("performance", 1, file, score, None, None)
         self.attempts.append(self.performance)
         self._stage = "finished"
         self._pending = None
-        what = "today's performance" if self.phase == "day1" else "the retention test"
         return [
-            Say(f"Thank you. {what[0].upper() + what[1:]} is recorded."),
-            Note(
-                f"{what}: RMSE {score.rmse_dtw:.3f} rad DTW-aligned, "
-                f"{score.rmse_time:.3f} rad time-normalised"
-            ),
+            Say(phrases.recorded(self.phase)),
+            Note(phrases.note_recorded(self.phase, score.rmse_dtw, score.rmse_time)),
             Save(("scores",)),
             Finished(self.summary()),
         ]
 
     def summary(self) -> str:
-        if self.phase == "retention":
-            perf = self.performance
-            rm = f"{perf.score.rmse_dtw:.3f}" if perf else "-"
-            return f"retention test recorded (RMSE {rm} rad, DTW-aligned)"
         perf = self.performance
         rm = f"{perf.score.rmse_dtw:.3f}" if perf else "-"
-        return (
-            f"day 1 recorded: {self.total_replays} replays asked, "
-            f"{len(self.practice_attempts)} practice attempts, performance RMSE {rm} rad "
-            "(DTW-aligned)"
-        )
+        if self.phase == "retention":
+            return phrases.summary_retention(rm)
+        return phrases.summary_day1(self.total_replays, len(self.practice_attempts), rm)

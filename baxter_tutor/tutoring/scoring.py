@@ -1,18 +1,15 @@
-"""Scoring a novice's performance against the gold standard, and telling them what was off.
+"""Scoring a novice's performance against the task's reference motion.
 
-A performance is scored with both error measures of ``docs/metrics.md`` (the time-normalised
-RMSE and the RMSE along a DTW alignment), overall and per subtask and per joint. To know which
-part of the attempt belongs to which subtask, the attempt is aligned to the gold standard by
-DTW once; the attempt samples matched to a subtask's gold samples are that subtask's share of
-the attempt. That is what lets the robot say "in 'circle down', the shoulder s1 stayed 0.30
-rad too low" even when the novice was slower or paused between inputs.
-
-Sign words (``docs/study.md``): for the left arm s1+ lowers the arm, e1+ bends the elbow,
-s0+ swings the arm outward and w1+ pitches the hand down (``/work/shared/reference``: the FK
-sign check). e0, w0 and w2 are roll joints, described only as "too far ccw" (attempt angle
-larger) or "too far cw" (smaller), i.e. about the joint's own axis, positive being counter-
-clockwise by the right-hand rule. On the right arm s0, e0, w0, w2 are mirrored, so s0+
-swings the right arm inward.
+The reference is the task's gold standard when the expert session was given one (a control
+script or a recorded CSV), else the robot's own semantic motion, i.e. what the novice was
+taught (:mod:`baxter_tutor.session.novice` decides which). A performance is scored with both
+error measures of ``docs/metrics.md`` (the time-normalised RMSE and the RMSE along a DTW
+alignment), overall and per subtask and per joint. To know which part of the attempt belongs
+to which subtask, the attempt is aligned to the reference by DTW once; the attempt samples
+matched to a subtask's reference samples are that subtask's share of the attempt. That is what
+lets the robot say "in 'circle down', the shoulder s1 stayed 0.30 rad too low" even when the
+novice was slower or paused between inputs. The sentences themselves are in
+:mod:`baxter_tutor.tutoring.phrases`.
 """
 
 from __future__ import annotations
@@ -23,36 +20,14 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from baxter_tutor.robot.joints import JOINT_TITLES
 from baxter_tutor.robot.trajectory import Trajectory
 
 #: Below this RMSE (rad) in every subtask and joint the feedback is only praise.
 GOOD_ENOUGH = 0.05
 
-#: Signed error (attempt minus gold) words per short joint name: (positive, negative).
-#: The left arm's; :func:`direction_words` mirrors the roll/swing joints for the right arm.
-_WORDS: dict[str, tuple[str, str]] = {
-    "s0": ("swung {x} rad too far outward", "swung {x} rad too far inward"),
-    "s1": ("stayed {x} rad too low", "went {x} rad too high"),
-    "e0": ("was rolled {x} rad too far ccw", "was rolled {x} rad too far cw"),
-    "e1": ("was bent {x} rad too much", "stayed {x} rad too straight"),
-    "w0": ("was rolled {x} rad too far ccw", "was rolled {x} rad too far cw"),
-    "w1": ("pitched the hand {x} rad too far down", "pitched the hand {x} rad too far up"),
-    "w2": ("was rolled {x} rad too far ccw", "was rolled {x} rad too far cw"),
-}
-_SPOKEN: dict[str, str] = {
-    "s0": "the shoulder s0",
-    "s1": "the shoulder s1",
-    "e0": "the elbow e0",
-    "e1": "the elbow e1",
-    "w0": "the wrist w0",
-    "w1": "the wrist w1",
-    "w2": "the wrist w2",
-}
-
 
 class Subtask(NamedTuple):
-    """One labelled subtask of the gold standard, in gold time (s)."""
+    """One labelled subtask of the reference motion, in reference time (s)."""
 
     label: str
     part: str
@@ -89,19 +64,6 @@ def subtask_keys(subtasks: Sequence[Subtask]) -> list[str]:
         seen[s.label] = seen.get(s.label, 0) + 1
         keys.append(s.label if seen[s.label] == 1 else f"{s.label} #{seen[s.label]}")
     return keys
-
-
-def direction_words(joint: str, signed: float, side: str = "left") -> str:
-    """Words for a signed error ``signed`` = attempt minus gold (rad) on ``joint`` (short name).
-
-    >>> direction_words("s1", 0.3)
-    'stayed 0.30 rad too low'
-    """
-    pos, neg = _WORDS[joint]
-    s = signed
-    if side == "right" and joint in ("s0", "e0", "w0", "w2"):
-        s = -s
-    return (pos if s > 0 else neg).format(x=f"{abs(signed):.2f}")
 
 
 @dataclass(frozen=True)
@@ -190,7 +152,6 @@ class AttemptScore:
             "attempt_duration": self.attempt_duration,
             "gold_duration": self.gold_duration,
             "replay": self.replay_suggestion(),
-            "feedback": feedback(self),
         }
 
 
@@ -266,28 +227,44 @@ def score_attempt(
     )
 
 
-def feedback(score: AttemptScore) -> str:
-    """What the robot tells the novice after an attempt, in words.
+def place_subtasks(
+    pieces: Sequence[Trajectory],
+    labels: Sequence[tuple[str, str]],
+    reference: Trajectory,
+) -> list[Subtask]:
+    """Where each taught piece lies in ``reference``: one :class:`Subtask` per piece.
 
-    Names the subtask and joint with the largest RMSE. When the joint's mean error carries
-    most of it (|mean| at least half the RMSE) the error has a direction and the sentence
-    uses it ("stayed 0.30 rad too low"); otherwise the joint went back and forth and the
-    sentence gives the RMS size. Ends by offering to replay that subtask.
+    For a reference without labelled inputs (a recorded gold CSV, or the semantic motion
+    itself): the pieces (each ``(n_k, 7)``) are chained, each continuing from where the
+    previous ended, and that chain is DTW-aligned to the reference once; a piece's start and
+    end are the reference times its first and last samples are matched to. ``labels`` are
+    ``(label, part)`` per piece. Consecutive subtasks never overlap and cover the reference.
     """
-    w = score.worst()
-    if w is None:
-        return f"Overall the motion was {score.rmse_dtw:.2f} rad off the demonstration."
-    st, joint = w
-    rms = st.rmse_per_joint[joint]
-    if rms < GOOD_ENOUGH:
-        return (
-            f"Well done: every subtask stayed within {GOOD_ENOUGH:.2f} rad of the demonstration "
-            f"(overall {score.rmse_dtw:.3f} rad)."
-        )
-    mean = st.mean_error[joint]
-    who = _SPOKEN.get(joint, JOINT_TITLES.get(joint, joint))
-    if abs(mean) >= 0.5 * rms:
-        what = direction_words(joint, mean, score.side)
-    else:
-        what = f"was off by about {rms:.2f} rad, back and forth"
-    return f"In '{st.label}', {who} {what}. You can replay '{st.label}' to watch it again."
+    from baxter_tutor.learning.dtw import dtw_path
+
+    if len(pieces) != len(labels) or not pieces:
+        raise ValueError("one (label, part) per piece, and at least one piece")
+    names = list(reference.joint_names)
+    blocks = []
+    bounds = [0]
+    cur = None
+    for p in pieces:
+        q = p.select(names).positions
+        if cur is not None:
+            q = q - q[0] + cur
+        cur = q[-1]
+        blocks.append(q)
+        bounds.append(bounds[-1] + q.shape[0])
+    chain = np.vstack(blocks)
+    path, _ = dtw_path(chain, reference.positions)
+    first = np.zeros(chain.shape[0], dtype=np.int64)
+    idx, pos = np.unique(path[:, 0], return_index=True)
+    first[idx] = path[pos, 1]
+    times = reference.times
+    out = []
+    for k, (label, part) in enumerate(labels):
+        start = float(times[0]) if k == 0 else float(times[first[bounds[k]]])
+        last = len(labels) - 1
+        end = float(times[-1]) if k == last else float(times[first[bounds[k + 1]]])
+        out.append(Subtask(label, part, start, max(start, end)))
+    return out
