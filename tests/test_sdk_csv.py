@@ -1,10 +1,13 @@
-"""Baxter SDK joint_recorder CSV: exact header, quirks of real files, exact round trips,
-acceptance by the SDK's two playback scripts, one clear error per malformed case, speed."""
+"""Baxter SDK joint_recorder CSV: exact header, quirks of real files, the three layouts real
+recordings use, exact round trips, acceptance by the SDK's two playback scripts, one clear
+error per malformed case (times included), and the compiled parser agreeing with the
+line-by-line reader. Reading speed is measured in benchmarks/bench_csv.py, not here."""
 
 from __future__ import annotations
 
-import time
+from contextlib import contextmanager
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -12,10 +15,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from baxter_tutor.common.errors import BaxterTutorError, ExitCode, TrajectoryFileError
+from baxter_tutor.robot import sdk_csv
 from baxter_tutor.robot.joints import LOWER, POSES, UPPER, joint_names
 from baxter_tutor.robot.sdk_csv import (
+    LAYOUTS,
     LIMIT_TOLERANCE,
     SDK_HEADER,
+    TimeLimits,
     read_sdk_csv,
     read_sdk_csv_text,
     sdk_csv_text,
@@ -114,7 +120,8 @@ def test_round_trip_property(n, seed, t0, step):
         return  # floats too coarse at this magnitude for a strictly increasing series
     pos = rng.uniform(np.tile(LOWER, 2), np.tile(UPPER, 2), (n, 14))
     traj = Trajectory(times, pos, ALL14, {"left": rng.uniform(0, 100, n), "right": np.zeros(n)})
-    back = read_sdk_csv_text(sdk_csv_text(traj))
+    # any spacing at all: the exactness of the text, not the recorder's rate, is under test
+    back = read_sdk_csv_text(sdk_csv_text(traj, time_limits=None), time_limits=None)
     assert np.array_equal(back.times, traj.times)
     assert np.array_equal(back.positions, traj.positions)
     assert np.array_equal(back.grippers["left"], traj.grippers["left"])
@@ -382,10 +389,12 @@ def test_fuzz_near_valid_rows_raise_only_project_errors(rows):
         assert traj.n_steps >= 2 and np.all(np.isfinite(traj.positions))
 
 
-# ------------------------------------------------------------------ speed
+# ------------------------------------------------------------------ a million rows
 @pytest.fixture(scope="module")
 def million_rows(tmp_path_factory) -> tuple[Path, list[str]]:
-    """A 10^6-row recorder-style file (12 significant digits, like the recorder's str())."""
+    """A 10^6-row recorder-style file (12 significant digits, like the recorder's str()).
+
+    Its reading time is measured in benchmarks/bench_csv.py; here only what it reads."""
     rng = np.random.default_rng(0)
     q = rng.uniform(np.tile(LOWER, 2) + 0.01, np.tile(UPPER, 2) - 0.01, (97, 14))
     rests = [
@@ -400,27 +409,284 @@ def million_rows(tmp_path_factory) -> tuple[Path, list[str]]:
     return path, body
 
 
-def test_million_rows_read_in_seconds(million_rows):
-    path, _ = million_rows
-    t0 = time.perf_counter()
+def test_million_rows_read_exactly(million_rows):
+    path, body = million_rows
     traj = read_sdk_csv(path)
-    elapsed = time.perf_counter() - t0
-    print(f"read 10^6 rows in {elapsed:.2f} s")
     assert traj.positions.shape == (10**6, 14)
     assert traj.times[-1] == pytest.approx(0.413201 + 9999.99)
-    assert elapsed < 15.0  # about 2 s on the 2-core CI machine; generous for load spikes
+    for k in (0, 1, 96, 97, 500_001, 10**6 - 1):  # rows against float() of their own text
+        cells = [float(c) for c in body[k].split(",")]
+        assert traj.times[k] == cells[0]
+        assert traj.positions[k].tolist() == cells[1:8] + cells[9:16]
+        assert (traj.grippers["left"][k], traj.grippers["right"][k]) == (cells[8], cells[16])
 
 
-def test_million_rows_error_near_the_end_is_located_fast(million_rows):
+def test_million_rows_error_near_the_end_is_located(million_rows):
     _, body = million_rows
     bad = list(body)
     bad[-3] = bad[-3].replace(",100.0,", ",1OO.0,")
     text = SDK_HEADER + "\n" + "\n".join(bad) + "\n"
-    t0 = time.perf_counter()
     with pytest.raises(TrajectoryFileError) as info:
         read_sdk_csv_text(text, "bad_million.csv")
-    elapsed = time.perf_counter() - t0
-    print(f"located the bad cell of a 10^6-row file in {elapsed:.2f} s")
     assert info.value.line == 10**6 - 1  # 1-based: header is line 1, last row line 10^6 + 1
     assert "'1OO.0' in column 'left_gripper'" in str(info.value)
-    assert elapsed < 20.0
+
+
+# ------------------------------------------------------------------ the compiled parser
+@contextmanager
+def compiled(split: bool = True):
+    """Route every body, however small, through the compiled parser (split in two halves)."""
+    with (
+        mock.patch.object(sdk_csv, "_JIT_MIN_BYTES", 0),
+        mock.patch.object(sdk_csv, "_SPLIT_BYTES", 0 if split else 2**62),
+    ):
+        yield
+
+
+def _outcome(text: str) -> tuple[str, object]:
+    try:
+        traj = read_sdk_csv_text(text, "x.csv")
+    except TrajectoryFileError as err:
+        return "error", str(err)
+    return "ok", (
+        traj.times.tobytes(),
+        traj.positions.tobytes(),
+        {k: v.tobytes() for k, v in traj.grippers.items()},
+    )
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.lists(st.lists(_CELL, min_size=15, max_size=19), min_size=0, max_size=6),
+    st.booleans(),
+)
+def test_compiled_parser_agrees_with_the_line_reader(rows, split):
+    text = SDK_HEADER + "\n" + "\n".join(",".join(r) for r in rows)
+    expected = _outcome(text)
+    with compiled(split):
+        assert _outcome(text) == expected
+
+
+_GOOD_CELL = st.one_of(
+    st.floats(-3.0, 3.0).map(repr),
+    st.floats(-3.0, 3.0).map(lambda x: f"{x:.12g}"),
+    st.floats(-3.0, 3.0).map(lambda x: f" {x:.3e}\t"),
+    st.sampled_from(["0", "-0", "+.5", "1.", "0.000011", "2.0947", "1e-30", "-0.0E+00"]),
+)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.lists(_GOOD_CELL, min_size=14, max_size=14), min_size=2, max_size=8))
+def test_compiled_parser_gives_the_floats_float_gives(rows):
+    body = [
+        f"{0.41 + 0.01 * i:f},{','.join(r[:7])},100.0,{','.join(r[7:])},0.0"
+        for i, r in enumerate(rows)
+    ]
+    text = SDK_HEADER + "\n" + "\n".join(body) + "\n"
+    with compiled():
+        traj = read_sdk_csv_text(text, "x.csv", limit_tolerance=float("inf"))
+    want = np.array([[float(c) for c in line.split(",")] for line in body])
+    assert np.array_equal(traj.times, want[:, 0])
+    assert traj.positions.tobytes() == np.hstack([want[:, 1:8], want[:, 9:16]]).tobytes()
+
+
+def test_compiled_parser_is_exact_on_many_doubles():
+    """Clinger's fast path (15 digits) and the float() fallback (17 digits, big exponents)."""
+    rng = np.random.default_rng(7)
+    values = rng.uniform(-1.5, 1.5, (3000, 14)) * 10.0 ** rng.integers(-30, 3, (3000, 14))
+    values = np.clip(values, -1.5, 1.5)
+    formats = [repr, lambda x: f"{x:.15g}", lambda x: f"{x:.12g}", lambda x: f"{x:.16e}"]
+    rows = [
+        f"{0.5 + 0.01 * i:f},"
+        + ",".join(formats[(i + k) % 4](x) for k, x in enumerate(v[:7]))
+        + ",50.0,"
+        + ",".join(formats[(i + k) % 4](x) for k, x in enumerate(v[7:]))
+        + ",50.0"
+        for i, v in enumerate(values.tolist())
+    ]
+    text = SDK_HEADER + "\n" + "\n".join(rows) + "\n"
+    with compiled():
+        traj = read_sdk_csv_text(text, limit_tolerance=float("inf"))
+    want = np.array([[float(c) for c in r.split(",")] for r in rows])
+    assert traj.positions.tobytes() == np.hstack([want[:, 1:8], want[:, 9:16]]).tobytes()
+
+
+@pytest.mark.parametrize("split", [False, True])
+def test_compiled_parser_reports_the_first_problem_with_its_line(split):
+    rows = sdk_csv_text(_traj(400, seed=4)).splitlines()
+    late = list(rows)
+    late[300] = ",".join(["", *late[300].split(",")[1:]])  # line 301: an empty cell
+    early = list(late)
+    cells = early[120].split(",")
+    cells[5] = "nan"  # line 121: a NaN before it
+    early[120] = ",".join(cells)
+    for text, line, problem in (
+        (late, 301, "non-numeric value '' in column 'time'"),
+        (early, 121, "NaN in column 'left_w0'"),
+    ):
+        with compiled(split), pytest.raises(TrajectoryFileError) as info:
+            read_sdk_csv_text("\n".join(text), "x.csv")
+        assert info.value.line == line and problem in str(info.value), str(info.value)
+
+
+# ------------------------------------------------------------------ the three layouts
+def _layout_text(columns: tuple[str, ...], n: int = 60, step: float = 0.01) -> str:
+    rows = []
+    for i in range(n):
+        cells = [f"{0.6 + i * step:f}"]
+        for c in columns[1:]:
+            cells.append("95.9" if c.endswith("gripper") else repr(0.2 + 0.001 * i))
+        rows.append(",".join(cells))
+    return ",".join(columns) + "\n" + "\n".join(rows) + "\n"
+
+
+@pytest.mark.parametrize("k", range(len(LAYOUTS)))
+def test_each_layout_reads_with_only_its_joints_and_grippers(k):
+    layout = LAYOUTS[k]
+    traj = read_sdk_csv_text(_layout_text(layout.columns), "x.csv")
+    assert traj.joint_names == tuple(c for c in layout.columns if c[-3:-2] == "_")
+    assert set(traj.grippers) == {c.split("_")[0] for c in layout.columns if "gripper" in c}
+    assert traj.positions.shape == (60, len(traj.joint_names))
+    assert np.all(traj.positions[:, 0] == 0.2 + 0.001 * np.arange(60))
+    for g in traj.grippers.values():
+        assert np.all(g == 95.9)
+
+
+def test_a_missing_arm_is_a_clear_error(tmp_path):
+    path = tmp_path / "right_only.csv"
+    path.write_text(_layout_text(LAYOUTS[2].columns))
+    traj = read_sdk_csv(path)
+    assert traj.sides == ("right",)
+    with pytest.raises(KeyError, match="no left arm joints"):
+        traj.arm("left")
+    assert read_sdk_csv(path, arm="right").joint_names == tuple(joint_names("right"))
+    with pytest.raises(TrajectoryFileError) as info:
+        read_sdk_csv(path, arm="left")
+    msg = str(info.value)
+    assert msg.startswith(f"{path}, line 1: has no left arm: its header is layout C")
+    assert "--arm right" in msg
+
+
+@pytest.mark.parametrize(
+    ("header", "problem"),
+    [
+        ("time," + ",".join(joint_names("right")), "column 'right_gripper' is missing"),
+        ("t,a,b,c", "column 'time' is missing (the header has 4 columns, layout C has 9)"),
+        (SDK_HEADER.replace("left_gripper,", ""), "column 'left_gripper' is missing"),
+    ],
+)
+def test_an_unknown_layout_names_what_it_found_and_what_is_accepted(header, problem):
+    n = len(header.split(","))
+    text = header + "\n" + "\n".join(",".join(["0.5"] * n) for _ in range(3))
+    with pytest.raises(TrajectoryFileError) as info:
+        read_sdk_csv_text(text, "odd.csv")
+    msg = str(info.value)
+    assert info.value.line == 1 and problem in msg, msg
+    assert f"found {header[:40]}" in msg.replace("'", "")
+    for layout in LAYOUTS[:3]:
+        assert layout.header in msg  # the hint spells out every accepted header
+
+
+def test_layout_b_and_c_are_written_as_the_sdk_layout():
+    for layout in LAYOUTS[1:3]:
+        traj = read_sdk_csv_text(_layout_text(layout.columns))
+        back = read_sdk_csv_text(sdk_csv_text(traj))
+        for side in traj.sides:
+            assert np.array_equal(back.arm(side).positions, traj.arm(side).positions)
+        assert back.joint_names == ALL14
+
+
+# ------------------------------------------------------------------ times the program cannot use
+def _timed(times: np.ndarray) -> str:
+    q = np.tile(POSES["neutral"]["left"], 2)
+    row = (
+        ",".join(repr(float(x)) for x in q[:7])
+        + ",100.0,"
+        + ",".join(repr(float(x)) for x in q[7:])
+    )
+    return SDK_HEADER + "\n" + "".join(f"{float(t)!r},{row},100.0\n" for t in times)
+
+
+BAD_TIMES = {
+    "spread_1e5.csv": (np.arange(51) * 1e5, 3, "the recording lasts 5e+06 s"),
+    "huge_jump.csv": (np.array([0.0, 1e308]), 3, "the recording lasts 1e+308 s"),
+    "nanoseconds.csv": (np.arange(51) * 1e-9, 2, "samples are 1e-09 s apart"),
+    "milliseconds.csv": (np.arange(200) * 10.0, 3, "a pause of 10 s between samples"),
+    "stalled.csv": (
+        np.concatenate([np.arange(100) * 0.01, 4.0 + np.arange(100) * 0.01]),
+        102,
+        "a pause of 3.01 s between samples: 4.0 s follows 0.99 s on line 101",
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_TIMES))
+def test_times_that_cannot_be_used_are_refused_on_read(tmp_path, name):
+    times, line, problem = BAD_TIMES[name]
+    path = tmp_path / name
+    path.write_text(_timed(times))
+    with pytest.raises(TrajectoryFileError) as info:
+        read_sdk_csv(path)
+    msg = str(info.value)
+    assert msg.startswith(f"{path}, line {line}: ") and problem in msg, msg
+    assert info.value.hint and info.value.exit_code == ExitCode.BAD_INPUT
+    assert read_sdk_csv(path, time_limits=None).n_steps == len(times)  # the values are fine
+
+
+def test_recorder_time_quirks_still_read():
+    # the first two rows 0.25 ms apart, a 0.64 s pause while still, 32 Hz with 40 ms steps
+    t = np.concatenate([[0.705, 0.70525], 0.71 + np.arange(300) * 0.01])
+    t[200:] += 0.636
+    assert read_sdk_csv_text(_timed(t)).n_steps == 302
+    buntyke = np.cumsum(np.where(np.arange(400) % 8 == 0, 0.04, 0.03))
+    assert read_sdk_csv_text(_timed(buntyke)).n_steps == 400
+
+
+def test_time_limits_are_configurable_and_the_writer_keeps_them():
+    t = np.arange(20) * 2.0
+    text = _timed(t)
+    assert read_sdk_csv_text(text, time_limits=TimeLimits(max_gap=3.0, max_step=3.0)).n_steps == 20
+    traj = read_sdk_csv_text(text, time_limits=None)
+    with pytest.raises(TrajectoryFileError, match="refusing to write step 2: a pause of 2 s"):
+        sdk_csv_text(traj)
+    back = read_sdk_csv_text(sdk_csv_text(traj, time_limits=None), time_limits=None)
+    assert back.allclose(traj)
+
+
+# ------------------------------------------------------------------ real recordings
+REAL = Path("/work/shared/data/real-baxter")
+#: name -> (layout letter, sides, grippers, rows, first time, last time), from REAL/README.md
+REAL_FILES = {
+    "birlrobotics_open_drawer_s1_go_to_start_right.csv": ("A", 2, 2, 704, 0.599, 7.619),
+    "birlrobotics_open_drawer_s3_go_back_right.csv": ("A", 2, 2, 648, 0.721, 7.181),
+    "birlrobotics_open_drawer_s4_go_forward_right.csv": ("A", 2, 2, 1040, 0.628, 11.009),
+    "birlrobotics_dmp_rl_reach_grasp_right.csv": ("A", 2, 2, 657, 0.705, 7.255),
+    "shibatalab_calibration_motion1_left.csv": ("B", 2, 0, 2061, 0.000011, 20.719),
+    "shibatalab_calibration_motion2_left.csv": ("B", 2, 0, 1755, 0.000011, 18.166),
+    "buntyke_clothing_arm65_teach_both.csv": ("B", 2, 0, 400, 0.0, 12.487),
+    "buntyke_clothing_arm65_play_both.csv": ("B", 2, 0, 400, 0.0, 12.490),
+    "ysl208_pbd_teach_pick_right.csv": ("C", 1, 1, 853, 0.0, 4.260),
+}
+needs_real = pytest.mark.skipif(
+    not REAL.is_dir(),
+    reason=f"the real Baxter recordings are not here ({REAL} is absent; CI always has it)",
+)
+
+
+@needs_real
+@pytest.mark.parametrize("name", sorted(REAL_FILES))
+def test_real_recordings_read_in_their_layout(name):
+    letter, n_sides, n_grippers, rows, first, last = REAL_FILES[name]
+    path = REAL / name
+    traj = read_sdk_csv(path)
+    header = path.read_text().split("\n", 1)[0]
+    layout = next(lay for lay in LAYOUTS if lay.header == header)
+    assert layout.name == letter
+    assert len(traj.sides) == n_sides and len(traj.grippers) == n_grippers
+    assert traj.n_joints == 7 * n_sides and traj.n_steps == rows
+    assert traj.times[0] == pytest.approx(first, abs=5e-4)
+    assert traj.times[-1] == pytest.approx(last, abs=5e-4)
+    with compiled():
+        again = read_sdk_csv(path)
+    assert again.positions.tobytes() == traj.positions.tobytes()
+    assert again.times.tobytes() == traj.times.tobytes()

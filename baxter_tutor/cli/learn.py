@@ -19,7 +19,7 @@ def _read(path: Path, arm: str):
     """One arm of a Baxter SDK CSV (the reader names the file and line on any problem)."""
     from baxter_tutor.robot.sdk_csv import read_sdk_csv
 
-    return read_sdk_csv(path).arm(arm)
+    return read_sdk_csv(path, arm=arm)
 
 
 def _segment_table(segments, title: str):

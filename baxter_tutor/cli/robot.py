@@ -9,7 +9,7 @@ import click
 import numpy as np
 
 from baxter_tutor.cli import main
-from baxter_tutor.common.errors import CollisionError, InputFileError
+from baxter_tutor.common.errors import CollisionError
 
 
 def load_motion(path: Path | None, arm: str):
@@ -25,10 +25,7 @@ def load_motion(path: Path | None, arm: str):
         script = load_control_script(path)
         traj, _ = run_control_script(script)
         return traj.arm(arm), str(path)
-    try:
-        return read_sdk_csv(path).arm(arm), str(path)
-    except KeyError as err:
-        raise InputFileError(path, f"no {arm} arm joints in the file") from err
+    return read_sdk_csv(path, arm=arm), str(path)
 
 
 @main.command()
