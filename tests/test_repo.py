@@ -99,6 +99,19 @@ def test_ruff_is_clean():
     assert out.returncode == 0, out.stdout + out.stderr
 
 
+def test_mypy_is_clean(tmp_path):
+    """mypy (pinned in the test extra, configured in pyproject.toml) reports no error; a fresh
+    cache directory so that a stale cache can never hide one."""
+    out = subprocess.run(
+        [sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "mypy-cache")],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+    )
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "Success: no issues found" in out.stdout
+
+
 def test_no_other_way_to_run_code_from_data_in_the_package():
     """Closes the gaps of the scan above (issue 7, "nothing executed from data"): eval/exec
     reached as attributes (``builtins.eval``), ``compile`` and ``__import__`` of text,

@@ -17,7 +17,7 @@ from baxter_tutor.common.errors import BaxterTutorError, ExitCode
 class _Group(click.Group):
     """A click group that turns project errors into one clear line and their exit code."""
 
-    def invoke(self, ctx: click.Context):  # type: ignore[override]
+    def invoke(self, ctx: click.Context) -> object:
         try:
             return super().invoke(ctx)
         except BaxterTutorError as err:

@@ -7,6 +7,7 @@ experiment adds ``experiment teaching`` to the same group.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -73,7 +74,7 @@ def learning(out_dir: Path | None, seed: int | None, n_experts: int, as_json: bo
 
     err = Console(stderr=True)
     entries = _cohort(seed, n_experts)
-    settings = {"cohort": "bundled" if seed is None else f"simulated, seed {seed}"}
+    settings: dict[str, Any] = {"cohort": "bundled" if seed is None else f"simulated, seed {seed}"}
     settings["n_experts"] = len(entries)
     with Progress(console=err, transient=True) as progress:
         task = progress.add_task("experts", total=len(entries))

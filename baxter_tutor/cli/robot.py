@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import cast
 
 import click
 import numpy as np
 
 from baxter_tutor.cli import main
 from baxter_tutor.common.errors import CollisionError, InputFileError
+from baxter_tutor.robot.joints import Side
 
 
 def load_motion(path: Path | None, arm: str):
@@ -60,7 +62,7 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
     from baxter_tutor.robot.sim import PyBulletArm, save_strip
 
     console = Console(stderr=True)
-    robot = PyBulletArm(arm)
+    robot = PyBulletArm(cast(Side, arm))
     picks: list = []
     try:
         n_total = int(np.ceil(traj.duration / (speed * robot.control_dt) - 1e-9)) + 1
@@ -93,7 +95,7 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
             f" ({sim / max(wall, 1e-9):.0f}x real time)"
             + (f"; frames -> {frames_out}" if frames_out is not None and picks else "")
         )
-        if stopped:
+        if stopped and last is not None:
             raise CollisionError(f"playback stopped at t = {last.traj_time:.2f} s: {stopped}")
     finally:
         robot.close()

@@ -109,7 +109,7 @@ class SemanticHierarchy:
             raise ValueError("the task needs a name")
         if not parts:
             raise ValueError("the task needs at least one part")
-        g = nx.DiGraph()
+        g: nx.DiGraph[str] = nx.DiGraph()
         g.graph.update(task=task, parts=list(parts), discarded=[], skipped=[])
         g.add_node("task", kind="task", label=task)
         for k, part in enumerate(parts):
@@ -311,7 +311,7 @@ class SemanticHierarchy:
         for key, typ in (("task", str), ("parts", list), ("discarded", list), ("skipped", list)):
             if not isinstance(gattrs.get(key), typ):
                 raise bad(f"graph attribute {key!r} is missing or not a {typ.__name__}")
-        g = nx.DiGraph()
+        g: nx.DiGraph[str] = nx.DiGraph()
         g.graph.update(json.loads(json.dumps(dict(gattrs))))
         for i, nd in enumerate(nodes):
             if not isinstance(nd, Mapping) or not isinstance(nd.get("id"), str):
@@ -338,7 +338,7 @@ class SemanticHierarchy:
             s, t = ed.get("source"), ed.get("target")
             if s not in g or t not in g:
                 raise bad(f"edge #{i} ({s!r} -> {t!r}) names an unknown node")
-            g.add_edge(s, t)
+            g.add_edge(str(s), str(t))
         if not nx.is_directed_acyclic_graph(g):
             cycle = nx.find_cycle(g)
             raise bad(f"the hierarchy has a cycle: {' -> '.join(str(u) for u, _ in cycle)}")
@@ -375,7 +375,7 @@ class SemanticHierarchy:
                 return json.dumps(v)
             return v
 
-        g = nx.DiGraph()
+        g: nx.DiGraph[str] = nx.DiGraph()
         g.graph.update({k: conv(v) for k, v in self._g.graph.items()})
         g.graph["schema_version"] = SCHEMA_VERSION
         for n, d in self._g.nodes(data=True):

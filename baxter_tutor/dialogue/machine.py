@@ -32,6 +32,7 @@ from baxter_tutor.dialogue.answers import (
 )
 from baxter_tutor.dialogue.effects import (
     Ask,
+    Awaiting,
     Effect,
     Finished,
     Note,
@@ -439,7 +440,7 @@ class ExpertDialogue(QuestionMachine):
         return ""
 
     # ------------------------------------------------------------------ actions
-    def _ask(self, question: str, awaiting: Literal["judgement", "label", "demonstration"]) -> Ask:
+    def _ask(self, question: str, awaiting: Awaiting) -> Ask:
         seg = self._segments[self._pos]
         allowed = {
             "judgement": ALLOWED_JUDGEMENT,
@@ -665,7 +666,7 @@ def _bridge(q: np.ndarray, vmax: np.ndarray, dt: float, nj: int) -> np.ndarray:
         tau = np.arange(1, m) / m
         s = (1.0 - np.cos(np.pi * tau)) / 2.0
         out.append(a + np.outer(s, b - a))
-        prev = i + 1
+        prev = int(i) + 1
     out.append(q[prev:])
     return np.vstack(out)
 

@@ -242,12 +242,9 @@ class DBA(ParamsMixin):
             if not np.all(np.isfinite(x)):
                 raise ValueError(f"series {k} has non-finite values")
         self.cells_ = 0
-        low = self.downsample_hz is not None and self.downsample_hz < sample_hz
-        work = (
-            [_resample_rows(x, sample_hz, float(self.downsample_hz)) for x in series]
-            if low
-            else series
-        )
+        low_hz = sample_hz if self.downsample_hz is None else float(self.downsample_hz)
+        low = low_hz < sample_hz
+        work = [_resample_rows(x, sample_hz, low_hz) for x in series] if low else series
         if init_barycenter is None:
             self.medoid_index_ = medoid_index(work, self.radius)
             n_pairs = len(work) * (len(work) - 1) // 2
@@ -258,10 +255,10 @@ class DBA(ParamsMixin):
             init = np.asarray(init_barycenter, dtype=float).reshape(-1, d)
             self.medoid_index_ = -1
             full_len = init.shape[0]
-            bary = _resample_rows(init, sample_hz, float(self.downsample_hz)) if low else init
+            bary = _resample_rows(init, sample_hz, low_hz) if low else init
         bary, done = self._iterate(work, bary, self.n_iter)
         if low and self.refine_iter > 0:
-            up = _upsample(bary, float(self.downsample_hz), sample_hz, full_len)  # type: ignore[arg-type]
+            up = _upsample(bary, low_hz, sample_hz, full_len)
             bary, more = self._iterate(series, up, self.refine_iter)
             done += more
             low = False
@@ -272,7 +269,7 @@ class DBA(ParamsMixin):
             work if low else series, bary, distance_dims or d
         )
         if low:
-            hz = float(self.downsample_hz)  # type: ignore[arg-type]
+            hz = low_hz
             bary = _upsample(bary, hz, sample_hz, full_len)
             spread = _upsample(spread, hz, sample_hz, full_len)
         self.barycenter_ = bary

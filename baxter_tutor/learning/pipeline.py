@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -186,7 +187,7 @@ def check_demonstrations(
 def _outliers(
     dists: np.ndarray, names: Sequence[str], index: Sequence[int], ratio: float
 ) -> list[OutlierReport]:
-    reports = []
+    reports: list[OutlierReport] = []
     if len(dists) < 3:
         return reports  # with two, "the others" is one demonstration: no basis to judge
     for k, d in enumerate(dists):
@@ -314,7 +315,7 @@ def score(
     arm: str | None = None,
     joints: Sequence[str] | None = None,
     radius: float | None = None,
-) -> dict[str, object]:
+) -> dict[str, Any]:
     """Both RMSE definitions (rad) of ``attempt`` against ``gold``, overall and per joint.
 
     Over ``joints`` if given, else the joints of ``arm`` if given, else every joint both

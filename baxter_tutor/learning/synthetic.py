@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from baxter_tutor.robot.joints import CONTROL_HZ, LOWER, POSES, UPPER, joint_names
+from baxter_tutor.robot.joints import CONTROL_HZ, LOWER, POSES, UPPER, Side, joint_names
 from baxter_tutor.robot.trajectory import Trajectory
 
 
@@ -48,7 +48,7 @@ def simulate(
     script: Sequence[tuple[tuple[int, ...], tuple[int, ...], float]],
     *,
     seed: int = 0,
-    side: str = "left",
+    side: Side = "left",
     speed: float = 0.4,
     speed_jitter: float = 0.15,
     pause: tuple[float, float] = (0.4, 0.9),
@@ -64,7 +64,7 @@ def simulate(
     rng = np.random.default_rng(seed)
     inputs: list[SynthInput] = []
     t = float(rng.uniform(*pause))
-    q = np.array(POSES["untuck"][side], dtype=float)  # type: ignore[index]
+    q = np.array(POSES["untuck"][side], dtype=float)
     for js, signs, dur in script:
         rates = [0.0] * 7
         d = dur * float(rng.uniform(0.85, 1.15))
@@ -85,9 +85,9 @@ def simulate(
     alpha = (1.0 / hz) / (time_constant + 1.0 / hz)
     for i in range(1, n):
         vel[i] = vel[i - 1] + alpha * (cmd[i] - vel[i - 1])
-    pos = POSES["untuck"][side] + np.cumsum(vel, axis=0) / hz  # type: ignore[index]
+    pos = POSES["untuck"][side] + np.cumsum(vel, axis=0) / hz
     pos = pos + rng.normal(scale=noise, size=pos.shape)
-    return Trajectory(times, pos, tuple(joint_names(side))), inputs  # type: ignore[arg-type]
+    return Trajectory(times, pos, tuple(joint_names(side))), inputs
 
 
 def true_boundaries(inputs: Sequence[SynthInput]) -> np.ndarray:

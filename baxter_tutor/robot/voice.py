@@ -15,7 +15,7 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
-from typing import TextIO
+from typing import IO
 
 from baxter_tutor.common.errors import DeviceError
 
@@ -58,7 +58,7 @@ class Voice:
         *,
         speed: int = 160,
         voice: str | None = None,
-        stderr: TextIO | None = None,
+        stderr: IO[str] | None = None,
     ) -> None:
         self.enabled = bool(enabled)
         self.speed = int(speed)

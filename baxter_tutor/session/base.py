@@ -238,7 +238,7 @@ class SessionBase:
         except OSError as exc:
             raise self._unreadable_recording(rel, line, exc) from None
         try:
-            return read_sdk_csv_text(raw, full).arm(self.side)  # type: ignore[arg-type]
+            return read_sdk_csv_text(raw, full).arm(self.side)
         except (BaxterTutorError, KeyError) as exc:
             raise SessionFileError(
                 self.folder.journal_path, f"the recording {rel} is unusable: {exc}", line=line
@@ -335,7 +335,7 @@ class SessionBase:
             error=self.ERROR,
         )
         text = sdk_csv_text(traj)
-        stored = read_sdk_csv_text(text).arm(self.side)  # type: ignore[arg-type]
+        stored = read_sdk_csv_text(text).arm(self.side)
         rel = self.folder.save_recording(text)
         self._append(
             {

@@ -326,7 +326,7 @@ class ExpertSession(SessionBase):
             duration=float(learned_traj.duration),
             n_segments=len(stored),
         )
-        meta = {
+        meta: dict[str, Any] = {
             "state": _state_of(dialogue),
             "task": dialogue.hierarchy.task,
             "parts": list(dialogue.hierarchy.parts),

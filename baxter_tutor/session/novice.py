@@ -159,7 +159,7 @@ def load_expert_subtasks(
         rel = str(node["trajectory_file"])
         full = folder.file(rel, source=folder.hierarchy_path)
         try:
-            traj = read_sdk_csv_text(full.read_bytes(), full).arm(side)  # type: ignore[arg-type]
+            traj = read_sdk_csv_text(full.read_bytes(), full).arm(side)
         except OSError as exc:
             raise SessionFileError(
                 full, f"cannot be read ({exc.strerror or exc})", hint="resume the expert session"
@@ -213,7 +213,7 @@ def _read_subtasks(folder: SessionFolder, side: str) -> list[TeachingSubtask]:
         try:
             rel = str(item["file"])
             full = folder.file(rel, source=path)
-            traj = read_sdk_csv_text(full.read_bytes(), full).arm(side)  # type: ignore[arg-type]
+            traj = read_sdk_csv_text(full.read_bytes(), full).arm(side)
             out.append(
                 TeachingSubtask(
                     index=int(item["index"]),
@@ -419,7 +419,8 @@ class NoviceSession(SessionBase):
             "proficiency_given": None if proficiency is None else int(proficiency),
             "started_at": format_time(t0),
         }
-        return cls._create(name, meta, _subtask_files(subtasks, info["arm"]), subtasks, root, clock)
+        files: dict[str, str | bytes] = dict(_subtask_files(subtasks, info["arm"]))
+        return cls._create(name, meta, files, subtasks, root, clock)
 
     @classmethod
     def create_retention(
@@ -465,17 +466,17 @@ class NoviceSession(SessionBase):
         rname = name or f"{day1_name}-retention"
         folder = SessionFolder(root, rname)
         if folder.exists():
-            s = cls.open(rname, root=root, clock=clock)
-            if s.phase != "retention" or s.participant != participant:
-                s.close()
+            found = cls.open(rname, root=root, clock=clock)
+            if found.phase != "retention" or found.participant != participant:
+                found.close()
                 raise SessionError(f"session '{rname}' exists and is not this retention test")
-            if s.finished:
-                s.close()
+            if found.finished:
+                found.close()
                 raise SessionError(
                     f"participant '{participant}' has already done the retention test "
                     f"(session '{rname}')"
                 )
-            return s
+            return found
         t = (clock or clock_now)()
         assert performed_at is not None
         gap = days_between(performed_at, t)

@@ -30,6 +30,7 @@ import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -164,6 +165,8 @@ class Input:
         """Stick time away from zero for this input, given the lead joint's stick fraction."""
         if self.duration is not None:
             return self.duration
+        if self.displacement is None:
+            raise ValueError(f"input {self.label()} has neither a duration nor a displacement")
         v = speed * VEL_LIMIT[_INDEX[self.joints[0]]]
         if self.shape == "sine":
             return self.displacement * math.pi / (2.0 * v)
@@ -457,13 +460,13 @@ def truth_boundaries(spans: Sequence[Span], min_gap: float = 0.2) -> np.ndarray:
 def command_spans(command: np.ndarray, dt: float = DT) -> list[tuple[str, float, float, int]]:
     """Per joint, the runs of constant nonzero stick sign in a (n, 7) stick array, as
     (joint, start, end, direction); a direct reading of the command, to check the truth."""
-    out = []
+    out: list[tuple[str, float, float, int]] = []
     for k, name in enumerate(JOINTS):
         sign = np.sign(command[:, k]).astype(int)
         edges = np.flatnonzero(np.diff(np.concatenate(([0], sign, [0]))) != 0)
         for a, b in itertools.pairwise(edges):
             if sign[a] != 0:
-                out.append((name, round(a * dt, 9), round(b * dt, 9), int(sign[a])))
+                out.append((name, round(float(a) * dt, 9), round(float(b) * dt, 9), int(sign[a])))
     return out
 
 
@@ -524,6 +527,13 @@ class _Push:
     input: int
 
 
+class _NoDraws:
+    """The generator of the gold demonstration: it must draw nothing, so any draw fails."""
+
+    def __getattr__(self, name: str) -> object:
+        raise AssertionError(f"the gold demonstration drew a random number ({name})")
+
+
 def _lognormal(rng: np.random.Generator | None, sigma: float) -> float:
     return 1.0 if rng is None else float(np.exp(rng.normal(0.0, sigma)))
 
@@ -535,6 +545,8 @@ def _plan(
     p = ExpertParams.for_skill(skill)
     gold = rng is None
     tempo = traits["tempo"] * _lognormal(rng, p.tempo_sigma)
+    if rng is None:  # the gold: every draw below sits behind `not gold`
+        rng = cast(np.random.Generator, _NoDraws())
 
     def grid(t: float) -> int:
         return int(round(t / DT))
@@ -734,10 +746,10 @@ def _brake(dist: np.ndarray, accel: np.ndarray) -> np.ndarray:
 
 def respond(
     command: np.ndarray,
-    start: Sequence[float] = NEUTRAL,
+    start: Sequence[float] | np.ndarray = NEUTRAL,
     *,
-    tau: Sequence[float] = TAU,
-    accel: Sequence[float] = ACCEL_LIMIT,
+    tau: Sequence[float] | np.ndarray = TAU,
+    accel: Sequence[float] | np.ndarray = ACCEL_LIMIT,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The arm's noise-free answer to a (n, 7) stick array (-1..1).
 

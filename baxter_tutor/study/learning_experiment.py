@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from baxter_tutor.robot.control_script import ControlScript
+from baxter_tutor.robot.joints import Side
 from baxter_tutor.robot.trajectory import Trajectory
 
 #: The two error measures, keys of the per-expert figures: docs/metrics.md.
@@ -186,8 +187,8 @@ def _scores(attempt: Trajectory, gold: Trajectory, arm: str) -> dict[str, float]
 
     s = score(attempt, gold, arm=arm)
     return {
-        "time_normalised": float(s["time_normalised_rmse"]["overall"]),  # type: ignore[index]
-        "dtw": float(s["dtw_rmse"]["overall"]),  # type: ignore[index]
+        "time_normalised": float(s["time_normalised_rmse"]["overall"]),
+        "dtw": float(s["dtw_rmse"]["overall"]),
     }
 
 
@@ -199,8 +200,8 @@ def run_expert(
     expert: int = 1,
     name: str | None = None,
     skill: float | None = None,
-    arm: str = "left",
-    oracle_kwargs: dict[str, float] | None = None,
+    arm: Side = "left",
+    oracle_kwargs: dict[str, Any] | None = None,
 ) -> ExpertResult:
     """DBA-only and semantic learning for one expert's demonstrations, scored on the gold."""
     from baxter_tutor.dialogue import normalize_label
@@ -211,7 +212,7 @@ def run_expert(
     lm = learn_motion(list(demos), arm=arm)
     oracle = OracleExpert(
         gold_script, gold, learned=lm.trajectory, arm=arm, **(oracle_kwargs or {})
-    )  # type: ignore[arg-type]
+    )
     dialogue = oracle.run_dialogue(lm.trajectory, lm.segments)
     semantic = dialogue.semantic_motion()
     plan = oracle.plan(lm.trajectory, lm.segments)
@@ -246,7 +247,7 @@ def run_learning_experiment(
     *,
     gold_script: ControlScript | None = None,
     gold: Trajectory | None = None,
-    arm: str = "left",
+    arm: Side = "left",
     oracle_kwargs: dict[str, float] | None = None,
     progress: Callable[[int, int], None] | None = None,
     settings: dict[str, Any] | None = None,

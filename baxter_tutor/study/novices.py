@@ -420,9 +420,9 @@ def run_protocol(
             pass
     for r in range(practice_rounds):
         s = score_attempt(novice.attempt(1, r), gold, subtasks)
-        k = s.replay_suggestion()
-        if k is not None:
-            while novice.wants_replay(k):
+        worst = s.replay_suggestion()
+        if worst is not None:
+            while novice.wants_replay(worst):
                 pass
     day1 = score_attempt(novice.attempt(1, practice_rounds), gold, subtasks)
     rec1 = novice.last

@@ -147,7 +147,7 @@ def _still_threshold(dialogue: ExpertDialogue) -> float:
     value = getattr(dialogue, "still_threshold", None)
     if value is None:
         value = getattr(dialogue, "_still_threshold", DEFAULT_STILL_THRESHOLD)
-    return float(value)
+    return float(value if value is not None else DEFAULT_STILL_THRESHOLD)
 
 
 def _seg_key(segments: Sequence[SegmentLike]) -> tuple[tuple[int, float, float], ...]:
@@ -645,7 +645,7 @@ class OracleExpert:
         return self._run(learned, segments, task, parts, comments)[1]
 
 
-def default_oracle(learned: Trajectory, arm: Side = "left", **kwargs: float) -> OracleExpert:
+def default_oracle(learned: Trajectory, arm: Side = "left", **kwargs: Any) -> OracleExpert:
     """An oracle for the bundled gold standard "Hello, please"."""
     from baxter_tutor.data import gold_trajectory, load_gold_script
 

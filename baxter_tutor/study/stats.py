@@ -449,7 +449,7 @@ def rich_tables(report: StudyReport) -> list[Any]:
             "ANCOVA p",
         ):
             t.add_column(col, justify="left" if col == "metric" else "right")
-        rows_m = [
+        rows_m: list[tuple[str, Any, Any, Any]] = [
             (m, report.summary[s][m], report.welch[s][m], report.ancova[s][m]) for m in METRICS
         ]
         for key, sub in report.subtasks.get(s, {}).items():

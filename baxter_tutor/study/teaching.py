@@ -113,21 +113,21 @@ def simulate_participant(
             s.feed_answer("practice")
             s.feed_demonstration(novice.attempt(1, r))
             score = s.tutoring.practice_attempts[-1].score
-            g = score.replay_suggestion()
-            if g is not None and s.tutoring.offered_replay is not None:
-                while novice.wants_replay(g):
-                    _watch_played(novice, s, s.feed_answer("replay"), skip=g)
+            worst = score.replay_suggestion()
+            if worst is not None and s.tutoring.offered_replay is not None:
+                while novice.wants_replay(worst):
+                    _watch_played(novice, s, s.feed_answer("replay"), skip=worst)
         clock.advance(minutes=3)
         s.feed_answer("perform")
         s.feed_demonstration(novice.attempt(1, practice_rounds))
         assert s.finished
         replays = s.total_replays
     clock.advance(days=gap_days)
-    with NoviceSession.create_retention(pid, root=root, clock=clock) as r:
-        r.start()
-        gap = float(r.meta["gap_days"])
-        r.feed_demonstration(novice.attempt(2, 0, gap))
-        assert r.finished
+    with NoviceSession.create_retention(pid, root=root, clock=clock) as ret:
+        ret.start()
+        gap = float(ret.meta["gap_days"])
+        ret.feed_demonstration(novice.attempt(2, 0, gap))
+        assert ret.finished
     return {"participant": pid, "replays": replays, "gap_days": gap}
 
 
@@ -148,7 +148,7 @@ def _run_chunk(root: str, jobs: list[Any], seed: int, practice_rounds: int) -> i
 
     script = load_gold_script()
     for job in jobs:
-        _run_one(Path(root), tuple(job), seed, practice_rounds, script)  # type: ignore[arg-type]
+        _run_one(Path(root), tuple(job), seed, practice_rounds, script)
     return len(jobs)
 
 

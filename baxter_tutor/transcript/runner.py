@@ -119,7 +119,7 @@ def iter_lines(stream: IO[bytes] | Iterable[bytes | str]) -> Iterator[bytes | st
     huge line is never held whole), or the items of an iterable of lines as they are."""
     readline = getattr(stream, "readline", None)
     if readline is None:
-        yield from stream  # type: ignore[misc]
+        yield from stream
         return
     while True:
         raw = readline(_MAX_LINE_BYTES)

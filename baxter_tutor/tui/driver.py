@@ -235,7 +235,7 @@ class _SessionBackend:
 
 def _session_class() -> Any | None:
     try:
-        from baxter_tutor.session.expert import ExpertSession  # type: ignore
+        from baxter_tutor.session.expert import ExpertSession
     except ImportError:
         return None
     return ExpertSession

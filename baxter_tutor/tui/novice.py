@@ -305,7 +305,7 @@ class NoviceScreen(MotionRunner, Screen):
                 motions += self._start_attempt(effect.start_pose)
             elif kind == "save":
                 self.saves += 1
-                self.sub_title = self.sub_title.removesuffix(" · saved") + " · saved"
+                self.sub_title = (self.sub_title or "").removesuffix(" · saved") + " · saved"
             elif kind == "finished":
                 chat.note(effect.summary)
         self._update_feedback()

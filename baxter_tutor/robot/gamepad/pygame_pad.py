@@ -17,7 +17,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import replace
-from typing import Any
+from typing import Any, cast
 
 from baxter_tutor.common.errors import DeviceError
 from baxter_tutor.robot.gamepad.mapping import CONTROLLERS, detect_controller
@@ -293,6 +293,10 @@ class GamepadReader:
     def running(self) -> bool:
         return self._thread.is_alive() and not self._stop.is_set()
 
+    def _pad_given(self) -> Gamepad:
+        assert isinstance(self._source, Gamepad)
+        return self._source
+
     def _call(self, fn: Callable[[GamepadState], None], state: GamepadState) -> None:
         try:
             fn(state)
@@ -301,13 +305,14 @@ class GamepadReader:
 
     def _run(self) -> None:
         try:
-            self.pad = self._source() if self._owns else self._source  # type: ignore[operator]
+            # A factory (a class too: it is an instance of the Protocol) is called here.
+            pad = cast(Callable[[], Gamepad], self._source)() if self._owns else self._pad_given()
+            self.pad = pad
         except Exception as exc:
             self._errors.append(exc)
             self._ready.set()
             return
         self._ready.set()
-        pad = self.pad
         wait = getattr(pad, "wait", None)
         pump = getattr(pad, "pump", None)
         pending: tuple[str, ...] = ()

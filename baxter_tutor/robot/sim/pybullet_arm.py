@@ -358,7 +358,7 @@ class PyBulletArm:
         for col, name in enumerate(trajectory.joint_names):
             prefix, _, rest = name.partition("_")
             if prefix in ARMS and rest in SHORT_NAMES:
-                side: Side = prefix  # type: ignore[assignment]
+                side: Side = prefix
                 idx = SHORT_NAMES.index(rest)
             elif name in SHORT_NAMES:
                 side, idx = self.side, SHORT_NAMES.index(name)
