@@ -94,12 +94,3 @@ def true_boundaries(inputs: Sequence[SynthInput]) -> np.ndarray:
     """Times where the true class vector changes (every input's start and end), sorted."""
     pts = sorted({round(p, 9) for inp in inputs for p in (inp.start, inp.end)})
     return np.asarray(pts)
-
-
-def true_labels(times: np.ndarray, inputs: Sequence[SynthInput]) -> np.ndarray:
-    """Per-sample direction labels shape ``(n, 7)`` in {1, 2, 3} from the true inputs."""
-    lab = np.full((len(times), 7), 2, dtype=np.int8)
-    for inp in inputs:
-        m = (times >= inp.start) & (times < inp.end)
-        lab[m] = np.asarray(inp.classes, dtype=np.int8)
-    return lab

@@ -41,8 +41,6 @@ EFFORT = np.array([50.0, 50.0, 50.0, 50.0, 15.0, 15.0, 15.0])
 CONTROL_HZ = 100
 CONTROL_DT = 1.0 / CONTROL_HZ
 
-#: The SDK joystick and keyboard step per command (rad).
-SDK_STEP = 0.1
 
 #: The six joints the paper's sign language task uses (w2 is not used).
 TASK_JOINTS: tuple[str, ...] = ("s0", "s1", "e0", "e1", "w0", "w1")
@@ -80,12 +78,6 @@ def short_name(name: str) -> str:
 def joint_index(name: str) -> int:
     """Index 0..6 of a joint given by its short or full name."""
     return SHORT_NAMES.index(short_name(name))
-
-
-def limits_for(names: list[str] | tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper limits, shape ``(len(names),)`` each, for joints given by name."""
-    idx = [joint_index(n) for n in names]
-    return LOWER[idx].copy(), UPPER[idx].copy()
 
 
 def velocity_for(names: list[str] | tuple[str, ...]) -> np.ndarray:

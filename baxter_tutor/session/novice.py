@@ -620,12 +620,6 @@ class NoviceSession(SessionBase):
             effects += self.feed_answer("perform")
         return effects + self.feed_demonstration(traj)
 
-    def record_attempt(self, traj: Trajectory) -> str:
-        """A practice attempt for the TUI: returns the feedback sentence to show."""
-        self.practice(traj)
-        last = self.tutoring.practice_attempts[-1]
-        return last.feedback or ""
-
     # ------------------------------------------------------------------ files
     def scores(self) -> dict[str, Any]:
         """The scores.json document (JSON-ready)."""

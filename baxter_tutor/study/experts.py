@@ -592,16 +592,6 @@ def read_truth(path: str | Path) -> dict[str, Any]:
     return obj
 
 
-def truth_inputs(truth: dict[str, Any], expert: str, demo: str) -> list[TrueInput]:
-    """The true inputs of one demonstration in a truth JSON (``demo`` is the CSV file name)."""
-    for e in truth["experts"]:
-        if e["id"] == expert:
-            for d in e["demos"]:
-                if d["file"] == demo:
-                    return [TrueInput.from_json(i) for i in d["inputs"]]
-    raise KeyError(f"no demonstration {demo!r} of expert {expert!r} in the truth file")
-
-
 def write_bundle(
     out_dir: str | Path,
     *,

@@ -14,7 +14,6 @@ Direction: every difference is semantic minus control, so a negative ``coef_cond
 from __future__ import annotations
 
 import csv
-import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -337,9 +336,6 @@ class StudyReport:
                 "notes": self.notes,
             }
         )
-
-    def to_json_text(self) -> str:
-        return json.dumps(self.to_json(), indent=2, sort_keys=False) + "\n"
 
 
 def study_report(

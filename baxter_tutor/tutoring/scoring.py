@@ -123,9 +123,6 @@ class SubtaskScore:
     mean_error: dict[str, float]
     n_pairs: int
 
-    def worst_joint(self) -> str:
-        return max(self.rmse_per_joint, key=lambda j: self.rmse_per_joint[j])
-
     def to_json(self) -> dict[str, Any]:
         return {
             "index": self.index,

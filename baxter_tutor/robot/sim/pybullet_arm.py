@@ -508,7 +508,3 @@ class PyBulletArm:
     def hand_position(self, side: Side | None = None) -> np.ndarray:
         """Position of the ``<side>_hand`` frame in the base frame, shape ``(3,)`` (m)."""
         return self.link_pose(f"{side or self.side}_hand")[0]
-
-    def positions_both(self) -> dict[Side, np.ndarray]:
-        """Current angles of both arms: ``{"left": (7,), "right": (7,)}``."""
-        return {s: self._q[s].copy() for s in ARMS}
