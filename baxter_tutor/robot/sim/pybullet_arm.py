@@ -358,7 +358,7 @@ class PyBulletArm:
         for col, name in enumerate(trajectory.joint_names):
             prefix, _, rest = name.partition("_")
             if prefix in ARMS and rest in SHORT_NAMES:
-                side: Side = prefix  # type: ignore[assignment]
+                side: Side = prefix
                 idx = SHORT_NAMES.index(rest)
             elif name in SHORT_NAMES:
                 side, idx = self.side, SHORT_NAMES.index(name)
@@ -508,7 +508,3 @@ class PyBulletArm:
     def hand_position(self, side: Side | None = None) -> np.ndarray:
         """Position of the ``<side>_hand`` frame in the base frame, shape ``(3,)`` (m)."""
         return self.link_pose(f"{side or self.side}_hand")[0]
-
-    def positions_both(self) -> dict[Side, np.ndarray]:
-        """Current angles of both arms: ``{"left": (7,), "right": (7,)}``."""
-        return {s: self._q[s].copy() for s in ARMS}
