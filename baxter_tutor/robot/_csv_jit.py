@@ -36,13 +36,13 @@ DONE, STOPPED, HARD_FULL = 0, 1, 2
 @njit(cache=True, nogil=True, inline="always")
 def _digits(
     buf: np.ndarray, pos: int, stop: int, value: int, room: int
-) -> tuple[int, int, int, int]:  # type: ignore[misc]
+) -> tuple[int, int, int, int]:
     """Read the digits at ``pos`` into ``value`` while it stays below ``room`` (later digits
     are only counted). Returns ``(pos after them, value, digits read, digits kept)``."""
     n = 0
     kept = 0
     while pos < stop:
-        d = np.int64(buf[pos]) - 48
+        d = int(buf[pos]) - 48
         if d < 0 or d > 9:
             break
         if value < room:
@@ -54,7 +54,7 @@ def _digits(
 
 
 @njit(cache=True, nogil=True)
-def parse_rows(  # type: ignore[misc]  # noqa: C901 - one pass, one function, for speed
+def parse_rows(  # noqa: C901 - one pass, one function, for speed
     buf: np.ndarray,
     pos: int,
     stop: int,
@@ -137,7 +137,7 @@ def parse_rows(  # type: ignore[misc]  # noqa: C901 - one pass, one function, fo
 
 
 @njit(cache=True, nogil=True)
-def count_newlines(buf: np.ndarray, start: int, stop: int) -> int:  # type: ignore[misc]
+def count_newlines(buf: np.ndarray, start: int, stop: int) -> int:
     """How many ``\\n`` bytes ``buf[start:stop]`` holds (a loop the compiler vectorises)."""
     n = 0
     for i in range(start, stop):

@@ -31,6 +31,7 @@ import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
 from typing import NoReturn
 
 import numpy as np
@@ -455,7 +456,7 @@ def _parse_compiled(
 
 
 def _run_compiled(
-    jit: object,
+    jit: ModuleType,
     data: bytes,
     part: tuple[int, int, int],
     body_end: int,
@@ -473,13 +474,13 @@ def _run_compiled(
     flat = table.reshape(-1)
     dest = np.argsort(layout.order)  # file column -> held column
     while True:
-        pos, row, n_hard, code = jit.parse_rows(buf, pos, stop, dest, table, row, hard)  # type: ignore[attr-defined]
+        pos, row, n_hard, code = jit.parse_rows(buf, pos, stop, dest, table, row, hard)
         if n_hard:
             spans = hard[:n_hard].tolist()
             flat[hard[:n_hard, 0]] = [float(data[a:b]) for _, a, b in spans]
-        if code == jit.DONE:  # type: ignore[attr-defined]
+        if code == jit.DONE:
             return row, None
-        if code == jit.HARD_FULL:  # type: ignore[attr-defined]
+        if code == jit.HARD_FULL:
             continue
         line_end = data.find(b"\n", pos, stop)
         line_end = stop if line_end < 0 else line_end
