@@ -97,7 +97,7 @@ def learning(
     from baxter_tutor.study.learning_experiment import run_learning_experiment, write_results
 
     entries = _cohort(seed, n_experts)
-    settings = {"cohort": "bundled" if seed is None else f"simulated, seed {seed}"}
+    settings: dict[str, Any] = {"cohort": "bundled" if seed is None else f"simulated, seed {seed}"}
     settings["n_experts"] = len(entries)
     with Progress(console=err, transient=True) as progress:
         task = progress.add_task("experts", total=len(entries))

@@ -108,7 +108,7 @@ def gold_files(gold: GoldSource, arm: str) -> dict[str, str]:
     else:
         path = Path(gold)
         if path.suffix.lower() == ".csv":
-            return {GOLD_CSV: sdk_csv_text(read_sdk_csv(path).arm(arm))}  # type: ignore[arg-type]
+            return {GOLD_CSV: sdk_csv_text(read_sdk_csv(path).arm(arm))}
         script = load_control_script(path)
         text = path.read_text(encoding="utf-8")
     if script.arm != arm:
@@ -136,7 +136,7 @@ def read_gold(folder: SessionFolder, side: str) -> TaskGold | None:
             path, f"cannot be read ({exc.strerror or exc})", hint="restore the gold standard"
         ) from None
     if name == GOLD_CSV:
-        traj = read_sdk_csv_text(raw, path).arm(side)  # type: ignore[arg-type]
+        traj = read_sdk_csv_text(raw, path).arm(side)
         return TaskGold(GOLD_CSV, traj.relative() if traj.start else traj, None, None)
     if name != GOLD_SCRIPT:
         raise SessionFileError(folder.meta_path, f"'gold' {name!r} is not {GOLD_SCRIPT}")
@@ -426,7 +426,7 @@ class ExpertSession(SessionBase):
             duration=float(learned_traj.duration),
             n_segments=len(stored),
         )
-        meta = {
+        meta: dict[str, Any] = {
             "state": _state_of(dialogue),
             "task": dialogue.hierarchy.task,
             "parts": list(dialogue.hierarchy.parts),

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from baxter_tutor.robot.control_script import ControlScript
+from baxter_tutor.robot.joints import Side
 from baxter_tutor.robot.trajectory import Trajectory
 
 #: The two error measures, keys of the per-expert figures: docs/metrics.md.
@@ -203,12 +204,12 @@ def _scores(attempt: Trajectory, gold: Trajectory, arm: str) -> dict[str, float]
 
     s = score(attempt, gold, arm=arm)
     return {
-        "time_normalised": float(s["time_normalised_rmse"]["overall"]),  # type: ignore[index]
-        "dtw": float(s["dtw_rmse"]["overall"]),  # type: ignore[index]
+        "time_normalised": float(s["time_normalised_rmse"]["overall"]),
+        "dtw": float(s["dtw_rmse"]["overall"]),
     }
 
 
-def learn_both(demos: Sequence[Trajectory], arm: str = "left") -> tuple[Trajectory, Any]:
+def learn_both(demos: Sequence[Trajectory], arm: Side = "left") -> tuple[Trajectory, Any]:
     """DBA alone (the average, shape ``(n, 7)``) and the learned motion projected onto its
     primitives (a :class:`~baxter_tutor.learning.pipeline.LearnedMotion`, as
     ``learn_motion()`` returns it), from one DBA run."""
@@ -236,9 +237,9 @@ def run_expert(
     name: str | None = None,
     skill: float | None = None,
     seed: int = 0,
-    arm: str = "left",
+    arm: Side = "left",
     redo_rates: Any = None,
-    oracle_kwargs: dict[str, float] | None = None,
+    oracle_kwargs: dict[str, Any] | None = None,
 ) -> ExpertResult:
     """The three learned motions of one expert's demonstrations, scored on the gold.
 
@@ -256,7 +257,7 @@ def run_expert(
         gold_script,
         gold,
         learned=lm.trajectory,
-        arm=arm,  # type: ignore[arg-type]
+        arm=arm,
         skill=DEFAULT_SKILL if skill is None else float(skill),
         redo_rates=REDEMONSTRATION if redo_rates is None else redo_rates,
         seed=seed,
@@ -297,7 +298,7 @@ def run_learning_experiment(
     *,
     gold_script: ControlScript | None = None,
     gold: Trajectory | None = None,
-    arm: str = "left",
+    arm: Side = "left",
     oracle_kwargs: dict[str, float] | None = None,
     progress: Callable[[int, int], None] | None = None,
     settings: dict[str, Any] | None = None,

@@ -61,7 +61,7 @@ from typing import Any
 import numpy as np
 
 from baxter_tutor.robot.control_script import ControlInput, ControlScript, Wait, run_control_script
-from baxter_tutor.robot.joints import LOWER, SHORT_NAMES, TASK_JOINTS, UPPER, VELOCITY
+from baxter_tutor.robot.joints import LOWER, SHORT_NAMES, TASK_JOINTS, UPPER, VELOCITY, Side
 from baxter_tutor.robot.trajectory import Trajectory
 
 #: The paper's mean self-reported joystick proficiency per group (5-point Likert).
@@ -341,7 +341,7 @@ class SimulatedNovice:
         seed: int = 0,
         *,
         start_pose: Sequence[float],
-        arm: str = "left",
+        arm: Side = "left",
         model: NoviceModel = DEFAULT_MODEL,
     ) -> None:
         if not 1 <= int(proficiency) <= 5:
@@ -350,7 +350,7 @@ class SimulatedNovice:
         self._proficiency = int(proficiency)
         self.seed = int(seed)
         self.model = model
-        self.arm = arm
+        self.arm: Side = arm
         self.start_pose = np.asarray(start_pose, dtype=float).reshape(7)
         base = [self.seed, _stable_int(self.participant_id)]
         self._base = base
@@ -602,7 +602,7 @@ class SimulatedNovice:
         if not any(isinstance(s, ControlInput) for s in steps):
             steps.append(Wait(line=0, duration=1.0))  # the novice did nothing at all
         start = np.clip(self.start_pose, LOWER, UPPER)
-        return ControlScript(arm=self.arm, start=start, steps=tuple(steps), parts=(), path=None)  # type: ignore[arg-type]
+        return ControlScript(arm=self.arm, start=start, steps=tuple(steps), parts=(), path=None)
 
     def attempt(
         self,

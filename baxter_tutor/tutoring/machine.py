@@ -237,7 +237,7 @@ def chain_pieces(pieces: Sequence[Trajectory]) -> Trajectory:
         cur = q[-1]
         blocks.append(q)
     q = np.vstack(blocks)
-    return Trajectory(np.arange(q.shape[0]) / CONTROL_HZ, q, names)
+    return Trajectory(np.arange(q.shape[0]) / CONTROL_HZ, q, tuple(names))
 
 
 def parse_proficiency(text: str) -> int | None:
