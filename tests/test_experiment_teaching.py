@@ -95,7 +95,11 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path):
     for name in FIGURES.values():
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
     saved = json.loads((out / "report.json").read_text())
-    assert saved["simulated"] is True and saved["assumptions"] == doc["assumptions"]
+    assert saved["simulated"] is True
+    assert saved["simulation"]["assumptions"] == doc["assumptions"]
+    # a later `baxter-tutor report` on the sessions still says they are simulated
+    rep = CliRunner().invoke(main, ["report", str(out / "sessions")])
+    assert rep.exit_code == 0 and "every novice here is simulated" in rep.stdout
     assert json.loads((out / "power.json").read_text())["power"]["n"] == [3, 3]
     # the participants really went through sessions: journals with their replays
     infos = {i.name: i for i in list_sessions(out / "sessions")}

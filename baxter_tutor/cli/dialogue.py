@@ -83,7 +83,7 @@ def _transcript_options(f: Any) -> Any:
             click.option(
                 "--oracle",
                 is_flag=True,
-                help="Let the simulated expert answer (from the bundled gold standard).",
+                help="Let the simulated expert answer (from the session's gold standard).",
             ),
             SESSIONS_DIR,
             speed_option(
@@ -193,6 +193,14 @@ def _run_transcript(
     help="The task's parts (secondary tasks), comma-separated.",
 )
 @click.option("--arm", type=click.Choice(["left", "right"]), default="left", show_default=True)
+@click.option(
+    "--gold",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    default=None,
+    help="The task's gold standard, a control script (.ctl) or a Baxter SDK CSV: stored in the "
+    "session; novices taught from it are scored against it, and --oracle answers from it "
+    "(a .ctl). Default: the bundled gold with the bundled demonstrations, else none.",
+)
 @_transcript_options
 def expert(
     name: str | None,
@@ -200,6 +208,7 @@ def expert(
     task: str,
     parts: str,
     arm: str,
+    gold: Path | None,
     **options: Any,
 ) -> None:
     """Run an expert session: the robot learns from the demonstrations, then asks about
@@ -232,6 +241,7 @@ def expert(
         task=task,
         parts=part_list,
         arm=arm,
+        **({"gold": gold} if gold is not None else {}),
         **options,
     )
 

@@ -272,6 +272,10 @@ def _print_report(root: Path, out_dir: Path | None, as_json: bool) -> Any:
             con.print(extra)
         for note in result.study.notes:
             con.print(f"note: {note}")
+        if result.simulation is not None:
+            con.print(f"[bold]note:[/] {result.simulation.get('note', 'simulated people')}")
+            if result.simulation.get("assumptions"):
+                con.print(assumptions_table(result.simulation["assumptions"]))
     for key, path in result.files.items():
         err.print(f"wrote {key}: {path}", markup=False)
     return result

@@ -43,6 +43,9 @@ FIGURES: dict[str, str] = {
     "day1": "figure3-day1.png",
     "retention": "figure4-retention.png",
 }
+#: A file the simulated study leaves in its sessions folder: its people are simulated, with
+#: these assumptions (``{"simulated": true, "note": ..., "assumptions": [...]}``).
+SIMULATION_MARKER = "simulation.json"
 TIDY_CSV = "study.csv"
 EXPERT_CSV = "experts.csv"
 REPORT_JSON = "report.json"
@@ -65,9 +68,12 @@ class ReportResult:
     unfinished: list[str]
     study: StudyReport
     files: dict[str, str] = field(default_factory=dict)
+    simulation: dict[str, Any] | None = None
 
     def to_json(self) -> dict[str, Any]:
         doc = self.study.to_json()
+        if self.simulation is not None:
+            doc["simulation"] = self.simulation
         doc.update(
             sessions_dir=str(self.root),
             n_rows=len(self.rows),
@@ -239,6 +245,9 @@ def build_report(
     rows, experts, problems, unfinished = collect(root)
     study = study_report(rows, experts or None)
     result = ReportResult(Path(root), rows, experts, problems, unfinished, study)
+    result.simulation = _simulation(Path(root))
+    if caption is None and result.simulation is not None:
+        caption = str(result.simulation.get("caption", ""))
     if out_dir is None:
         return result
     from baxter_tutor.study.plots import plot_day, plot_learning
@@ -265,6 +274,20 @@ def build_report(
     doc = {**result.to_json(), **(extra or {})}
     atomic_write_text(out / REPORT_JSON, json.dumps(doc, indent=2) + "\n")
     return result
+
+
+def _simulation(root: Path) -> dict[str, Any] | None:
+    """The simulated study's marker in ``root``, or None (a folder of real sessions)."""
+    from baxter_tutor.common.files import load_json
+
+    path = root / SIMULATION_MARKER
+    if not path.is_file():
+        return None
+    try:
+        doc = load_json(path)
+    except BaxterTutorError:
+        return {"simulated": True, "note": f"{path.name} is unreadable"}
+    return doc if isinstance(doc, dict) else None
 
 
 def rich_problems(result: ReportResult) -> Any:

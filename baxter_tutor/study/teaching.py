@@ -351,12 +351,19 @@ def run_teaching_experiment(
         f"chunks, ACT-R decay {DEFAULT_MODEL.decay:g}, threshold {DEFAULT_MODEL.threshold:g}, "
         f"label cue +{DEFAULT_MODEL.cue_strength:g}; {len(listed)} parameters in report.json."
     )
-    report = build_report(
-        root,
-        out_dir,
-        caption=caption,
-        extra={"simulated": True, "assumptions": listed},
-    )
+    from baxter_tutor.common.files import atomic_write_json
+    from baxter_tutor.study.report import SIMULATION_MARKER
+
+    marker = {
+        "simulated": True,
+        "note": "every novice here is simulated (baxter-tutor experiment teaching): one model "
+        "for both groups, acting only on what it was shown; the results follow from the "
+        "assumptions below and cannot confirm the paper",
+        "caption": caption,
+        "assumptions": listed,
+    }
+    atomic_write_json(root / SIMULATION_MARKER, marker)
+    report = build_report(root, out_dir, caption=caption, extra={"simulated": True})
     timings["report"] = time.perf_counter() - t
     settings = {
         "n_semantic": n_semantic,

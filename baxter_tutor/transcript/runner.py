@@ -657,6 +657,7 @@ def run(
     verbose: bool = False,
     voice: bool = False,
     strict_collisions: bool = False,
+    gold: Any = None,
 ) -> int:
     """Run an expert session from transcript ``lines`` (what ``baxter-tutor expert`` and
     ``resume`` do when stdin is not a terminal, or with ``--script``).
@@ -668,7 +669,8 @@ def run(
     skipped. ``voice``: speak the robot's lines with espeak-ng (one stderr message and no
     speech when it is not installed). ``strict_collisions``: an inline-script demonstration
     that would collide stops the run (exit 5) instead of being kept up to its last safe
-    pose. Returns 0 (finished) or 3 (input ended first; the session is saved). Raises
+    pose. ``gold``: the task's gold standard for a new session (``ExpertSession.create``).
+    Returns 0 (finished) or 3 (input ended first; the session is saved). Raises
     :class:`BaxterTutorError` subclasses for everything else, after saving what was given.
     """
     from baxter_tutor.session.expert import ExpertSession
@@ -691,7 +693,14 @@ def run(
             name = auto_session_name(root)
         diag(f"learning from the demonstrations for session '{name}' ...")
         session = ExpertSession.create(
-            name, demos, task=task, parts=parts, root=root, demo_names=demo_names, arm=arm
+            name,
+            demos,
+            task=task,
+            parts=parts,
+            root=root,
+            demo_names=demo_names,
+            arm=arm,
+            gold=gold,
         )
         diag(f"created session '{session.name}' in {session.folder.root}")
         learned = session.learned
