@@ -1,4 +1,6 @@
-"""The expert dialogue state machine: every answer kind, labels, parts, demonstrations, replay.
+"""The expert dialogue state machine: every answer kind, labels, parts, demonstrations, replay,
+the strict answer parser, parts started in the dialogue, ``continue`` and known motions
+recognised by what they are.
 
 Unit tests on a synthetic learned motion with small fake segments that have the fields of
 ``baxter_tutor.learning.segmentation.Segment`` (index, start, end, classes, joint_names,
@@ -7,6 +9,7 @@ displacement, description, moving, duration).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass
 
@@ -20,6 +23,7 @@ from baxter_tutor.dialogue import (
     SAY_KNOWN,
     SAY_NEW,
     Ask,
+    Confirmation,
     DialogueError,
     ExpertDialogue,
     Finished,
@@ -30,8 +34,9 @@ from baxter_tutor.dialogue import (
     Save,
     Say,
 )
+from baxter_tutor.dialogue import phrases as P
 from baxter_tutor.dialogue.answers import normalize_label, parse_answer, parse_judgement
-from baxter_tutor.dialogue.machine import REASK_JUDGEMENT, REASK_NAME
+from baxter_tutor.dialogue.phrases import REASK_JUDGEMENT, REASK_NAME
 from baxter_tutor.robot.joints import POSES, VELOCITY, joint_names
 from baxter_tutor.robot.trajectory import Trajectory
 
@@ -57,6 +62,11 @@ class FakeSegment:
         return self.end - self.start
 
 
+@dataclass(frozen=True)
+class SpreadSegment(FakeSegment):
+    spread: tuple[float, ...] = ()
+
+
 #: (start, end, {joint index: velocity rad/s}) of the synthetic learned motion.
 PLAN = [
     (0.0, 2.0, {1: 0.3}),  # 0: s1 up
@@ -68,27 +78,33 @@ PLAN = [
 ]
 
 
-def learned_motion() -> tuple[Trajectory, list[FakeSegment]]:
-    t = np.round(np.arange(0, 801) * 0.01, 10)
+def learned_motion(plan=PLAN, spread=None) -> tuple[Trajectory, list[FakeSegment]]:
+    """The learned motion of ``plan`` and its segments (``spread``: what every segment
+    carries, or None)."""
+    n = int(round(plan[-1][1] * 100)) + 1
+    t = np.round(np.arange(0, n) * 0.01, 10)
     vel = np.zeros((t.size, 7))
-    for a, b, v in PLAN:
+    for a, b, v in plan:
         m = (t >= a) & (t < b)
         for j, s in v.items():
             vel[m, j] = s
     q = POSES["neutral"]["left"] + np.vstack([np.zeros(7), np.cumsum(vel[:-1], axis=0) * 0.01])
     traj = Trajectory(t, q, NAMES)
     segs = []
-    for i, (a, b, v) in enumerate(PLAN):
+    for i, (a, b, v) in enumerate(plan):
         cls = tuple(1 if v.get(j, 0) > 0 else 3 if v.get(j, 0) < 0 else 2 for j in range(7))
         disp = tuple(float(v.get(j, 0.0) * (b - a)) for j in range(7))
         desc = ", ".join(f"{NAMES[j][5:]} moves" for j in v) or "hold"
-        segs.append(FakeSegment(i, a, b, cls, NAMES, disp, desc))
+        seg = FakeSegment(i, a, b, cls, NAMES, disp, desc)
+        if spread is not None:
+            seg = SpreadSegment(*dataclasses.astuple(seg), spread=tuple(spread))
+        segs.append(seg)
     return traj, segs
 
 
-def make() -> ExpertDialogue:
+def make(**kw) -> ExpertDialogue:
     traj, segs = learned_motion()
-    return ExpertDialogue(traj, segs)
+    return ExpertDialogue(traj, segs, **kw)
 
 
 def demo_from(pose: np.ndarray, joint: int = 4, amount: float = 0.6, seconds: float = 1.2):
@@ -109,23 +125,74 @@ def texts(effects) -> list[str]:
 
 
 # ---------------------------------------------------------------------- answers module
-def test_judgement_words_and_label_normalisation():
-    for w in ("yes", "Y", "yeah", "Correct", " yes. "):
+def test_only_exact_one_word_answers_are_commands():
+    for w in ("yes", "Y", " YES ", "\tyes"):
         assert parse_judgement(w) == "yes"
-    for w in ("no", "N", "wrong", "Nope!"):
+    for w in ("no", "N", " No "):
         assert parse_judgement(w) == "no"
-    for w in ("unimportant", "U", "skip", "irrelevant", "not important"):
+    for w in ("unimportant", "U", "Unimportant "):
         assert parse_judgement(w) == "unimportant"
-    assert parse_judgement("wave") is None
-    assert normalize_label("  Wave \t Hand ") == normalize_label("wave hand") == "wave hand"
+    assert parse_judgement(" Continue ") == "continue"
     parts = ("Hello", "Please")
+    # anything else is a label, however it starts (issue 15)
+    for label in (
+        "yank up",
+        "nope",
+        "unimportant stuff",
+        "nod",
+        "reach",
+        "yeah",
+        "skip",
+        "correct",
+        "not important",
+        "uno",
+        "continued",
+        "y wave",
+    ):
+        assert parse_judgement(label) is None, label
+        a = parse_answer(label, parts)
+        assert (a.kind, a.label) == ("label", label), label
+    # a command word with punctuation is neither a command nor a label
+    for odd in ("yes.", "No!", "u."):
+        assert parse_answer(odd, parts).problem == "reserved", odd
+    assert normalize_label("  Wave \t Hand ") == normalize_label("wave hand") == "wave hand"
     a = parse_answer("please:  Big   Circle", parts)
-    assert (a.kind, a.part, a.label) == ("label", "Please", "Big Circle")
-    assert parse_answer("Goodbye: wave", parts).problem == "unknown_part"
-    for bad in ("42", "???", "maybe", "help", "x" * 61):
+    assert (a.kind, a.part, a.label, a.new_part) == ("label", "Please", "Big Circle", False)
+    a = parse_answer("Goodbye: wave", parts)
+    assert (a.kind, a.part, a.label, a.new_part) == ("label", "Goodbye", "wave", True)
+    a = parse_answer(" please : ", parts)
+    assert (a.kind, a.part, a.new_part) == ("part", "Please", False)
+    assert parse_answer("Please: circle: up", parts).label == "circle: up"
+    for bad in ("42", "???", "maybe", "help", "x" * 61, "42: wave", ": wave"):
         assert parse_answer(bad, parts).kind == "invalid", bad
     assert parse_answer("   ", parts).kind == "empty"
-    assert parse_answer("Hello:  ", parts).kind == "empty"
+
+
+@pytest.mark.parametrize(
+    "text, code",
+    [
+        ("\x1b[2Jwave", "U+001B"),
+        ("wave\u202e", "U+202E"),
+        ("Please: \u2066wave", "U+2066"),
+        ("wa\x7fve", "U+007F"),
+        ("\x85wave", "U+0085"),
+        ("wave\u2028hand", "U+2028"),
+        ("yes\x00", "U+0000"),
+    ],
+)
+def test_control_characters_are_refused_with_a_clear_re_ask(text, code):
+    assert parse_answer(text, ("Hello",)).codes == (code,)
+    for first in (True, False):
+        d = make()
+        d.start()
+        if not first:
+            d.answer("yes")
+        eff = d.answer(text)
+        [ask] = eff
+        assert code in ask.question and text not in ask.question
+        assert ask.question_id == ("segment-0/judgement" if first else "segment-0/label")
+        assert d.hierarchy.motions_in_order() == [] and d.parts == ("Hello", "Please")
+    assert parse_answer("wave\u200dhand", ("Hello",)).kind == "label"  # a joiner is fine
 
 
 # ---------------------------------------------------------------------- the protocol
@@ -165,26 +232,126 @@ def test_yes_then_new_label_stores_segment():
     assert d.hierarchy.skipped == (1,)
 
 
-def test_known_label_says_i_know_plays_stored_and_records_repeat():
-    d = make()
+#: A motion with a repeat: s1 up, back down, up again from the same pose, then up further
+#: (same shape, another start pose) and e1 (another shape from the same pose as segment 4).
+REPEAT_PLAN = [
+    (0.0, 1.0, {1: 0.3}),  # 0: s1 up from P
+    (1.0, 1.5, {}),  # 1: skipped
+    (1.5, 2.5, {1: -0.3}),  # 2: s1 down, back to P
+    (2.5, 3.0, {}),  # 3: skipped
+    (3.0, 4.0, {1: 0.3}),  # 4: s1 up from P: the same motion as 0
+    (4.0, 5.0, {1: 0.3}),  # 5: s1 up again, from higher up: same shape, another start
+    (5.0, 6.0, {3: 0.3}),  # 6: e1 from where 5 ended: another shape
+]
+
+
+def make_repeat(spread=None) -> ExpertDialogue:
+    return ExpertDialogue(*learned_motion(REPEAT_PLAN, spread))
+
+
+def test_known_label_on_the_same_motion_says_i_know_plays_stored_and_records_repeat():
+    d = make_repeat()
     d.start()
     d.answer("yes")
     d.answer("wave")  # segment 0
-    d.answer("yes")  # segment 2
-    eff = d.answer("  WAVE ")  # same label, other spelling
+    d.answer("down")  # segment 2
+    d.answer("yes")  # segment 4
+    eff = d.answer("  WAVE ")  # same label, other spelling, same motion from the same pose
     assert texts(eff) == [SAY_KNOWN]
     stored = of(eff, Play)[0]
-    learned, _ = learned_motion()
+    learned, _ = learned_motion(REPEAT_PLAN)
     assert stored.label == "wave" and stored.segment_index == 0
-    assert stored.trajectory.allclose(learned.slice(0.0, 2.0))  # the stored motion itself
-    rep = d.hierarchy.node("repeat:2")
+    assert stored.trajectory.allclose(learned.slice(0.0, 1.0))  # the stored motion itself
+    rep = d.hierarchy.node("repeat:4")
     assert rep["kind"] == "repeat" and rep["repeats"] == "motion:0" and rep["label"] == "wave"
     returns = of(eff, ReturnTo)
     assert len(returns) == 1 and np.allclose(returns[0].pose, learned.at(4.0))
     # the effects come in order: say, play the stored motion, ..., return, next segment
     kinds = [type(e).__name__ for e in eff]
     assert kinds.index("Say") < kinds.index("Play") < kinds.index("ReturnTo")
-    assert of(eff, Play)[-1].segment_index == 3 and d.hierarchy.labels() == ["wave"]
+    assert of(eff, Play)[-1].segment_index == 5 and d.hierarchy.labels() == ["wave", "down"]
+
+
+@pytest.mark.parametrize(
+    "segment, why", [(5, "same shape, another start pose"), (6, "another shape, same pose")]
+)
+def test_known_label_on_a_different_motion_is_asked_about(segment, why):
+    d = make_repeat()
+    d.start()
+    for a in ["wave", "down", "up"]:  # segments 0, 2, 4 (4 named "up": a new motion)
+        d.answer(a)
+    if segment == 6:
+        d.answer("continue")  # 5 joins "up", so 6 starts where "up" ended: not wave's pose
+        d = make_repeat()
+        d.start()
+        for a in ["wave", "down", "u", "u"]:  # 4 and 5 discarded: 6 starts after 5
+            d.answer(a)
+    assert d.current_segment.index == segment
+    eff = d.answer("Wave")
+    [ask] = eff
+    assert (
+        ask.question
+        == P.q_same_name("Wave")
+        == ("'Wave' was a different motion before: is this a new motion with the same name?")
+    ), why
+    assert ask.awaiting == "confirmation" and ask.question_id.endswith("/confirmation/same_name")
+    assert d.confirmation.kind == "same_name" and d.confirmation.known == ("motion:0",)
+    assert not of(eff, Play) and d.hierarchy.holds_segment(segment) is None
+    # anything but yes or no is re-asked
+    [again] = d.answer("maybe")
+    assert again.question.startswith(P.REASK_YES_NO) and again.question_id == ask.question_id
+    # yes: a new motion with the same name, kept distinct (a red box, not a repeat)
+    eff = d.answer("y")
+    assert texts(eff) == [SAY_NEW]
+    node = d.hierarchy.node(f"motion:{segment}")
+    assert node["kind"] == "motion" and node["label"] == "Wave"
+    assert d.hierarchy.motions_named("wave") == ["motion:0", f"motion:{segment}"]
+    assert not [m for m in d.hierarchy.motions_in_order() if m["kind"] == "repeat"]
+
+
+def test_no_to_the_same_name_question_asks_for_another_name():
+    d = make_repeat()
+    d.start()
+    d.answer("wave")
+    d.answer("down")
+    d.answer("up")
+    [ask] = d.answer("wave")  # segment 5: another start pose
+    [ask] = d.answer("no")
+    assert ask.question == P.Q_OTHER_NAME and ask.awaiting == "label"
+    assert ask.question_id == "segment-5/label" and d.confirmation is None
+    assert texts(d.answer("higher wave")) == [SAY_NEW]
+    assert d.hierarchy.node("motion:5")["label"] == "higher wave"
+
+
+def test_a_repeat_matches_the_right_one_of_two_motions_with_one_name():
+    """After 'yes, a new motion with the same name', a later segment is matched against each
+    motion of that name and repeats the one it is."""
+    plan = REPEAT_PLAN[:5] + [(4.0, 5.0, {1: -0.3}), (5.0, 6.0, {1: 0.3})]  # 5 down, 6 up
+    d = ExpertDialogue(*learned_motion(plan))
+    d.start()
+    d.answer("wave")  # 0: up from P
+    d.answer("wave")  # 2: down from P + 0.3: a different motion ...
+    assert d.confirmation is not None
+    d.answer("yes")  # ... kept as a second "wave"
+    eff = d.answer("wave")  # 4: up from P: the first one
+    assert texts(eff) == [SAY_KNOWN] and d.hierarchy.node("repeat:4")["repeats"] == "motion:0"
+    eff = d.answer("wave")  # 5: down from P + 0.3: the second one
+    assert texts(eff) == [SAY_KNOWN] and d.hierarchy.node("repeat:5")["repeats"] == "motion:2"
+
+
+def test_matching_is_within_the_demonstrations_spread():
+    """Segment 5 (s1 up from 0.3 rad higher) is another motion when the demonstrations agree
+    within 0.02 rad, and the same when they spread 0.15 rad on every joint (tolerance
+    2 * sqrt(2) * 0.15 = 0.42 rad > 0.3 rad)."""
+    for spread, known in ((0.02, False), (0.15, True)):
+        d = make_repeat(spread=[spread] * 7)
+        d.start()
+        d.answer("wave")
+        d.answer("down")
+        d.answer("up")
+        eff = d.answer("wave")  # segment 5
+        assert (texts(eff) == [SAY_KNOWN]) is known, spread
+        assert (d.confirmation is None) is known
 
 
 def test_label_as_first_answer_means_yes_plus_label():
@@ -213,14 +380,54 @@ def test_part_prefix_attaches_and_becomes_current():
     assert h.node("endpoint:1")["pose"] == h.node("motion:3")["end_pose"]
 
 
-def test_unknown_part_is_refused_with_the_parts_listed():
+def test_an_unknown_part_prefix_asks_before_starting_a_part():
     d = make()
     d.start()
     eff = d.answer("Goodbye: wave")
     assert len(eff) == 1 and isinstance(eff[0], Ask)
-    assert "Goodbye" in eff[0].question and "Hello, Please" in eff[0].question
-    assert eff[0].question_id == "segment-0/judgement" and d.pending.awaiting == "judgement"
-    assert d.hierarchy.motions_in_order() == []
+    assert (
+        eff[0].question
+        == P.q_new_part("Goodbye", "wave")
+        == ("There is no part 'Goodbye' yet: start a new part 'Goodbye' with the motion 'wave'?")
+    )
+    assert eff[0].question_id == "segment-0/confirmation/new_part"
+    assert d.confirmation == Confirmation("new_part", "wave", "Goodbye")
+    assert d.hierarchy.motions_in_order() == [] and d.parts == ("Hello", "Please")
+    # no: the part is not made; the robot asks for the name again
+    [ask] = d.answer("n")
+    assert ask.question == P.Q_OTHER_NAME and ask.awaiting == "label"
+    assert d.parts == ("Hello", "Please") and d.current_part == "Hello"
+    d.answer("Goodbye: wave")
+    eff = d.answer("yes")  # yes: the part is started and the motion joins it
+    assert texts(eff) == [P.say_new_part("Goodbye"), SAY_NEW]
+    assert d.parts == ("Hello", "Please", "Goodbye") and d.current_part == "Goodbye"
+    assert d.hierarchy.node("motion:0")["part"] == "Goodbye"
+    assert d.hierarchy.children("part:2") == ["motion:0", "endpoint:2"]
+
+
+def test_a_part_name_alone_moves_to_that_part_at_any_question():
+    d = make()
+    d.start()
+    eff = d.answer("please:")  # at "Is the motion correct?"
+    assert texts(eff) == [P.say_part("Please")] and eff[-1] is d.pending
+    assert d.pending.question == Q_CORRECT and d.pending.question_id == "segment-0/judgement"
+    assert d.current_part == "Please" and d.hierarchy.motions_in_order() == []
+    d.answer("yes")
+    eff = d.answer("Goodbye:")  # at the name question: a new part, no question asked
+    assert texts(eff) == [P.say_new_part("Goodbye")] and of(eff, Save)
+    assert d.pending.question == Q_NAME and d.current_part == "Goodbye"
+    d.answer("wave")
+    d.answer("no")  # segment 2: a demonstration is awaited
+    eff = d.answer("Hello:")
+    assert texts(eff) == [P.say_part("Hello")] and d.pending.awaiting == "demonstration"
+    assert d.parts == ("Hello", "Please", "Goodbye") and d.current_part == "Hello"
+    assert d.hierarchy.node("motion:0")["part"] == "Goodbye"
+    # undo takes a new part back like any answer
+    d.undo()
+    d.undo()
+    d.undo()
+    d.undo()
+    assert d.parts == ("Hello", "Please") and d.hierarchy.parts == ("Hello", "Please")
 
 
 @pytest.mark.parametrize("bad", ["maybe", "???", "42", "", "   ", "help"])
@@ -238,17 +445,17 @@ def test_empty_and_bad_labels_are_refused():
     d = make()
     d.start()
     d.answer("yes")
-    for empty in ("", "  \t ", "Please:   "):
+    for empty in ("", "  \t "):
         eff = d.answer(empty)
         assert len(eff) == 1 and eff[0].question.startswith("The name cannot be empty.")
         assert eff[0].awaiting == "label" and eff[0].question_id == "segment-0/label"
-    for bad in ("yes", "no", "123"):
+    for bad in ("yes", "no", "u", "123", "42: wave"):
         assert d.answer(bad)[0].question == REASK_NAME
     assert d.hierarchy.motions_in_order() == []
     assert texts(d.answer("wave")) == [SAY_NEW]
 
 
-@pytest.mark.parametrize("word", ["unimportant", "u", "skip", "irrelevant"])
+@pytest.mark.parametrize("word", ["unimportant", "u", "U ", " Unimportant"])
 def test_unimportant_discards_without_more_questions(word):
     d = make()
     d.start()
@@ -315,16 +522,23 @@ def test_demonstration_flow():
 
 
 def test_demonstration_then_known_label_repeats():
-    d = make()
+    """A re-demonstration of segment 4 that does what segment 0 did, from where it started."""
+    d = make_repeat()
     d.start()
     d.answer("wave")
-    req = of(d.answer("no"), RequestDemonstration)[0]
-    d.demonstration(demo_from(req.start_pose))
+    d.answer("down")
+    req = of(d.answer("no"), RequestDemonstration)[0]  # segment 4
+    demo = demo_from(req.start_pose, joint=1, amount=0.3, seconds=1.0)
+    d.demonstration(demo)
     eff = d.answer("Wave")
     assert texts(eff) == [SAY_KNOWN] and of(eff, Play)[0].segment_index == 0
-    rep = d.hierarchy.node("repeat:2")
+    rep = d.hierarchy.node("repeat:4")
     assert rep["source"] == "demonstration" and rep["repeats"] == "motion:0"
     assert len(of(eff, ReturnTo)) == 1
+    # a demonstration of another joint under the same name is asked about
+    req = of(d.answer("no"), RequestDemonstration)[0]  # segment 5
+    d.demonstration(demo_from(req.start_pose, joint=4, amount=0.3, seconds=1.0))
+    assert d.answer("wave")[0].awaiting == "confirmation"
 
 
 def test_wrong_inputs_raise():
@@ -363,7 +577,19 @@ def test_whole_session_finishes_with_a_summary():
 
 
 # ---------------------------------------------------------------------- replay, undo
-SCRIPT = ["yes", "wave", "huh", "Please: circle", "no", "DEMO", "twist", "unimportant", "wave"]
+SCRIPT = [
+    "yes",
+    "wave",
+    "huh",
+    "Please: circle",
+    "no",
+    "DEMO",
+    "twist",
+    "Goodbye:",
+    "continue",
+    "wave",
+    "yes",
+]
 
 
 def run_script(d: ExpertDialogue) -> list[dict]:
@@ -504,3 +730,85 @@ def test_grippers_are_carried_through_the_semantic_motion():
     # the learned gripper over segment 0 (0..25), then the demonstration of segment 2 (no
     # gripper column) holds the learned value where segment 2 starts (2.4 s -> 30)
     assert np.isclose(g[200], 25.0) and np.isclose(g[-1], 30.0) and np.all(np.diff(g) >= 0)
+
+
+# ---------------------------------------------------------------------- continue
+def test_continue_joins_the_segment_to_the_previous_subtask():
+    learned, _ = learned_motion()
+    d = make()
+    d.start()
+    d.answer("lift")  # segment 0 (s1 up, 0..2 s)
+    eff = d.answer("Continue")  # segment 2 (e1 bends, 2.4..4 s): the same motion, continued
+    assert texts(eff) == [P.say_continued("lift")]
+    assert of(eff, Save)[0].what == ("hierarchy", "semantic_motion")
+    assert d.pending.question_id == "segment-3/judgement"  # on to the next segment
+    h = d.hierarchy
+    node = h.node("motion:0")
+    assert node["joined"] == [2] and node["end"] == 4.0 and node["kind"] == "motion"
+    assert node["joints_moving"] == ["s1", "e1"] and "then e1 moves" in node["description"]
+    assert [m["id"] for m in h.motions_in_order()] == ["motion:0"]  # no false repeat ...
+    assert h.discarded == () and h.joined == (2,)  # ... and nothing thrown away
+    # the subtask's trajectory now runs from segment 0's start to segment 2's end, and so
+    # does the semantic motion (the skipped still segment 1 between them is bridged over)
+    traj = d.trajectory_of("motion:0")
+    assert np.allclose(traj.positions[0], learned.at(0.0))
+    assert np.allclose(traj.positions[-1], learned.at(4.0))
+    assert node["duration"] == pytest.approx(traj.duration) and traj.duration >= 3.6 - 1e-9
+    assert d.semantic_motion().allclose(traj.shifted(-traj.start), atol=1e-9)
+    assert np.allclose(h.node("endpoint:0")["pose"], learned.at(4.0))
+    while not d.finished:
+        eff = d.answer("unimportant")
+    assert "1 joined to the previous subtask" in of(eff, Finished)[0].summary
+
+
+def test_continue_needs_a_subtask_before_it():
+    d = make()
+    d.start()
+    [ask] = d.answer("continue")
+    assert ask.question == f"{P.NOTHING_TO_CONTINUE} {P.REASK_JUDGEMENT}"
+    assert ask.question_id == "segment-0/judgement" and d.continues is None
+    d.answer("u")
+    [ask] = d.answer("continue")  # segment 0 was discarded: still nothing kept
+    assert ask.question_id == "segment-2/judgement"
+    d.answer("bend")
+    assert d.continues == "bend"
+
+
+def test_continue_at_the_name_question_joins_the_demonstration():
+    learned, _ = learned_motion()
+    d = make()
+    d.start()
+    d.answer("lift")
+    req = of(d.answer("no"), RequestDemonstration)[0]  # segment 2 re-demonstrated
+    demo = demo_from(req.start_pose, joint=4, amount=0.4, seconds=1.0)
+    d.demonstration(demo, file="recordings/rec_0001.csv")
+    assert d.continues == "lift"
+    eff = d.answer("continue")
+    assert texts(eff) == [P.say_continued("lift")]
+    [ret] = of(eff, ReturnTo)
+    assert np.allclose(ret.pose, learned.at(4.0))  # back to where segment 2 ends
+    node = d.hierarchy.node("motion:0")
+    assert node["source"] == "demonstration" and node["recording"] == "recordings/rec_0001.csv"
+    assert np.allclose(node["end_pose"], demo.positions[-1])
+    assert np.allclose(d.trajectory_of("motion:0").positions[-1], demo.positions[-1])
+    # the next demonstration starts where the joined subtask ends
+    req = of(d.answer("no"), RequestDemonstration)[0]
+    assert np.allclose(req.start_pose, demo.positions[-1])
+
+
+def test_continue_is_replayed_and_undone_like_any_answer():
+    a = make()
+    a.start()
+    for text in ["lift", "continue", "hold"]:
+        a.answer(text)
+    b = make()
+    b.start()
+    for rec in a.history:
+        b.answer(rec["text"])
+    assert b.hierarchy.to_json() == a.hierarchy.to_json()
+    assert b.semantic_motion().allclose(a.semantic_motion())
+    assert [r["question_id"] for r in a.history][1] == "segment-2/judgement"
+    a.undo()
+    a.undo()
+    assert a.hierarchy.joined == () and a.pending.question_id == "segment-2/judgement"
+    assert a.hierarchy.node("motion:0")["end"] == 2.0

@@ -54,6 +54,8 @@ def _answer_all(session: ExpertSession, k: int = 0) -> None:
             session.feed_answer(["yes", "no", labels[n % len(labels)], "unimportant"][(n + k) % 4])
         elif ask.awaiting == "label":
             session.feed_answer(labels[n % len(labels)])
+        elif ask.awaiting == "confirmation":  # a known label on another motion: keep both
+            session.feed_answer("yes")
         else:
             seg = session.dialogue.current_segment
             piece = session.dialogue.learned_trajectory.slice(seg.start, seg.end)
@@ -186,6 +188,8 @@ def test_whole_session_survives_reopen_after_every_input(root, demos):
             s.feed_answer(["yes", "no", labels[n % len(labels)], "unimportant"][n % 4])
         elif ask.awaiting == "label":
             s.feed_answer(labels[n % len(labels)])
+        elif ask.awaiting == "confirmation":
+            s.feed_answer("yes")
         else:
             seg = s.dialogue.current_segment
             piece = s.dialogue.learned_trajectory.slice(seg.start, seg.end)

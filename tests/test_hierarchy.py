@@ -1,4 +1,5 @@
-"""The semantic hierarchy: tree structure, JSON round trip and validation, exports."""
+"""The semantic hierarchy: tree structure, parts and joined segments, JSON round trip and its
+schema check, and the presentations (GraphML, DOT, PNG, Rich)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,16 @@ from rich.console import Console
 
 from baxter_tutor.common.errors import SessionFileError
 from baxter_tutor.dialogue import SCHEMA_VERSION, SemanticHierarchy
-from baxter_tutor.dialogue.hierarchy import COLORS
+from baxter_tutor.dialogue.hierarchy_schema import HIERARCHY_SCHEMA
+from baxter_tutor.dialogue.hierarchy_views import (
+    COLORS,
+    draw_png,
+    drawing,
+    layout,
+    rich_tree,
+    to_dot,
+    to_graphml,
+)
 
 POSE = [0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]
 
@@ -148,7 +158,7 @@ def test_wrong_child_kind_is_refused():
 def test_graphml_reads_back(tmp_path):
     h = sample()
     path = tmp_path / "h.graphml"
-    h.to_graphml(path)
+    to_graphml(h, path)
     g = nx.read_graphml(path)
     assert set(g.nodes) == set(h.graph.nodes) and set(g.edges) == set(h.graph.edges)
     assert g.nodes["repeat:5"]["kind"] == "repeat" and g.nodes["repeat:5"]["repeats"] == "motion:0"
@@ -165,7 +175,7 @@ def test_dot_text():
     h = SemanticHierarchy('Say "hi"', ("A", "B"))
     h.add_motion(**subtask(0, "wave", "A"))
     h.add_repeat(repeats="motion:0", **subtask(1, "wave", "B"))
-    dot = h.to_dot()
+    dot = to_dot(h)
     assert dot.startswith("digraph semantic_hierarchy {") and dot.rstrip().endswith("}")
     assert dot.count("{") == dot.count("}")
     assert 'label="Say \\"hi\\""' in dot  # quotes escaped
@@ -179,7 +189,7 @@ def test_dot_text():
 
 def test_png_in_figure_1_colours(tmp_path):
     path = tmp_path / "tree.png"
-    sample().draw_png(path)
+    draw_png(sample(), path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     img = np.asarray(Image.open(path).convert("RGB")).reshape(-1, 3).astype(int)
     assert img.shape[0] > 100_000
@@ -191,7 +201,7 @@ def test_png_in_figure_1_colours(tmp_path):
 
 def test_layout_is_top_down_and_ordered():
     h = sample()
-    pos = h.layout()
+    pos = layout(h)
     assert pos["task"][1] == 0 and pos["part:0"][1] == 1 and pos["motion:0"][1] == 2
     leaves = ["motion:0", "motion:2", "endpoint:0", "motion:3", "repeat:5", "endpoint:1"]
     assert [pos[n][0] for n in leaves] == [0, 1, 2, 3, 4, 5]
@@ -200,8 +210,122 @@ def test_layout_is_top_down_and_ordered():
 
 def test_rich_tree_shows_labels():
     console = Console(record=True, width=100, color_system=None)
-    console.print(sample().rich_tree())
+    console.print(rich_tree(sample()))
     out = console.export_text()
     for word in ("Hello, please", "Hello", "Please", "wave", "lift", "circle", "repeats segment 0"):
         assert word in out
     assert "(demonstrated)" in out and out.count("end") >= 2
+
+
+def _green_mask(path) -> np.ndarray:
+    img = np.asarray(Image.open(path).convert("RGB")).astype(int)
+    rgb = np.array([int(COLORS["repeat"][i : i + 2], 16) for i in (1, 3, 5)])
+    return np.all(np.abs(img - rgb) <= 40, axis=2)
+
+
+@pytest.mark.parametrize("far", [False, True])
+def test_png_draws_the_repeat_arc_whole(tmp_path, far):
+    """`tree --png` cut the repeat arc at the bottom (issue 14 item 9): every arc now lies
+    inside the plot, however many leaves it spans."""
+    h = sample()
+    if far:  # a repeat many leaves away from its motion: the deepest arc
+        for k in range(6, 16):
+            h.add_motion(**subtask(k, f"m{k}", "Please"))
+        h.add_repeat(repeats="motion:0", **subtask(20, "wave", "Please"))
+    geo = drawing(h)
+    assert geo.arcs and geo.lowest_arc_point() > geo.ylim[0]
+    path = tmp_path / "tree.png"
+    draw_png(h, path)
+    assert_arcs_whole(path, geo.ylim[0])
+
+
+def assert_arcs_whole(path, bottom: float) -> None:
+    """The dashed arcs below the leaves cover every column between their ends (a cut arc
+    leaves a wide gap) and stay off the picture's bottom edge."""
+    green = _green_mask(path)
+    leaf_row = int(green.shape[0] * (0.5 + 2) / (0.5 - bottom))  # the leaves' level
+    below = green[leaf_row + 30 :]
+    cols = np.flatnonzero(below.any(axis=0))
+    assert cols.size, "no arc below the boxes"
+    assert np.diff(cols).max() < 40, "an arc is cut"
+    assert not green[-4:].any()
+
+
+def _node(data: dict, node_id: str) -> dict:
+    return next(n for n in data["nodes"] if n["id"] == node_id)
+
+
+def test_schema_accepts_what_to_json_writes_and_names_what_is_wrong():
+    import jsonschema
+
+    h = sample()
+    h.add_part("Goodbye")
+    h.extend(
+        "motion:3",
+        segment_index=4,
+        end=5.0,
+        duration=2.0,
+        end_pose=POSE,
+        description="s1 up; then s1 up",
+        joints_moving=["s1"],
+    )
+    jsonschema.validate(h.to_json(), HIERARCHY_SCHEMA)
+    cases = [
+        (lambda d: d["graph"].pop("parts"), "graph attribute 'parts' is missing"),
+        (lambda d: d["graph"].update(discarded=["1"]), "graph attribute 'discarded'"),
+        (lambda d: _node(d, "motion:3").update(end_pose=["x"]), "'end_pose' has the wrong type"),
+        (lambda d: _node(d, "repeat:5").update(source="dreamt"), "'learned', 'demonstration'"),
+        (lambda d: _node(d, "endpoint:2").update(pose=3), "'pose' has the wrong type"),
+        (lambda d: d["nodes"][0].pop("id"), "node #0 has no string 'id'"),
+        (lambda d: d["nodes"].append(dict(d["nodes"][1])), "appears twice"),
+        (lambda d: d.pop("edges"), "'nodes' and 'edges' lists"),
+        (lambda d: d["edges"].append(7), "edge #"),
+    ]
+    for mutate, message in cases:
+        data = copy.deepcopy(h.to_json())
+        mutate(data)
+        with pytest.raises(SessionFileError) as err:
+            SemanticHierarchy.from_json(data, path="s/hierarchy.json")
+        assert message in str(err.value), (message, str(err.value))
+        assert "s/hierarchy.json" in str(err.value) and "resume" in (err.value.hint or "")
+    joined = copy.deepcopy(h.to_json())
+    _node(joined, "motion:3")["joined"] = "4"
+    with pytest.raises(SessionFileError, match="'joined' has the wrong type"):
+        SemanticHierarchy.from_json(joined)
+
+
+def test_parts_added_and_segments_joined():
+    h = sample()
+    assert h.add_part("Goodbye") == "part:2" and h.parts == ("Hello", "Please", "Goodbye")
+    assert h.children("part:2") == ["endpoint:2"] and h.node("endpoint:2")["pose"] is None
+    with pytest.raises(ValueError, match="already has a part"):
+        h.add_part(" goodbye ")
+    h.add_motion(**subtask(8, "bye", "Goodbye"))
+    end = [0.5] * 7
+    h.extend(
+        "motion:8",
+        segment_index=9,
+        end=10.0,
+        duration=2.5,
+        end_pose=end,
+        description="s1 up; then w0 turns",
+        joints_moving=["s1", "w0"],
+        demonstrated=True,
+        recording="recordings/rec_0002.csv",
+    )
+    m = h.node("motion:8")
+    assert m["joined"] == [9] and m["end"] == 10.0 and m["duration"] == 2.5
+    assert m["source"] == "demonstration" and m["recording"] == "recordings/rec_0002.csv"
+    assert h.node("endpoint:2")["pose"] == end  # the part now ends where the join ends
+    assert h.joined == (9,) and h.holds_segment(9) == "motion:8"
+    with pytest.raises(ValueError, match="already in the hierarchy"):
+        h.add_motion(**subtask(9, "again", "Goodbye"))  # segment 9 is inside motion:8
+    back = SemanticHierarchy.from_json(json.loads(json.dumps(h.to_json())))
+    assert back.to_json() == h.to_json() and back.joined == (9,)
+
+
+def test_a_label_can_name_several_motions():
+    h = sample()
+    h.add_motion(**subtask(7, "Wave", "Please"))
+    assert h.motions_named("wave") == ["motion:0", "motion:7"]
+    assert h.find_label("WAVE") == "motion:0" and h.labels() == ["wave", "lift", "circle"]

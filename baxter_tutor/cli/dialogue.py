@@ -303,10 +303,12 @@ def tree(session: str, png: Path | None, sessions_dir: Path | None) -> None:
     """Show the semantic hierarchy of a session as a tree."""
     from rich.console import Console
 
+    from baxter_tutor.dialogue.hierarchy_views import draw_png, rich_tree
+
     hier, _ = _saved_hierarchy(session, sessions_dir)
-    Console().print(hier.rich_tree())
+    Console().print(rich_tree(hier))
     if png is not None:
-        hier.draw_png(png)
+        draw_png(hier, png)
         click.echo(f"tree drawn in {png}", err=True)
 
 
@@ -333,6 +335,7 @@ def export(session: str, fmt: str, output: Path | None, sessions_dir: Path | Non
     import tempfile
 
     from baxter_tutor.common.files import atomic_write_text
+    from baxter_tutor.dialogue.hierarchy_views import to_dot, to_graphml
 
     hier, folder = _saved_hierarchy(session, sessions_dir)
     if fmt == "csv":
@@ -345,11 +348,11 @@ def export(session: str, fmt: str, output: Path | None, sessions_dir: Path | Non
     elif fmt == "json":
         text = json.dumps(hier.to_json(), indent=1) + "\n"
     elif fmt == "dot":
-        text = hier.to_dot()
+        text = to_dot(hier)
     else:
         with tempfile.TemporaryDirectory() as tmp:
             p = Path(tmp) / "h.graphml"
-            hier.to_graphml(p)
+            to_graphml(hier, p)
             text = p.read_text(encoding="utf-8")
     if output is None:
         click.echo(text, nl=not text.endswith("\n"))

@@ -1,12 +1,14 @@
 """The expert dialogue: a headless state machine and the semantic hierarchy it builds.
 
 :class:`ExpertDialogue` (machine.py) plays each learned segment, reads the expert's answers
-(answers.py) and emits effects (effects.py) for a front end to carry out; it grows a
-:class:`SemanticHierarchy` (hierarchy.py), the paper's Figure 1 tree. No I/O, no UI.
-See docs/dialogue.md.
+(answers.py) and emits effects (effects.py) for a front end to carry out, speaking only the
+phrases of phrases.py; it grows a :class:`SemanticHierarchy` (hierarchy.py, checked against
+the schema of hierarchy_schema.py), the paper's Figure 1 tree, which hierarchy_views.py draws
+and exports. Known motions are recognised by matching.py; kept pieces are joined by motion.py.
+No I/O, no UI. See docs/dialogue.md.
 """
 
-from baxter_tutor.dialogue.answers import normalize_label, parse_answer, parse_label
+from baxter_tutor.dialogue.answers import normalize_label, parse_answer
 from baxter_tutor.dialogue.effects import (
     Ask,
     Effect,
@@ -21,14 +23,11 @@ from baxter_tutor.dialogue.effects import (
 from baxter_tutor.dialogue.hierarchy import SCHEMA_VERSION, SemanticHierarchy
 from baxter_tutor.dialogue.machine import (
     DEFAULT_STILL_THRESHOLD,
-    Q_CORRECT,
-    Q_DEMO,
-    Q_NAME,
-    SAY_KNOWN,
-    SAY_NEW,
+    Confirmation,
     DialogueError,
     ExpertDialogue,
 )
+from baxter_tutor.dialogue.phrases import Q_CORRECT, Q_DEMO, Q_NAME, SAY_KNOWN, SAY_NEW
 
 __all__ = [
     "DEFAULT_STILL_THRESHOLD",
@@ -39,6 +38,7 @@ __all__ = [
     "SAY_NEW",
     "SCHEMA_VERSION",
     "Ask",
+    "Confirmation",
     "DialogueError",
     "Effect",
     "ExpertDialogue",
@@ -52,5 +52,4 @@ __all__ = [
     "SemanticHierarchy",
     "normalize_label",
     "parse_answer",
-    "parse_label",
 ]

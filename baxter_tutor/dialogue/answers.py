@@ -1,19 +1,25 @@
-"""Reading the expert's typed answers: judgements, labels and ``Part: label``.
+"""Reading the expert's typed answers: commands, labels, ``Part: label`` and ``Part:``.
 
 The rules (also in docs/dialogue.md):
 
-- Judgements, compared case-insensitively after trimming spaces and a trailing ``.``/``!``:
-  yes = ``yes y yeah yep correct right``; no = ``no n nope wrong incorrect``;
-  unimportant = ``unimportant u skip irrelevant`` and ``not important``.
-- A label is any other text that, after trimming and collapsing inner whitespace, is 1 to
-  :data:`MAX_LABEL_LENGTH` characters long, contains at least one letter, has no control
-  characters, no ``?`` (a question is not a name) and is not one of the words above nor a
+- **Commands** are exact one-word answers, compared case-insensitively after trimming
+  spaces: ``yes``/``y``, ``no``/``n``, ``unimportant``/``u`` and ``continue``. Nothing else is
+  a command: ``yank up``, ``nope``, ``unimportant stuff``, ``nod`` and ``reach`` are labels.
+  (A command word with punctuation, ``Yes.``, is neither: it is re-asked.)
+- A **label** is any other text that, after trimming and collapsing inner whitespace, is 1 to
+  :data:`MAX_LABEL_LENGTH` characters long, contains at least one letter, has no ``?`` (a
+  question is not a name), is not a command word (with or without trailing ``.``/``!``) nor a
   non-answer (``help``, ``?``, ``maybe``, ``not sure``, ``ok``...). Its display form keeps
   the expert's spelling; labels are *matched* by :func:`normalize_label` (case-folded, inner
-  whitespace collapsed), so ``Wave  Hand`` and ``wave hand`` are the same known motion.
-- ``Part: label`` (split at the first ``:``) attaches the label to that part of the task.
-  Part names are matched like labels. An unknown part name is refused (the re-ask lists the
-  parts) rather than creating a part: a typo must not silently grow the task.
+  whitespace collapsed), so ``Wave  Hand`` and ``wave hand`` are the same label.
+- **Text with control characters** (C0 and C1 controls, DEL, line and paragraph separators,
+  bidirectional overrides and isolates such as U+202E, other invisible format characters;
+  a tab counts as a space) is refused as a whole, whatever it would have meant.
+- ``Part: label`` (split at the first ``:``) attaches the label to that part of the task;
+  ``Part:`` alone moves to that part. The part name follows the label rules. Whether it is a
+  part the task already has is reported (:attr:`Answer.new_part`); the dialogue decides what
+  a new one means. A label therefore never contains a ``:`` unless a part comes first
+  (``Please: circle: up``).
 """
 
 from __future__ import annotations
@@ -27,11 +33,16 @@ from typing import Literal
 #: Longest label accepted (characters, after whitespace is collapsed).
 MAX_LABEL_LENGTH = 60
 
-YES_WORDS: frozenset[str] = frozenset({"yes", "y", "yeah", "yep", "correct", "right"})
-NO_WORDS: frozenset[str] = frozenset({"no", "n", "nope", "wrong", "incorrect"})
-UNIMPORTANT_WORDS: frozenset[str] = frozenset(
-    {"unimportant", "u", "skip", "irrelevant", "not important"}
-)
+#: The exact command words and what they mean.
+COMMANDS: dict[str, Literal["yes", "no", "unimportant", "continue"]] = {
+    "yes": "yes",
+    "y": "yes",
+    "no": "no",
+    "n": "no",
+    "unimportant": "unimportant",
+    "u": "unimportant",
+    "continue": "continue",
+}
 HELP_WORDS: frozenset[str] = frozenset({"help", "?"})
 #: Non-answers: re-asked, never taken as a label.
 UNSURE_WORDS: frozenset[str] = frozenset(
@@ -51,11 +62,11 @@ UNSURE_WORDS: frozenset[str] = frozenset(
         "hmm",
     }
 )
-RESERVED_WORDS: frozenset[str] = (
-    YES_WORDS | NO_WORDS | UNIMPORTANT_WORDS | HELP_WORDS | UNSURE_WORDS
-)
+RESERVED_WORDS: frozenset[str] = frozenset(COMMANDS) | HELP_WORDS | UNSURE_WORDS
+#: Format characters that are not refused: joiners some scripts (and emoji) need.
+_ALLOWED_FORMAT = frozenset({"\u200c", "\u200d"})
 
-AnswerKind = Literal["yes", "no", "unimportant", "label", "empty", "invalid"]
+AnswerKind = Literal["yes", "no", "unimportant", "continue", "label", "part", "empty", "invalid"]
 
 _WS = re.compile(r"\s+")
 
@@ -73,6 +84,20 @@ def normalize_label(text: str) -> str:
     return clean_label(text).casefold()
 
 
+def control_characters(text: str) -> list[str]:
+    """``U+XXXX`` names of the characters of ``text`` that are refused (see the module doc),
+    in order of first appearance; a tab is allowed (it counts as a space)."""
+    out: list[str] = []
+    for c in text:
+        cat = unicodedata.category(c)
+        refused = (cat == "Cc" and c != "\t") or cat in ("Zl", "Zp")
+        refused = refused or (cat == "Cf" and c not in _ALLOWED_FORMAT)
+        code = f"U+{ord(c):04X}"
+        if refused and code not in out:
+            out.append(code)
+    return out
+
+
 def _judgement_key(text: str) -> str:
     return normalize_label(text).rstrip(".!").strip()
 
@@ -81,34 +106,31 @@ def _judgement_key(text: str) -> str:
 class Answer:
     """One parsed answer.
 
-    ``kind`` is a judgement (``yes``/``no``/``unimportant``), ``label`` (``label`` set, ``part``
-    the canonical part name when written ``Part: label``), ``empty`` (no label text; ``part`` may
-    be set) or ``invalid`` (``problem`` says why: ``"help"``, ``"unknown_part"``,
-    ``"no_letter"``, ``"question"``, ``"too_long"``, ``"control"``, ``"reserved"``; ``part``
-    holds the unknown part name for ``"unknown_part"``).
+    ``kind``: a command (``yes``, ``no``, ``unimportant``, ``continue``); ``label`` (``label``
+    set; ``part`` set when written ``Part: label``); ``part`` (``Part:`` alone: move to
+    ``part``); ``empty`` (nothing typed); ``invalid`` (``problem`` says why: ``"help"``,
+    ``"no_letter"``, ``"question"``, ``"too_long"``, ``"control"`` with the refused
+    characters' names in ``codes``, ``"reserved"``, or ``"bad_part"`` for a part name that
+    breaks the label rules).
+
+    ``part`` is the canonical spelling of a part the task has, or the cleaned new name when
+    ``new_part`` is true.
     """
 
     kind: AnswerKind
     label: str | None = None
     part: str | None = None
+    new_part: bool = False
     problem: str | None = None
+    codes: tuple[str, ...] = ()
 
 
-def parse_judgement(text: str) -> Literal["yes", "no", "unimportant"] | None:
-    """``yes``/``no``/``unimportant`` if ``text`` is one of their words, else ``None``."""
-    key = _judgement_key(text)
-    if key in YES_WORDS:
-        return "yes"
-    if key in NO_WORDS:
-        return "no"
-    if key in UNIMPORTANT_WORDS:
-        return "unimportant"
-    return None
+def parse_judgement(text: str) -> Literal["yes", "no", "unimportant", "continue"] | None:
+    """The command ``text`` is exactly (case and surrounding spaces aside), else ``None``."""
+    return COMMANDS.get(normalize_label(text))
 
 
 def _label_problem(label: str) -> str | None:
-    if any(unicodedata.category(c) == "Cc" for c in label):
-        return "control"
     if len(label) > MAX_LABEL_LENGTH:
         return "too_long"
     if not any(c.isalpha() for c in label):
@@ -120,62 +142,37 @@ def _label_problem(label: str) -> str | None:
     return None
 
 
-def parse_label(text: str, parts: Sequence[str]) -> Answer:
-    """Read ``text`` as a label, optionally ``Part: label``; ``parts`` are the task's parts.
-
-    Returns an :class:`Answer` of kind ``label``, ``empty`` or ``invalid``; never a judgement.
-    """
-    raw = text
-    part: str | None = None
-    if ":" in raw:
-        head, tail = raw.split(":", 1)
-        key = normalize_label(head)
-        by_key = {normalize_label(p): p for p in parts}
-        if key not in by_key:
-            return Answer("invalid", part=clean_label(head), problem="unknown_part")
-        part = by_key[key]
-        raw = tail
-    label = clean_label(raw)
-    if not label:
-        return Answer("empty", part=part)
-    if normalize_label(label) in HELP_WORDS:
-        return Answer("invalid", part=part, problem="help")
-    problem = _label_problem(label)
-    if problem is not None:
-        return Answer("invalid", label=label, part=part, problem=problem)
-    return Answer("label", label=label, part=part)
-
-
 def parse_answer(text: str, parts: Sequence[str]) -> Answer:
-    """Read an answer to "Is the motion correct?": a judgement word, else a label.
-
-    A label here means "yes, and this is its name" (the paper's shortcut).
-    """
-    if not clean_label(text):
+    """Read one typed answer; ``parts`` are the task's parts (to tell a new part from a known
+    one). Returns an :class:`Answer`; which kinds a question accepts is the dialogue's rule."""
+    codes = control_characters(text)
+    if codes:
+        return Answer("invalid", problem="control", codes=tuple(codes))
+    cleaned = clean_label(text)
+    if not cleaned:
         return Answer("empty")
-    judgement = parse_judgement(text)
-    if judgement is not None:
-        return Answer(judgement)
-    if normalize_label(text) in HELP_WORDS:
+    command = parse_judgement(cleaned)
+    if command is not None:
+        return Answer(command)
+    if normalize_label(cleaned) in HELP_WORDS:
         return Answer("invalid", problem="help")
-    return parse_label(text, parts)
-
-
-__all__ = [
-    "MAX_LABEL_LENGTH",
-    "NO_WORDS",
-    "RESERVED_WORDS",
-    "UNSURE_WORDS",
-    "UNIMPORTANT_WORDS",
-    "YES_WORDS",
-    "Answer",
-    "AnswerKind",
-    "clean_label",
-    "normalize_label",
-    "parse_answer",
-    "parse_judgement",
-    "parse_label",
-]
+    part: str | None = None
+    new_part = False
+    if ":" in cleaned:
+        head, tail = cleaned.split(":", 1)
+        name = clean_label(head)
+        if not name or _label_problem(name) is not None:
+            return Answer("invalid", part=name, problem="bad_part")
+        by_key = {normalize_label(p): p for p in parts}
+        part = by_key.get(normalize_label(name), name)
+        new_part = normalize_label(name) not in by_key
+        cleaned = clean_label(tail)
+        if not cleaned:
+            return Answer("part", part=part, new_part=new_part)
+    problem = _label_problem(cleaned)
+    if problem is not None:
+        return Answer("invalid", label=cleaned, part=part, new_part=new_part, problem=problem)
+    return Answer("label", label=cleaned, part=part, new_part=new_part)
 
 
 def combined_label(labels: Sequence[str]) -> str:
@@ -204,3 +201,20 @@ def label_components(label: str) -> list[str]:
         full = [parts[0]] + [f"{head}: {p}" for p in parts[1:]]
         return full
     return parts
+
+
+__all__ = [
+    "COMMANDS",
+    "MAX_LABEL_LENGTH",
+    "RESERVED_WORDS",
+    "UNSURE_WORDS",
+    "Answer",
+    "AnswerKind",
+    "clean_label",
+    "combined_label",
+    "control_characters",
+    "label_components",
+    "normalize_label",
+    "parse_answer",
+    "parse_judgement",
+]

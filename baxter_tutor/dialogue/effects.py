@@ -18,8 +18,10 @@ import numpy as np
 
 from baxter_tutor.robot.trajectory import Trajectory
 
-#: "rating" and "command" are the novice tutoring's (baxter_tutor.tutoring.machine).
-Awaiting = Literal["judgement", "label", "demonstration", "rating", "command"]
+#: What a pending question waits for. "confirmation" is a yes/no question of the expert
+#: dialogue (a known label on another motion, a new part); "rating" and "command" are the
+#: novice tutoring's (baxter_tutor.tutoring.machine).
+Awaiting = Literal["judgement", "label", "demonstration", "confirmation", "rating", "command"]
 
 
 def _pose_list(pose: np.ndarray) -> list[float]:

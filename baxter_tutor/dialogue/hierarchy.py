@@ -3,12 +3,14 @@
 Node kinds and what Figure 1 draws for them:
 
 - ``task`` (blue box): the primary task, e.g. "Hello, please"; the root.
-- ``part`` (blue box): a secondary task, e.g. "Hello"; children of the task, in order.
+- ``part`` (blue box): a secondary task, e.g. "Hello"; children of the task, in order. Parts
+  are declared when the session is created and may be added during the dialogue.
 - ``motion`` (red box): a subtask discovered at the change points and named by the expert;
-  children of their part, in the order of the learned motion (``segment_index``).
-- ``repeat`` (green box): a subtask whose label the robot already knew; it sits in the
-  sequence like a motion and its ``repeats`` attribute names the motion node it repeats
-  (that link is an attribute, not an edge, so the graph stays a tree).
+  children of their part, in the order of the learned motion (``segment_index``). Segments
+  the expert joined to it with ``continue`` are listed in its ``joined`` attribute.
+- ``repeat`` (green box): a subtask the robot recognised as a motion it already knew (same
+  label, same motion); it sits in the sequence like a motion and its ``repeats`` attribute
+  names the motion node it repeats (an attribute, not an edge, so the graph stays a tree).
 - ``endpoint`` (red circle): the end of a part; every part has exactly one, after its last
   subtask, holding the pose the part ends in (``None`` while the part is empty).
 
@@ -17,15 +19,16 @@ Edges go parent -> child only. Trajectories are not stored here: motion and repe
 end poses; the dialogue machine keeps the Trajectory objects and can rebuild them by replay.
 
 Saved as node-link JSON with ``"schema_version": 1`` (see docs/dialogue.md); :meth:`from_json`
-validates what it reads and raises :class:`~baxter_tutor.common.errors.SessionFileError`.
+checks it against :data:`~baxter_tutor.dialogue.hierarchy_schema.HIERARCHY_SCHEMA` and the
+tree rules, and raises :class:`~baxter_tutor.common.errors.SessionFileError`. Drawing and
+exporting the tree is :mod:`baxter_tutor.dialogue.hierarchy_views`.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import textwrap
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -33,10 +36,13 @@ import networkx as nx
 
 from baxter_tutor.common.errors import SessionFileError
 from baxter_tutor.dialogue.answers import normalize_label
-
-SCHEMA_VERSION = 1
-NODE_KINDS: tuple[str, ...] = ("task", "part", "motion", "repeat", "endpoint")
-SOURCES: tuple[str, ...] = ("learned", "demonstration")
+from baxter_tutor.dialogue.hierarchy_schema import (
+    NODE_KINDS,
+    REQUIRED_ATTRS,
+    SCHEMA_VERSION,
+    SOURCES,
+    first_error,
+)
 
 #: Which kinds may hang under which parent kind.
 _CHILD_KINDS: dict[str, tuple[str, ...]] = {
@@ -47,42 +53,13 @@ _CHILD_KINDS: dict[str, tuple[str, ...]] = {
     "endpoint": (),
 }
 
-_NUM = (int, float)
-_SUBTASK_ATTRS: dict[str, Any] = {
-    "label": str,
-    "part": str,
-    "segment_index": int,
-    "source": str,
-    "start": _NUM,
-    "end": _NUM,
-    "duration": _NUM,
-    "description": str,
-    "joints_moving": list,
-    "trajectory_file": str,
-    "start_pose": list,
-    "end_pose": list,
-}
-#: Required attributes (and their types) of every node kind.
-REQUIRED_ATTRS: dict[str, dict[str, Any]] = {
-    "task": {"label": str},
-    "part": {"label": str, "index": int},
-    "endpoint": {"label": str, "part": str, "pose": (list, type(None))},
-    "motion": dict(_SUBTASK_ATTRS),
-    "repeat": {**_SUBTASK_ATTRS, "repeats": str},
-}
-
-#: Figure 1's colours.
-COLORS: dict[str, str] = {
-    "task": "#2f5fa7",
-    "part": "#6f9ad8",
-    "motion": "#d64541",
-    "repeat": "#3a9d5d",
-    "endpoint": "#d64541",
-}
-
 HINT_CORRUPT = (
     "the file was edited by hand or damaged; the session journal still holds every answer, "
     "so `baxter-tutor resume` can rebuild it"
+)
+HINT_VERSION = (
+    "it was written by another version of baxter-tutor; use that version or re-run the "
+    "session from its journal"
 )
 
 
@@ -97,10 +74,10 @@ def _subtask_key(data: Mapping[str, Any]) -> tuple[int, float]:
 class SemanticHierarchy:
     """The task tree: task -> parts -> (motions, repeats in order, then one endpoint).
 
-    Build it with :meth:`add_motion` / :meth:`add_repeat`; read it with
-    :meth:`motions_in_order`, :meth:`labels`, :meth:`find_label`, :meth:`node`,
-    :meth:`children`; save it with :meth:`to_json`; export with :meth:`to_graphml`,
-    :meth:`to_dot`, :meth:`draw_png`, :meth:`rich_tree`.
+    Build it with :meth:`add_part`, :meth:`add_motion`, :meth:`add_repeat` and
+    :meth:`extend`; read it with :meth:`motions_in_order`, :meth:`labels`,
+    :meth:`find_label`, :meth:`motions_named`, :meth:`node`, :meth:`children`; save it with
+    :meth:`to_json`.
     """
 
     def __init__(self, task: str = "Hello, please", parts: Sequence[str] = ("Hello", "Please")):
@@ -109,17 +86,12 @@ class SemanticHierarchy:
             raise ValueError("the task needs a name")
         if not parts:
             raise ValueError("the task needs at least one part")
-        g = nx.DiGraph()
-        g.graph.update(task=task, parts=list(parts), discarded=[], skipped=[])
+        g: nx.DiGraph = nx.DiGraph()
+        g.graph.update(task=task, parts=[], discarded=[], skipped=[])
         g.add_node("task", kind="task", label=task)
-        for k, part in enumerate(parts):
-            g.add_node(f"part:{k}", kind="part", label=part, index=k)
-            g.add_edge("task", f"part:{k}")
-            g.add_node(
-                f"endpoint:{k}", kind="endpoint", label=f"end of {part}", part=part, pose=None
-            )
-            g.add_edge(f"part:{k}", f"endpoint:{k}")
         self._g = g
+        for part in parts:
+            self.add_part(part)
 
     # ------------------------------------------------------------------ facts
     @property
@@ -144,6 +116,12 @@ class SemanticHierarchy:
     def skipped(self) -> tuple[int, ...]:
         """Segment indices not asked about (still and short)."""
         return tuple(self._g.graph["skipped"])
+
+    @property
+    def joined(self) -> tuple[int, ...]:
+        """Segment indices joined to the subtask before them (``continue``), in order."""
+        out = [j for _, d in self._g.nodes(data=True) for j in d.get("joined", ())]
+        return tuple(sorted(out))
 
     def __len__(self) -> int:
         return self._g.number_of_nodes()
@@ -180,26 +158,53 @@ class SemanticHierarchy:
             seen.setdefault(normalize_label(m["label"]), m["label"])
         return list(seen.values())
 
-    def find_label(self, label: str) -> str | None:
-        """Node id of the first ``motion`` with this label (normalised match), else ``None``.
+    def motions_named(self, label: str) -> list[str]:
+        """Node ids of every ``motion`` with this label (normalised match), in order.
 
+        More than one when the expert confirmed that a different motion has the same name.
         Labels are global to the task: a label first named in one part is known in every part.
         """
         key = normalize_label(label)
-        for m in self.motions_in_order(include_repeats=False):
-            if normalize_label(m["label"]) == key:
-                return str(m["id"])
+        return [
+            str(m["id"])
+            for m in self.motions_in_order(include_repeats=False)
+            if normalize_label(m["label"]) == key
+        ]
+
+    def find_label(self, label: str) -> str | None:
+        """Node id of the first ``motion`` with this label (normalised match), else ``None``."""
+        named = self.motions_named(label)
+        return named[0] if named else None
+
+    def holds_segment(self, segment_index: int) -> str | None:
+        """The subtask node that holds this segment (as its own or joined), else ``None``."""
+        for n, d in self._g.nodes(data=True):
+            if d.get("segment_index") == segment_index or segment_index in d.get("joined", ()):
+                return str(n)
         return None
 
-    def endpoint(self, part: str) -> dict[str, Any]:
-        pid = self.part_id(part)
-        return self.node(f"endpoint:{pid.split(':', 1)[1]}")
-
     # ------------------------------------------------------------------ building
+    def add_part(self, part: str) -> str:
+        """Add a part (secondary task) after the others, with its endpoint; returns its id."""
+        name = part.strip()
+        if not name:
+            raise ValueError("a part needs a name")
+        if normalize_label(name) in {normalize_label(p) for p in self.parts}:
+            raise ValueError(f"the task already has a part {name!r}")
+        k = len(self._g.graph["parts"])
+        self._g.graph["parts"].append(name)
+        self._g.add_node(f"part:{k}", kind="part", label=name, index=k)
+        self._g.add_edge("task", f"part:{k}")
+        self._g.add_node(
+            f"endpoint:{k}", kind="endpoint", label=f"end of {name}", part=name, pose=None
+        )
+        self._g.add_edge(f"part:{k}", f"endpoint:{k}")
+        return f"part:{k}"
+
     def _add_subtask(self, kind: str, attrs: dict[str, Any]) -> str:
         seg = int(attrs["segment_index"])
         node_id = f"{kind}:{seg}"
-        if any(d.get("segment_index") == seg for _, d in self._g.nodes(data=True)):
+        if self.holds_segment(seg) is not None:
             raise ValueError(f"segment {seg} is already in the hierarchy")
         if attrs["source"] not in SOURCES:
             raise ValueError(f"source must be one of {SOURCES}, not {attrs['source']!r}")
@@ -268,6 +273,44 @@ class SemanticHierarchy:
         attrs["repeats"] = repeats
         return self._add_subtask("repeat", attrs)
 
+    def extend(
+        self,
+        node_id: str,
+        *,
+        segment_index: int,
+        end: float,
+        duration: float,
+        end_pose: Sequence[float],
+        description: str,
+        joints_moving: Sequence[str],
+        demonstrated: bool = False,
+        recording: str | None = None,
+    ) -> None:
+        """Join segment ``segment_index`` to subtask ``node_id`` (the expert's ``continue``).
+
+        The node now ends where that segment ends (``end``, s in the learned motion),
+        ``duration`` and ``end_pose`` are those of its joined trajectory, ``description`` and
+        ``joints_moving`` cover both; with ``demonstrated`` the joined piece was a
+        demonstration (``recording`` its file), which makes the node's source
+        ``"demonstration"``.
+        """
+        d = self._g.nodes[node_id]
+        if d["kind"] not in ("motion", "repeat"):
+            raise ValueError(f"{node_id!r} is not a subtask")
+        if self.holds_segment(segment_index) is not None:
+            raise ValueError(f"segment {segment_index} is already in the hierarchy")
+        d["joined"] = [*d.get("joined", []), int(segment_index)]
+        d["end"] = float(end)
+        d["duration"] = float(duration)
+        d["end_pose"] = [float(x) for x in end_pose]
+        d["description"] = str(description)
+        d["joints_moving"] = [str(j) for j in joints_moving]
+        if demonstrated:
+            d["source"] = "demonstration"
+            if d.get("recording") is None and recording is not None:
+                d["recording"] = str(recording)
+        self._refresh_endpoint(self.part_id(d["part"]))
+
     def mark_discarded(self, segment_index: int) -> None:
         self._g.graph["discarded"].append(int(segment_index))
 
@@ -285,9 +328,11 @@ class SemanticHierarchy:
     def from_json(cls, data: Any, path: str | Path | None = None) -> SemanticHierarchy:
         """Rebuild from :meth:`to_json` output, checking it (``path`` names the file in errors).
 
-        Raises :class:`SessionFileError` for an unknown schema version, a missing or mistyped
-        attribute, an unknown node kind, an edge to an unknown node, a cycle, a graph that is
-        not one tree rooted at the task, a child of the wrong kind, or a broken repeat link.
+        Raises :class:`SessionFileError` for an unknown schema version, anything the schema
+        refuses (a missing or mistyped attribute, an unknown node kind), an edge to an
+        unknown node, a node given twice, a cycle, a graph that is not one tree rooted at
+        the task, a child of the wrong kind, a part without exactly one endpoint, or a
+        repeat linked to something that is not a motion.
         """
 
         def bad(problem: str, hint: str = HINT_CORRUPT) -> SessionFileError:
@@ -300,271 +345,58 @@ class SemanticHierarchy:
             raise bad(
                 f"unknown hierarchy schema version {version!r} (this program reads "
                 f"{SCHEMA_VERSION})",
-                hint="it was written by another version of baxter-tutor; use that version "
-                "or re-run the session from its journal",
+                hint=HINT_VERSION,
             )
-        nodes, edges, gattrs = data.get("nodes"), data.get("edges"), data.get("graph")
-        if not isinstance(nodes, list) or not isinstance(edges, list):
-            raise bad("the hierarchy needs 'nodes' and 'edges' lists")
-        if not isinstance(gattrs, Mapping):
-            raise bad("the hierarchy needs a 'graph' object")
-        for key, typ in (("task", str), ("parts", list), ("discarded", list), ("skipped", list)):
-            if not isinstance(gattrs.get(key), typ):
-                raise bad(f"graph attribute {key!r} is missing or not a {typ.__name__}")
-        g = nx.DiGraph()
-        g.graph.update(json.loads(json.dumps(dict(gattrs))))
-        for i, nd in enumerate(nodes):
-            if not isinstance(nd, Mapping) or not isinstance(nd.get("id"), str):
-                raise bad(f"node #{i} has no string 'id'")
-            nid, kind = nd["id"], nd.get("kind")
-            if kind not in NODE_KINDS:
-                raise bad(
-                    f"node {nid!r} has unknown kind {kind!r} (known: {', '.join(NODE_KINDS)})"
-                )
-            if nid in g:
-                raise bad(f"node {nid!r} appears twice")
-            for attr, typ in REQUIRED_ATTRS[kind].items():
-                if attr not in nd:
-                    raise bad(f"{kind} node {nid!r} is missing attribute {attr!r}")
-                value = nd[attr]
-                if not isinstance(value, typ) or (typ is int and isinstance(value, bool)):
-                    raise bad(f"{kind} node {nid!r}: attribute {attr!r} has the wrong type")
-            if kind in ("motion", "repeat") and nd["source"] not in SOURCES:
-                raise bad(f"node {nid!r}: source {nd['source']!r} is not one of {SOURCES}")
-            g.add_node(nid, **{k: v for k, v in nd.items() if k != "id"})
-        for i, ed in enumerate(edges):
-            if not isinstance(ed, Mapping):
-                raise bad(f"edge #{i} is not an object")
-            s, t = ed.get("source"), ed.get("target")
-            if s not in g or t not in g:
-                raise bad(f"edge #{i} ({s!r} -> {t!r}) names an unknown node")
-            g.add_edge(s, t)
-        if not nx.is_directed_acyclic_graph(g):
-            cycle = nx.find_cycle(g)
-            raise bad(f"the hierarchy has a cycle: {' -> '.join(str(u) for u, _ in cycle)}")
-        if g.number_of_nodes() == 0 or not nx.is_arborescence(g):
-            raise bad("the hierarchy is not a single tree (a node has two parents or is detached)")
-        roots = [n for n in g if g.in_degree(n) == 0]
-        if g.nodes[roots[0]]["kind"] != "task":
-            raise bad(f"the root {roots[0]!r} is not the task")
-        for u, v in g.edges:
-            ku, kv = g.nodes[u]["kind"], g.nodes[v]["kind"]
-            if kv not in _CHILD_KINDS[ku]:
-                raise bad(f"a {kv} ({v!r}) cannot hang under a {ku} ({u!r})")
-        for n, d in g.nodes(data=True):
-            if d["kind"] == "part":
-                eps = [c for c in g.successors(n) if g.nodes[c]["kind"] == "endpoint"]
-                if len(eps) != 1:
-                    raise bad(f"part {n!r} has {len(eps)} endpoints, expected 1")
-            if d["kind"] == "repeat":
-                target = d["repeats"]
-                if target not in g or g.nodes[target]["kind"] != "motion":
-                    raise bad(f"repeat {n!r} links to {target!r}, which is not a motion")
+        problem = first_error(data)
+        if problem is not None:
+            raise bad(problem)
+        g = _graph_of(data, bad)
+        _check_tree(g, bad)
         obj = cls.__new__(cls)
         obj._g = g
         return obj
 
-    # ------------------------------------------------------------------ exports
-    def _scalar_copy(self) -> nx.DiGraph:
-        """The tree with every attribute a GraphML scalar (lists as JSON text, None as "")."""
 
-        def conv(v: Any) -> Any:
-            if v is None:
-                return ""
-            if isinstance(v, list | tuple | dict):
-                return json.dumps(v)
-            return v
-
-        g = nx.DiGraph()
-        g.graph.update({k: conv(v) for k, v in self._g.graph.items()})
-        g.graph["schema_version"] = SCHEMA_VERSION
-        for n, d in self._g.nodes(data=True):
-            g.add_node(n, **{k: conv(v) for k, v in d.items()})
-        g.add_edges_from(self._g.edges)
-        return g
-
-    def to_graphml(self, path: str | Path) -> None:
-        """Write GraphML (list attributes become JSON strings, ``None`` an empty string)."""
-        nx.write_graphml(self._scalar_copy(), str(path))
-
-    def to_dot(self) -> str:
-        """Graphviz DOT text in Figure 1's colours; repeat links as dashed green edges."""
-
-        def q(s: Any) -> str:
-            text = str(s).replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-            return f'"{text}"'
-
-        lines = [
-            "digraph semantic_hierarchy {",
-            "  rankdir=TB;",
-            f"  label={q(self.task)}; labelloc=t;",
-            '  node [fontname="Helvetica", fontsize=11];',
-        ]
-        for n in self._ordered_nodes():
-            d = self._g.nodes[n]
-            kind = d["kind"]
-            color = COLORS[kind]
-            if kind == "endpoint":
-                lines.append(
-                    f"  {q(n)} [label={q('')}, shape=circle, width=0.25, style=filled, "
-                    f"fillcolor={q(color)}, color={q(color)}, tooltip={q(d['label'])}];"
-                )
-                continue
-            lines.append(
-                f"  {q(n)} [label={q(_box_text(d))}, shape=box, style={q('filled,rounded')}, "
-                f"fillcolor={q(color)}, fontcolor=white];"
-            )
-        for u, v in self._ordered_edges():
-            lines.append(f"  {q(u)} -> {q(v)};")
-        for n in self._ordered_nodes():
-            d = self._g.nodes[n]
-            if d["kind"] == "repeat":
-                lines.append(
-                    f"  {q(n)} -> {q(d['repeats'])} [style=dashed, color={q(COLORS['repeat'])}, "
-                    f"constraint=false, label={q('repeats')}];"
-                )
-        lines.append("}")
-        return "\n".join(lines) + "\n"
-
-    def _ordered_nodes(self) -> list[str]:
-        out: list[str] = []
-
-        def walk(n: str) -> None:
-            out.append(n)
-            for c in self.children(n):
-                walk(c)
-
-        walk("task" if "task" in self._g else next(iter(self._g)))
-        return out
-
-    def _ordered_edges(self) -> list[tuple[str, str]]:
-        return [(p, c) for p in self._ordered_nodes() for c in self.children(p)]
-
-    def layout(self) -> dict[str, tuple[float, float]]:
-        """Top-down tree layout: node id -> (x, depth). Leaves sit at x = 0, 1, 2... in order;
-        a parent is centred over its first and last child."""
-        pos: dict[str, tuple[float, float]] = {}
-        next_x = [0.0]
-
-        def place(n: str, depth: int) -> float:
-            kids = self.children(n)
-            if not kids:
-                x = next_x[0]
-                next_x[0] += 1.0
-            else:
-                xs = [place(c, depth + 1) for c in kids]
-                x = (xs[0] + xs[-1]) / 2.0
-            pos[n] = (x, float(depth))
-            return x
-
-        place(self._ordered_nodes()[0], 0)
-        return pos
-
-    def draw_png(self, path: str | Path, *, dpi: int = 120) -> None:
-        """Draw the tree as a PNG in the style of the paper's Figure 1 (matplotlib, Agg).
-
-        Blue boxes: task and parts; red boxes: motions; green boxes: repeats (with a dashed
-        green arc to the motion they repeat); red circles: endpoints.
-        """
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-        from matplotlib.patches import FancyArrowPatch
-
-        pos = self.layout()
-        has_repeats = any(d["kind"] == "repeat" for _, d in self._g.nodes(data=True))
-        n_leaves = max(1, sum(1 for n in pos if not self.children(n)))
-        depth = max(d for _, d in pos.values())
-        fig = Figure(figsize=(max(6.0, 1.5 * n_leaves), 1.6 * (depth + 1) + 0.6), dpi=dpi)
-        FigureCanvasAgg(fig)
-        ax = fig.add_subplot(1, 1, 1)
-        ax.set_axis_off()
-        ax.set_xlim(-0.8, n_leaves - 0.2)
-        ax.set_ylim(-(depth + 0.5) - (0.4 if has_repeats else 0.0), 0.5)
-        for u, v in self._ordered_edges():
-            (x0, y0), (x1, y1) = pos[u], pos[v]
-            ax.plot([x0, x1], [-y0 - 0.18, -y1 + 0.18], color="#555555", lw=1.0, zorder=1)
-        for n, (x, y) in pos.items():
-            d = self._g.nodes[n]
-            color = COLORS[d["kind"]]
-            if d["kind"] == "endpoint":
-                ax.plot([x], [-y], marker="o", markersize=14, color=color, zorder=3)
-                continue
-            ax.text(
-                x,
-                -y,
-                _box_text(d),
-                ha="center",
-                va="center",
-                fontsize=8,
-                color="white",
-                zorder=3,
-                bbox={"boxstyle": "round,pad=0.4", "facecolor": color, "edgecolor": "none"},
-            )
-        for n, d in self._g.nodes(data=True):
-            if d["kind"] == "repeat" and d["repeats"] in pos:
-                (x0, y0), (x1, y1) = pos[n], pos[d["repeats"]]
-                rad = 0.3 if x1 > x0 else -0.3  # bend below the boxes, away from the edges
-                ax.add_patch(
-                    FancyArrowPatch(
-                        (x0, -y0 - 0.2),
-                        (x1, -y1 - 0.2),
-                        connectionstyle=f"arc3,rad={rad}",
-                        arrowstyle="-|>",
-                        mutation_scale=10,
-                        linestyle="--",
-                        color=COLORS["repeat"],
-                        zorder=2,
-                    )
-                )
-        fig.tight_layout()
-        fig.savefig(str(path), format="png")
-
-    def rich_tree(self) -> Any:
-        """A :class:`rich.tree.Tree` of the hierarchy for the terminal."""
-        from rich.markup import escape
-        from rich.tree import Tree
-
-        def text(n: str) -> str:
-            d = self._g.nodes[n]
-            kind, label = d["kind"], escape(str(d["label"]))
-            if kind == "task":
-                return f"[bold blue]{label}[/]"
-            if kind == "part":
-                return f"[blue]{label}[/]"
-            if kind == "endpoint":
-                return "[red]●[/] [dim]end[/]"
-            src = " [dim](demonstrated)[/]" if d["source"] == "demonstration" else ""
-            span = f"[dim]segment {d['segment_index']}, {d['duration']:.2f} s[/]"
-            if kind == "repeat":
-                target = self._g.nodes[d["repeats"]]
-                return (
-                    f"[green]↻ {label}[/] {span}{src} [green]repeats segment "
-                    f"{target['segment_index']}[/]"
-                )
-            return f"[red]■ {label}[/] {span}{src}"
-
-        root = self._ordered_nodes()[0]
-        tree = Tree(text(root))
-
-        def grow(n: str, branch: Any) -> None:
-            for c in self.children(n):
-                grow(c, branch.add(text(c)))
-
-        grow(root, tree)
-        return tree
+def _graph_of(data: Mapping[str, Any], bad: Callable[[str], SessionFileError]) -> nx.DiGraph:
+    """The graph of schema-valid node-link ``data``; refuses duplicate nodes, unknown ends."""
+    g: nx.DiGraph = nx.DiGraph()
+    g.graph.update(json.loads(json.dumps(dict(data["graph"]))))
+    for nd in data["nodes"]:
+        if nd["id"] in g:
+            raise bad(f"node {nd['id']!r} appears twice")
+        g.add_node(nd["id"], **{k: v for k, v in nd.items() if k != "id"})
+    for i, ed in enumerate(data["edges"]):
+        s, t = ed["source"], ed["target"]
+        if not isinstance(s, str) or not isinstance(t, str) or s not in g or t not in g:
+            raise bad(f"edge #{i} ({s!r} -> {t!r}) names an unknown node")
+        g.add_edge(s, t)
+    return g
 
 
-def _box_text(d: Mapping[str, Any]) -> str:
-    kind = d["kind"]
-    if kind in ("task", "part"):
-        return str(d["label"])
-    mark = " (demo)" if d.get("source") == "demonstration" else ""
-    # Labels wrap at about 16 characters so that neighbouring boxes (1.5 inch apart) do not
-    # run into each other.
-    label = textwrap.fill(str(d["label"]), width=16, break_long_words=True)
-    if kind == "repeat":
-        return f"{label}\n#{d['segment_index']}{mark} repeat"
-    return f"{label}\n#{d['segment_index']}{mark}"
+def _check_tree(g: nx.DiGraph, bad: Callable[[str], SessionFileError]) -> None:
+    """What a JSON Schema cannot say: one tree rooted at the task, kinds under the right
+    parents, one endpoint per part, repeats linked to motions."""
+    if not nx.is_directed_acyclic_graph(g):
+        cycle = nx.find_cycle(g)
+        raise bad(f"the hierarchy has a cycle: {' -> '.join(str(u) for u, _ in cycle)}")
+    if g.number_of_nodes() == 0 or not nx.is_arborescence(g):
+        raise bad("the hierarchy is not a single tree (a node has two parents or is detached)")
+    root = next(n for n in g if g.in_degree(n) == 0)
+    if g.nodes[root]["kind"] != "task":
+        raise bad(f"the root {root!r} is not the task")
+    for u, v in g.edges:
+        ku, kv = g.nodes[u]["kind"], g.nodes[v]["kind"]
+        if kv not in _CHILD_KINDS[ku]:
+            raise bad(f"a {kv} ({v!r}) cannot hang under a {ku} ({u!r})")
+    for n, d in g.nodes(data=True):
+        if d["kind"] == "part":
+            eps = [c for c in g.successors(n) if g.nodes[c]["kind"] == "endpoint"]
+            if len(eps) != 1:
+                raise bad(f"part {n!r} has {len(eps)} endpoints, expected 1")
+        if d["kind"] == "repeat":
+            target = d["repeats"]
+            if target not in g or g.nodes[target]["kind"] != "motion":
+                raise bad(f"repeat {n!r} links to {target!r}, which is not a motion")
 
 
 def _subtask_attrs(args: Mapping[str, Any]) -> dict[str, Any]:
@@ -585,4 +417,11 @@ def _subtask_attrs(args: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
-__all__ = ["NODE_KINDS", "REQUIRED_ATTRS", "SCHEMA_VERSION", "SOURCES", "SemanticHierarchy"]
+__all__ = [
+    "HINT_CORRUPT",
+    "NODE_KINDS",
+    "REQUIRED_ATTRS",
+    "SCHEMA_VERSION",
+    "SOURCES",
+    "SemanticHierarchy",
+]

@@ -1,37 +1,35 @@
 """The expert dialogue (the paper's section 3.1.2) as a deterministic state machine.
 
 For each segment of the learned motion, in order, the machine plays it and asks
-"Is the motion correct?"; the answers keep, rename, replace (by a demonstration) or discard
-the segment and grow a :class:`~baxter_tutor.dialogue.hierarchy.SemanticHierarchy`. The full
-protocol, the accepted answers and the rules are in docs/dialogue.md.
+"Is the motion correct?"; the answers keep, rename, replace (by a demonstration), join to the
+previous subtask (``continue``) or discard the segment, move between parts of the task, and
+grow a :class:`~baxter_tutor.dialogue.hierarchy.SemanticHierarchy`. The full protocol, the
+accepted answers and the rules are in docs/dialogue.md.
 
 The machine does no I/O: :meth:`ExpertDialogue.start`, :meth:`~ExpertDialogue.answer`,
 :meth:`~ExpertDialogue.demonstration` and :meth:`~ExpertDialogue.undo` return lists of
 effects (:mod:`baxter_tutor.dialogue.effects`) for a front end to carry out. Given the same
 learned motion and the same inputs in the same order it reaches the same state, so a session
-is resumed by replaying its journal into a fresh machine.
+is resumed by replaying its journal into a fresh machine. What the robot says comes from
+:mod:`baxter_tutor.dialogue.phrases`; how kept pieces are joined from
+:mod:`baxter_tutor.dialogue.motion`; whether a named segment is a known motion from
+:mod:`baxter_tutor.dialogue.matching`.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar, Literal, Protocol
+from typing import Any, Literal, Protocol
 
 import numpy as np
 
 from baxter_tutor.common.errors import SessionError
-from baxter_tutor.dialogue.answers import (
-    MAX_LABEL_LENGTH,
-    Answer,
-    clean_label,
-    normalize_label,
-    parse_answer,
-    parse_label,
-)
+from baxter_tutor.dialogue import phrases as P
+from baxter_tutor.dialogue.answers import Answer, clean_label, normalize_label, parse_answer
 from baxter_tutor.dialogue.effects import (
     Ask,
+    Awaiting,
     Effect,
     Finished,
     Note,
@@ -42,43 +40,37 @@ from baxter_tutor.dialogue.effects import (
     Say,
 )
 from baxter_tutor.dialogue.hierarchy import SemanticHierarchy
-from baxter_tutor.robot.joints import CONTROL_HZ, short_name, velocity_for
+from baxter_tutor.dialogue.matching import (
+    MotionMatch,
+    check_spread,
+    combine_spreads,
+    match_motion,
+)
+from baxter_tutor.dialogue.motion import TRANSITION_SPEED_FRACTION, join_pieces
+from baxter_tutor.dialogue.phrases import Q_CORRECT, Q_DEMO, Q_NAME, SAY_KNOWN, SAY_NEW
+from baxter_tutor.dialogue.question import QuestionMachine, check_recording
+from baxter_tutor.robot.joints import short_name, velocity_for
 from baxter_tutor.robot.trajectory import Trajectory
 
-# The protocol's verbatim phrases (issue 4; the paper's section 3.1.2).
-Q_CORRECT = "Is the motion correct?"
-Q_NAME = "What is the name of this motion?"
-Q_DEMO = "Please show me the demonstration?"
-SAY_KNOWN = "I know this motion"
-SAY_NEW = "Sorry, this is new to me"
-
-# Re-asks after an answer that does not fit.
-REASK_JUDGEMENT = "Please answer yes, no or unimportant (or give the motion's name)."
-REASK_NAME = (
-    f"Please give the motion's name (up to {MAX_LABEL_LENGTH} characters with at least one "
-    "letter), or Part: name."
+ALLOWED_JUDGEMENT: tuple[str, ...] = (
+    "yes",
+    "no",
+    "unimportant",
+    "continue",
+    "<name>",
+    "<part>: <name>",
+    "<part>:",
 )
-REASK_EMPTY = "The name cannot be empty."
-REASK_DEMO = (
-    "Please show me the demonstration with the gamepad (or answer unimportant to discard "
-    "this motion)."
-)
-
-ALLOWED_JUDGEMENT: tuple[str, ...] = ("yes", "no", "unimportant", "<name>", "<part>: <name>")
-ALLOWED_LABEL: tuple[str, ...] = ("<name>", "<part>: <name>")
-ALLOWED_DEMO: tuple[str, ...] = ("<demonstration>", "unimportant")
+ALLOWED_LABEL: tuple[str, ...] = ("<name>", "<part>: <name>", "<part>:", "continue")
+ALLOWED_DEMO: tuple[str, ...] = ("<demonstration>", "unimportant", "<part>:")
+ALLOWED_CONFIRMATION: tuple[str, ...] = ("yes", "no", "<part>:")
 
 #: Still segments (every joint class 2) shorter than this (s) are not asked about.
 DEFAULT_STILL_THRESHOLD = 1.0
-#: Transitions inserted between pieces of the semantic motion move at most at this fraction
-#: of each joint's velocity limit on average (the cosine profile peaks at pi/2 times that).
-TRANSITION_SPEED_FRACTION = 0.5
 #: A demonstrated joint "moves" when its range exceeds this (rad).
 MOVING_RANGE = 0.02
-#: Poses closer than this (rad, every joint) are the same sample when pieces are joined.
-JOIN_TOLERANCE = 1e-9
 
-Stage = Literal["new", "judgement", "label", "demonstration", "finished"]
+Stage = Literal["new", "judgement", "label", "demonstration", "confirmation", "finished"]
 
 
 class DialogueError(SessionError):
@@ -87,7 +79,13 @@ class DialogueError(SessionError):
 
 
 class SegmentLike(Protocol):
-    """What the machine reads from a :class:`baxter_tutor.learning.segmentation.Segment`."""
+    """What the machine reads from a :class:`baxter_tutor.learning.segmentation.Segment`.
+
+    A segment may also carry ``spread`` (per joint, rad: the demonstrations' standard
+    deviation around the learned motion over the segment,
+    :func:`~baxter_tutor.dialogue.matching.segment_spread`); known motions are then matched
+    within it (docs/dialogue.md, "Known motions").
+    """
 
     @property
     def index(self) -> int: ...
@@ -104,6 +102,22 @@ class SegmentLike(Protocol):
 
 
 @dataclass(frozen=True)
+class Confirmation:
+    """A yes/no question the machine waits on (:attr:`ExpertDialogue.confirmation`).
+
+    ``kind``: ``"same_name"`` (``label`` is known, but as a different motion: yes = a new
+    motion with the same name; no = another name) or ``"new_part"`` (``Part: label`` named a
+    part the task does not have: yes = start part ``part`` with motion ``label``; no = another
+    name). ``known``: the motion node ids already holding ``label`` (``same_name``).
+    """
+
+    kind: Literal["same_name", "new_part"]
+    label: str
+    part: str | None
+    known: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
 class _Input:
     kind: Literal["answer", "demonstration"]
     text: str = ""
@@ -111,60 +125,13 @@ class _Input:
     file: str | None = None
 
 
-class QuestionMachine:
-    """What the expert dialogue and the novice tutoring share: a ``_stage`` (``"new"``
-    before :meth:`start`, ``"finished"`` at the end) and one pending question ``_pending``.
+@dataclass
+class _Piece:
+    """A kept subtask's trajectory, where it sits, and the spread it is matched within."""
 
-    Subclasses name their error type and the two sentences :meth:`_need_question` raises.
-    """
-
-    ERROR: ClassVar[type[SessionError]] = SessionError
-    NOT_STARTED: ClassVar[str] = "the conversation has not started"
-    FINISHED: ClassVar[str] = "the conversation is finished"
-    _stage: str
-    _pending: Ask | None
-
-    @property
-    def pending(self) -> Ask | None:
-        """The question waiting for an answer (``None`` before start and when finished)."""
-        return self._pending
-
-    @property
-    def awaiting(self) -> str | None:
-        """What the pending question waits for (its ``awaiting``), or ``None``."""
-        return None if self._pending is None else self._pending.awaiting
-
-    @property
-    def finished(self) -> bool:
-        return self._stage == "finished"
-
-    @property
-    def started(self) -> bool:
-        return self._stage != "new"
-
-    def _need_question(self) -> None:
-        if self._stage == "new":
-            raise self.ERROR(self.NOT_STARTED, hint="call start() first")
-        if self._stage == "finished":
-            raise self.ERROR(self.FINISHED)
-
-
-def check_recording(
-    traj: Trajectory,
-    wanted: Sequence[str],
-    *,
-    noun: str,
-    hint: str,
-    error: type[SessionError],
-) -> None:
-    """Refuse a recording (``noun``: "demonstration", "attempt") that lacks any joint of
-    ``wanted`` (``hint`` says how to record it) or has fewer than 2 samples over a positive
-    time, raising ``error``: what every machine and session checks before taking one."""
-    missing = [n for n in wanted if n not in traj.joint_names]
-    if missing:
-        raise error(f"the {noun} lacks the joints {missing}", hint=hint)
-    if traj.n_steps < 2 or traj.duration <= 0:
-        raise error(f"the {noun} needs at least 2 samples over a positive time")
+    pos: int  #: position in ``segments`` of its first segment
+    trajectory: Trajectory
+    spread: tuple[float, ...] | None
 
 
 def trajectory_file_for(segment_index: int) -> str:
@@ -181,10 +148,12 @@ class ExpertDialogue(QuestionMachine):
         The DBA-learned motion (the arm's 7 joints, 100 Hz).
     segments : sequence of Segment
         Its segments in time order (``index``, ``start``, ``end``, ``classes``,
-        ``description``, ``moving``), as :mod:`baxter_tutor.learning.segmentation` makes them.
+        ``description``, ``moving`` and optionally ``spread``), as
+        :mod:`baxter_tutor.learning.segmentation` makes them.
     task, parts : str, sequence of str
-        The primary task and its parts (secondary tasks); labels join the current part, which
-        starts as the first and changes when a label is written ``Part: label``.
+        The primary task and the parts (secondary tasks) declared up front; labels join the
+        current part, which starts as the first; the expert moves to another part, or starts
+        a new one, with ``Part:`` or ``Part: label`` at any question.
     still_threshold : float
         Segments in which no joint moves and that are shorter than this (s) are skipped.
     """
@@ -215,24 +184,13 @@ class ExpertDialogue(QuestionMachine):
         if any(":" in p for p in parts):
             raise DialogueError("a part name cannot contain ':' (it separates part and label)")
         segs = list(segments)
-        tol = 1e-6
-        for a, b in zip(segs, segs[1:], strict=False):
-            if b.start < a.start or a.index == b.index:
-                raise DialogueError("segments must be in time order with distinct indices")
-        for s in segs:
-            if not s.end > s.start:
-                raise DialogueError(f"segment {s.index} is empty ({s.start}..{s.end} s)")
-            if s.start < learned_trajectory.start - tol or s.end > learned_trajectory.end + tol:
-                raise DialogueError(
-                    f"segment {s.index} ({s.start}..{s.end} s) lies outside the learned motion "
-                    f"({learned_trajectory.start}..{learned_trajectory.end} s)"
-                )
+        _check_segments(segs, learned_trajectory)
         if still_threshold < 0:
             raise DialogueError("still_threshold must be >= 0")
         self._learned = learned_trajectory
         self._segments = segs
         self._task = task
-        self._parts = parts
+        self._declared_parts = parts
         self._still_threshold = float(still_threshold)
         self._names = learned_trajectory.joint_names
         self._vmax = velocity_for(list(self._names))
@@ -243,16 +201,18 @@ class ExpertDialogue(QuestionMachine):
         self._stage: Stage = "new"
         self._pos = 0
         self._pending: Ask | None = None
+        self._parts: list[str] = list(self._declared_parts)
         self._part = 0
         self._hier = SemanticHierarchy(self._task, self._parts)
-        self._pieces: dict[str, tuple[int, Trajectory]] = {}  # node id -> (position, traj)
+        self._pieces: dict[str, _Piece] = {}  # node id -> its trajectory
         self._demo: Trajectory | None = None
         self._demo_file: str | None = None
+        self._confirm: Confirmation | None = None
         self._inputs: list[_Input] = []
         self._history: list[dict[str, Any]] = []
 
-    # pending, awaiting (``"judgement"``, ``"label"``, ``"demonstration"`` or None),
-    # finished, started: QuestionMachine.
+    # pending, awaiting (``"judgement"``, ``"label"``, ``"demonstration"``,
+    # ``"confirmation"`` or None), finished, started: QuestionMachine.
     @property
     def hierarchy(self) -> SemanticHierarchy:
         """The hierarchy built so far (live object: read it, do not edit it)."""
@@ -270,7 +230,27 @@ class ExpertDialogue(QuestionMachine):
 
     @property
     def current_part(self) -> str:
+        """The part the next named motion joins."""
         return self._parts[self._part]
+
+    @property
+    def parts(self) -> tuple[str, ...]:
+        """The task's parts so far: those declared, then those started in the dialogue."""
+        return tuple(self._parts)
+
+    @property
+    def confirmation(self) -> Confirmation | None:
+        """The yes/no question pending (``awaiting == "confirmation"``), else ``None``."""
+        return self._confirm if self._stage == "confirmation" else None
+
+    @property
+    def continues(self) -> str | None:
+        """Label of the subtask that ``continue`` would extend now (the last one kept), or
+        ``None`` when there is none (nothing kept yet, or no question waiting)."""
+        node = self._last_kept()
+        if node is None or self._stage not in ("judgement", "label"):
+            return None
+        return str(self._hier.node(node)["label"])
 
     @property
     def segments(self) -> tuple[SegmentLike, ...]:
@@ -291,16 +271,16 @@ class ExpertDialogue(QuestionMachine):
 
     def trajectories(self) -> dict[str, Trajectory]:
         """``trajectory_file`` name -> trajectory of every kept subtask (the learned slice in
-        the learned motion's time, or the demonstration as recorded), for the session layer
-        to write beside the hierarchy."""
-        out: dict[str, Trajectory] = {}
-        for node_id, (_, traj) in self._pieces.items():
-            out[self._hier.node(node_id)["trajectory_file"]] = traj
-        return out
+        the learned motion's time, the demonstration as recorded, or the pieces joined by
+        ``continue``), for the session layer to write beside the hierarchy."""
+        return {
+            self._hier.node(node_id)["trajectory_file"]: piece.trajectory
+            for node_id, piece in self._pieces.items()
+        }
 
     def trajectory_of(self, node_id: str) -> Trajectory:
         """The stored trajectory of a motion or repeat node."""
-        return self._pieces[node_id][1]
+        return self._pieces[node_id].trajectory
 
     # ------------------------------------------------------------------ inputs
     def start(self) -> list[Effect]:
@@ -319,11 +299,17 @@ class ExpertDialogue(QuestionMachine):
         self._history.append(
             {"type": "answer", "text": text, "question_id": self._pending.question_id}
         )
-        if self._stage == "judgement":
-            return _merge_saves(self._on_judgement(text))
-        if self._stage == "label":
-            return _merge_saves(self._on_label(text))
-        return _merge_saves(self._on_demo_text(text))
+        ans = parse_answer(text, self._parts)
+        if ans.kind == "part":
+            assert ans.part is not None
+            return _merge_saves(self._move_to_part(ans.part, ans.new_part))
+        handler = {
+            "judgement": self._on_judgement,
+            "label": self._on_label,
+            "demonstration": self._on_demo_text,
+            "confirmation": self._on_confirmation,
+        }[self._stage]
+        return _merge_saves(handler(ans))
 
     def demonstration(self, traj: Trajectory, file: str | None = None) -> list[Effect]:
         """The recording asked for by :class:`RequestDemonstration`; it replaces the segment.
@@ -365,7 +351,7 @@ class ExpertDialogue(QuestionMachine):
         if self._stage == "new":
             raise DialogueError("the dialogue has not started")
         if not self._inputs:
-            return [Note("nothing to undo")]
+            return [Note(P.NOTE_NOTHING_TO_UNDO)]
         inputs = self._inputs[:-1]
         last = self._inputs[-1]
         self._reset()
@@ -376,8 +362,8 @@ class ExpertDialogue(QuestionMachine):
             else:
                 assert inp.trajectory is not None
                 self.demonstration(inp.trajectory, inp.file)
-        what = f"the answer {last.text!r}" if last.kind == "answer" else "the demonstration"
-        return [Note(f"undid {what}"), self._save(), *self.prompt_effects()]
+        undone = last.text if last.kind == "answer" else None
+        return [Note(P.note_undid(undone)), self._save(), *self.prompt_effects()]
 
     def prompt_effects(self) -> list[Effect]:
         """What to show again to put the pending question back in front of the expert (after
@@ -394,8 +380,7 @@ class ExpertDialogue(QuestionMachine):
         return out
 
     # ------------------------------------------------------------------ handlers
-    def _on_judgement(self, text: str) -> list[Effect]:
-        ans = parse_answer(text, self._parts)
+    def _on_judgement(self, ans: Answer) -> list[Effect]:
         seg = self._segments[self._pos]
         if ans.kind == "yes":
             self._stage = "label"
@@ -408,51 +393,94 @@ class ExpertDialogue(QuestionMachine):
             ]
         if ans.kind == "unimportant":
             return self._discard(seg)
+        if ans.kind == "continue":
+            return self._continue(P.REASK_JUDGEMENT)
         if ans.kind == "label":
             assert ans.label is not None
-            return self._name(ans.label, ans.part)
-        if ans.kind == "empty" and ans.part is None:
-            return [self._reask(REASK_JUDGEMENT)]  # a blank line
-        return [self._reask(self._problem_text(ans) + REASK_JUDGEMENT)]
+            return self._name(ans.label, ans.part, ans.new_part)
+        return [self._ask(self._problem_text(ans) + P.REASK_JUDGEMENT, "judgement")]
 
-    def _on_label(self, text: str) -> list[Effect]:
-        ans = parse_label(text, self._parts)
+    def _on_label(self, ans: Answer) -> list[Effect]:
         if ans.kind == "label":
             assert ans.label is not None
-            return self._name(ans.label, ans.part)
-        if ans.kind == "empty" or ans.problem == "unknown_part":
-            return [self._reask(self._problem_text(ans) + Q_NAME)]
-        return [self._reask(REASK_NAME)]
+            return self._name(ans.label, ans.part, ans.new_part)
+        if ans.kind == "continue":
+            return self._continue(Q_NAME)
+        if ans.kind == "empty" or ans.problem == "control":
+            return [self._ask(self._problem_text(ans) + Q_NAME, "label")]
+        return [self._ask(P.REASK_NAME, "label")]
 
-    def _on_demo_text(self, text: str) -> list[Effect]:
-        ans = parse_answer(text, self._parts)
+    def _on_demo_text(self, ans: Answer) -> list[Effect]:
         if ans.kind == "unimportant":
             seg = self._segments[self._pos]
             return self._discard(seg, returning=True)
-        return [self._reask(REASK_DEMO)]
+        return [self._ask(P.REASK_DEMO, "demonstration")]
+
+    def _on_confirmation(self, ans: Answer) -> list[Effect]:
+        conf = self._confirm
+        assert conf is not None and self._pending is not None
+        if ans.kind == "yes":
+            self._confirm = None
+            if conf.kind == "new_part":
+                assert conf.part is not None
+                out = self._move_to_part(conf.part, True, reask=False)
+                return out + self._name(conf.label, None, False)
+            return self._keep_new(conf.label)
+        if ans.kind == "no":
+            self._confirm = None
+            self._stage = "label"
+            return [self._ask(P.Q_OTHER_NAME, "label")]
+        question = self._confirmation_question(conf)
+        return [self._ask(f"{P.REASK_YES_NO} {question}", "confirmation", conf.kind)]
 
     def _problem_text(self, ans: Answer) -> str:
-        if ans.problem == "unknown_part":
-            return f"There is no part {ans.part!r} (the parts are {', '.join(self._parts)}). "
+        if ans.problem == "control":
+            return P.bad_characters(ans.codes)
         if ans.kind == "empty":
-            return REASK_EMPTY + " "
+            return P.REASK_EMPTY + " " if self._stage == "label" else ""
         return ""
 
     # ------------------------------------------------------------------ actions
-    def _ask(self, question: str, awaiting: Literal["judgement", "label", "demonstration"]) -> Ask:
+    def _ask(self, question: str, awaiting: Awaiting, topic: str | None = None) -> Ask:
+        """Make ``question`` the pending one; its id is ``segment-<i>/<awaiting>`` (a
+        confirmation adds its kind: ``segment-<i>/confirmation/<kind>``)."""
         seg = self._segments[self._pos]
         allowed = {
             "judgement": ALLOWED_JUDGEMENT,
             "label": ALLOWED_LABEL,
             "demonstration": ALLOWED_DEMO,
+            "confirmation": ALLOWED_CONFIRMATION,
         }[awaiting]
-        ask = Ask(question, awaiting, allowed, f"segment-{seg.index}/{awaiting}")
+        qid = f"segment-{seg.index}/{awaiting}" + (f"/{topic}" if topic else "")
+        ask = Ask(question, awaiting, allowed, qid)
         self._pending = ask
         return ask
 
-    def _reask(self, question: str) -> Ask:
-        assert self._pending is not None
-        return self._ask(question, self._pending.awaiting)
+    def _confirmation_question(self, conf: Confirmation) -> str:
+        if conf.kind == "new_part":
+            assert conf.part is not None
+            return P.q_new_part(conf.part, conf.label)
+        return P.q_same_name(conf.label)
+
+    def _confirm_first(self, conf: Confirmation) -> list[Effect]:
+        self._confirm = conf
+        self._stage = "confirmation"
+        return [self._ask(self._confirmation_question(conf), "confirmation", conf.kind)]
+
+    def _move_to_part(self, part: str, new: bool, *, reask: bool = True) -> list[Effect]:
+        """``Part:``: make ``part`` current (adding it to the task when ``new``), then put the
+        pending question again, unchanged."""
+        out: list[Effect] = []
+        if new:
+            self._hier.add_part(part)
+            self._parts.append(part)
+            out += [Say(P.say_new_part(part)), self._save()]
+        else:
+            out.append(Say(P.say_part(part)))
+        self._part = self._parts.index(part)
+        if reask and self._pending is not None:
+            out.append(self._pending)
+        return out
 
     def _play_segment(self, seg: SegmentLike) -> Play:
         return Play(self._learned.slice(seg.start, seg.end), seg.index, None, seg.start, seg.end)
@@ -460,12 +488,17 @@ class ExpertDialogue(QuestionMachine):
     def _save(self) -> Save:
         return Save(("hierarchy", "semantic_motion") if self._pieces else ("hierarchy",))
 
+    def _last_kept(self) -> str | None:
+        if not self._pieces:
+            return None
+        return max(self._pieces, key=lambda n: self._pieces[n].pos)
+
     def _demo_start_pose(self, seg: SegmentLike) -> np.ndarray:
         """Where the last kept subtask ended; before any is kept, where this segment starts in
         the learned motion (the end of the previous segment)."""
-        if self._pieces:
-            last = max(self._pieces.values(), key=lambda pt: pt[0])[1]
-            return np.array(last.positions[-1])
+        last = self._last_kept()
+        if last is not None:
+            return np.array(self._pieces[last].trajectory.positions[-1])
         return np.asarray(self._learned.at(seg.start))
 
     def _is_still_and_short(self, seg: SegmentLike) -> bool:
@@ -474,34 +507,63 @@ class ExpertDialogue(QuestionMachine):
 
     def _discard(self, seg: SegmentLike, *, returning: bool = False) -> list[Effect]:
         self._hier.mark_discarded(seg.index)
-        out: list[Effect] = [Note(f"discarded segment {seg.index} (unimportant)"), self._save()]
+        out: list[Effect] = [Note(P.note_discarded(seg.index)), self._save()]
         if returning:
             out.append(ReturnTo(self._learned.at(seg.end)))
         return out + self._advance()
 
-    def _name(self, label: str, part: str | None) -> list[Effect]:
+    def _candidate(self) -> tuple[SegmentLike, Trajectory, tuple[float, ...] | None]:
+        """The segment asked about, the piece that would be kept for it (its demonstration,
+        else its slice of the learned motion), and its spread."""
+        seg = self._segments[self._pos]
+        piece = self._demo if self._demo is not None else self._learned.slice(seg.start, seg.end)
+        spread = getattr(seg, "spread", None)
+        return seg, piece, None if spread is None else tuple(float(s) for s in spread)
+
+    def _description(self, seg: SegmentLike) -> tuple[str, list[str]]:
+        """The caption and moving joints of the piece kept for ``seg``."""
+        demo = self._demo
+        if demo is None:
+            return seg.description, [short_name(n) for n in seg.moving]
+        moving = [
+            short_name(n)
+            for n, lo, hi in zip(
+                self._names, demo.positions.min(0), demo.positions.max(0), strict=True
+            )
+            if hi - lo > MOVING_RANGE
+        ]
+        return "demonstrated: " + (", ".join(moving) + " move" if moving else "hold"), moving
+
+    def _name(self, label: str, part: str | None, new_part: bool) -> list[Effect]:
+        """The segment (or its demonstration) is called ``label``: a known motion, a known
+        label on another motion (asked), a new part (asked), or a new motion."""
+        if new_part:
+            return self._confirm_first(Confirmation("new_part", label, part))
         if part is not None:
             self._part = self._parts.index(part)
-        seg = self._segments[self._pos]
-        demo = self._demo
-        piece = demo if demo is not None else self._learned.slice(seg.start, seg.end)
-        if demo is not None:
-            moving = [
-                short_name(n)
-                for n, lo, hi in zip(
-                    self._names, demo.positions.min(0), demo.positions.max(0), strict=True
-                )
-                if hi - lo > MOVING_RANGE
-            ]
-            description = "demonstrated: " + (", ".join(moving) + " move" if moving else "hold")
-        else:
-            moving = [short_name(n) for n in seg.moving]
-            description = seg.description
-        attrs: dict[str, Any] = {
+        known = self._hier.motions_named(label)
+        if not known:
+            return self._keep_new(label)
+        _, piece, spread = self._candidate()
+        matches = [(self._match(piece, spread, node), node) for node in known]
+        same = [(m.score, i, node) for i, (m, node) in enumerate(matches) if m.same]
+        if not same:
+            return self._confirm_first(Confirmation("same_name", label, part, tuple(known)))
+        return self._keep_repeat(min(same)[2])
+
+    def _match(self, piece: Trajectory, spread: tuple[float, ...] | None, node: str) -> MotionMatch:
+        stored = self._pieces[node]
+        return match_motion(piece, stored.trajectory, spread, stored.spread)
+
+    def _subtask_attrs(self, label: str) -> dict[str, Any]:
+        seg, piece, _ = self._candidate()
+        description, moving = self._description(seg)
+        demo = self._demo is not None
+        return {
             "label": label,
             "part": self.current_part,
             "segment_index": seg.index,
-            "source": "demonstration" if demo is not None else "learned",
+            "source": "demonstration" if demo else "learned",
             "start": seg.start,
             "end": seg.end,
             "duration": piece.duration,
@@ -510,34 +572,90 @@ class ExpertDialogue(QuestionMachine):
             "trajectory_file": trajectory_file_for(seg.index),
             "start_pose": piece.positions[0],
             "end_pose": piece.positions[-1],
-            "recording": self._demo_file if demo is not None else None,
+            "recording": self._demo_file if demo else None,
         }
-        known = self._hier.find_label(label)
-        out: list[Effect]
-        if known is not None:
-            stored = self._hier.node(known)
-            attrs["label"] = stored["label"]
-            node_id = self._hier.add_repeat(repeats=known, **attrs)
-            out = [
-                Say(SAY_KNOWN),
-                Play(
-                    self.trajectory_of(known),
-                    stored["segment_index"],
-                    stored["label"],
-                    stored["start"],
-                    stored["end"],
-                ),
-            ]
-        else:
-            node_id = self._hier.add_motion(**attrs)
-            out = [Say(SAY_NEW)]
-        self._pieces[node_id] = (self._pos, piece)
-        out.append(self._save())
-        if demo is not None or known is not None:
-            # The arm is where the demonstration or the replayed stored motion ended: go back
-            # to where this subtask ends in the learned motion, where the next one starts.
-            out.append(ReturnTo(self._learned.at(seg.end)))
+
+    def _keep_new(self, label: str) -> list[Effect]:
+        """Store the segment as a new motion (red box): "Sorry, this is new to me"."""
+        _, piece, spread = self._candidate()
+        node_id = self._hier.add_motion(**self._subtask_attrs(label))
+        self._pieces[node_id] = _Piece(self._pos, piece, spread)
+        out: list[Effect] = [Say(SAY_NEW), self._save()]
+        if self._demo is not None:
+            out.append(self._return_after())
         return out + self._advance()
+
+    def _keep_repeat(self, known: str) -> list[Effect]:
+        """Store the segment as a repeat (green box) of motion ``known``: "I know this
+        motion", and the robot plays the stored motion by itself."""
+        _, piece, spread = self._candidate()
+        stored = self._hier.node(known)
+        attrs = self._subtask_attrs(stored["label"])
+        node_id = self._hier.add_repeat(repeats=known, **attrs)
+        self._pieces[node_id] = _Piece(self._pos, piece, spread)
+        play = Play(
+            self.trajectory_of(known),
+            stored["segment_index"],
+            stored["label"],
+            stored["start"],
+            stored["end"],
+        )
+        # The arm is where the replayed stored motion ended: go back to where this subtask
+        # ends in the learned motion, where the next one starts.
+        return [Say(SAY_KNOWN), play, self._save(), self._return_after(), *self._advance()]
+
+    def _return_after(self) -> ReturnTo:
+        return ReturnTo(self._learned.at(self._segments[self._pos].end))
+
+    def _continue(self, reask: str) -> list[Effect]:
+        """``continue``: the segment (or its demonstration) extends the last kept subtask."""
+        node = self._last_kept()
+        if node is None:
+            return [self._ask(f"{P.NOTHING_TO_CONTINUE} {reask}", self._stage_awaiting())]
+        seg, piece, spread = self._candidate()
+        prev = self._pieces[node]
+        d = self._hier.node(node)
+        joined = join_pieces(
+            [prev.trajectory, piece],
+            self._names,
+            self._vmax,
+            [self._gripper_defaults(prev.pos), self._gripper_defaults(self._pos)],
+            t0=prev.trajectory.start,
+        )
+        description, moving = self._description(seg)
+        both = None
+        if prev.spread is not None and spread is not None:
+            weights = [prev.trajectory.duration, piece.duration]
+            both = combine_spreads([prev.spread, spread], weights)
+        self._pieces[node] = _Piece(prev.pos, joined, both)
+        self._hier.extend(
+            node,
+            segment_index=seg.index,
+            end=seg.end,
+            duration=joined.duration,
+            end_pose=joined.positions[-1],
+            description=f"{d['description']}; then {description}",
+            joints_moving=list(dict.fromkeys([*d["joints_moving"], *moving])),
+            demonstrated=self._demo is not None,
+            recording=self._demo_file,
+        )
+        out: list[Effect] = [Say(P.say_continued(str(d["label"]))), self._save()]
+        if self._demo is not None:
+            out.append(self._return_after())
+        return out + self._advance()
+
+    def _stage_awaiting(self) -> Awaiting:
+        assert self._pending is not None
+        return self._pending.awaiting
+
+    def _gripper_defaults(self, pos: int) -> dict[str, float]:
+        """The learned motion's grippers where segment ``pos`` starts (held over a piece that
+        has no gripper column)."""
+        t0 = self._segments[pos].start
+        return {
+            k: float(np.interp(t0, self._learned.times, g))
+            for k, g in self._learned.grippers.items()
+        }
 
     def _advance(self) -> list[Effect]:
         """Move to the next segment worth asking about; play it and ask, or finish."""
@@ -551,9 +669,7 @@ class ExpertDialogue(QuestionMachine):
             if not self._is_still_and_short(seg):
                 break
             self._hier.mark_skipped(seg.index)
-            out.append(
-                Note(f"skipped segment {seg.index} ({seg.end - seg.start:.2f} s, no joint moves)")
-            )
+            out.append(Note(P.note_skipped(seg.index, seg.end - seg.start)))
             skipped = True
             self._pos += 1
         if skipped:
@@ -574,12 +690,14 @@ class ExpertDialogue(QuestionMachine):
     def _summary(self) -> str:
         subtasks = self._hier.motions_in_order()
         n_new = sum(1 for m in subtasks if m["kind"] == "motion")
-        n_rep = len(subtasks) - n_new
-        n_demo = sum(1 for m in subtasks if m["source"] == "demonstration")
-        return (
-            f"{len(subtasks)} subtasks kept ({n_new} new, {n_rep} repeated, {n_demo} "
-            f"demonstrated); {len(self._hier.discarded)} discarded as unimportant; "
-            f"{len(self._hier.skipped)} skipped (still)"
+        return P.summary(
+            n_subtasks=len(subtasks),
+            n_new=n_new,
+            n_repeat=len(subtasks) - n_new,
+            n_demo=sum(1 for m in subtasks if m["source"] == "demonstration"),
+            n_discarded=len(self._hier.discarded),
+            n_skipped=len(self._hier.skipped),
+            n_joined=len(self._hier.joined),
         )
 
     # ------------------------------------------------------------------ semantic motion
@@ -591,39 +709,39 @@ class ExpertDialogue(QuestionMachine):
     def semantic_motion(self) -> Trajectory:
         """The kept and re-demonstrated subtasks joined in order into one trajectory.
 
-        Each piece is resampled to 100 Hz (never faster than recorded); where two pieces do
-        not meet, or anywhere one sample is farther from the next than a joint can move in
-        one control period at its velocity limit, a cosine-profile transition at
-        :data:`TRANSITION_SPEED_FRACTION` of the limits is inserted. Times start at 0; joints
-        are the learned motion's, grippers are carried when the learned motion has them.
-        Shape ``(n_steps, n_joints)``. Raises DialogueError when nothing is kept yet.
+        Joined by :func:`~baxter_tutor.dialogue.motion.join_pieces`: 100 Hz, velocity-limited
+        transitions (:data:`TRANSITION_SPEED_FRACTION` of the limits) where pieces do not
+        meet. Times start at 0; joints are the learned motion's, grippers are carried when the
+        learned motion has them. Shape ``(n_steps, n_joints)``. Raises DialogueError when
+        nothing is kept yet.
         """
         if not self._pieces:
             raise DialogueError("no motion has been kept yet, so there is no semantic motion")
-        dt = 1.0 / CONTROL_HZ
-        grip_keys = sorted(self._learned.grippers)
-        nj = len(self._names)
-        chunks: list[np.ndarray] = []
-        for pos, piece in sorted(self._pieces.values(), key=lambda pt: pt[0]):
-            n = max(2, math.ceil(piece.duration / dt - 1e-9) + 1)
-            tt = np.linspace(piece.start, piece.end, n)
-            cols = [piece.at(tt)]
-            seg_start = self._segments[pos].start
-            for k in grip_keys:
-                src = piece.grippers.get(k)
-                if src is None:
-                    g0 = float(np.interp(seg_start, self._learned.times, self._learned.grippers[k]))
-                    cols.append(np.full((n, 1), g0))
-                else:
-                    cols.append(np.interp(tt, piece.times, src).reshape(-1, 1))
-            block = np.hstack(cols)
-            if chunks and np.all(np.abs(block[0, :nj] - chunks[-1][-1, :nj]) <= JOIN_TOLERANCE):
-                block = block[1:]
-            chunks.append(block)
-        q = _bridge(np.vstack(chunks), self._vmax, dt, nj)
-        times = np.arange(q.shape[0]) * dt
-        grippers = {k: q[:, nj + i] for i, k in enumerate(grip_keys)}
-        return Trajectory(times, q[:, :nj], self._names, grippers)
+        pieces = sorted(self._pieces.values(), key=lambda p: p.pos)
+        return join_pieces(
+            [p.trajectory for p in pieces],
+            self._names,
+            self._vmax,
+            [self._gripper_defaults(p.pos) for p in pieces],
+        )
+
+
+def _check_segments(segs: Sequence[SegmentLike], learned: Trajectory) -> None:
+    tol = 1e-6
+    for a, b in zip(segs, segs[1:], strict=False):
+        if b.start < a.start or a.index == b.index:
+            raise DialogueError("segments must be in time order with distinct indices")
+    for s in segs:
+        if not s.end > s.start:
+            raise DialogueError(f"segment {s.index} is empty ({s.start}..{s.end} s)")
+        if s.start < learned.start - tol or s.end > learned.end + tol:
+            raise DialogueError(
+                f"segment {s.index} ({s.start}..{s.end} s) lies outside the learned motion "
+                f"({learned.start}..{learned.end} s)"
+            )
+        problem = check_spread(getattr(s, "spread", None), learned.n_joints)
+        if problem is not None:
+            raise DialogueError(f"segment {s.index}: {problem}")
 
 
 def _merge_saves(effects: list[Effect]) -> list[Effect]:
@@ -644,33 +762,8 @@ def _merge_saves(effects: list[Effect]) -> list[Effect]:
     return out
 
 
-def _bridge(q: np.ndarray, vmax: np.ndarray, dt: float, nj: int) -> np.ndarray:
-    """Insert velocity-limited transitions wherever a step between consecutive samples of
-    ``q`` (shape ``(n, nj + extra)``; the first ``nj`` columns are joints with limits ``vmax``)
-    exceeds what the joints can move in ``dt``. Extra columns are interpolated alongside."""
-    if q.shape[0] < 2:
-        return q
-    step_lim = vmax * dt * (1.0 + 1e-9)
-    steps = np.abs(np.diff(q[:, :nj], axis=0))
-    bad = np.flatnonzero(np.any(steps > step_lim, axis=1))
-    if bad.size == 0:
-        return q
-    out: list[np.ndarray] = []
-    prev = 0
-    for i in bad:
-        out.append(q[prev : i + 1])
-        a, b = q[i], q[i + 1]
-        span = float(np.max(np.abs(b[:nj] - a[:nj]) / (TRANSITION_SPEED_FRACTION * vmax)))
-        m = max(2, math.ceil(span / dt - 1e-9))
-        tau = np.arange(1, m) / m
-        s = (1.0 - np.cos(np.pi * tau)) / 2.0
-        out.append(a + np.outer(s, b - a))
-        prev = i + 1
-    out.append(q[prev:])
-    return np.vstack(out)
-
-
 __all__ = [
+    "ALLOWED_CONFIRMATION",
     "ALLOWED_DEMO",
     "ALLOWED_JUDGEMENT",
     "ALLOWED_LABEL",
@@ -681,10 +774,11 @@ __all__ = [
     "SAY_KNOWN",
     "SAY_NEW",
     "TRANSITION_SPEED_FRACTION",
+    "Confirmation",
     "DialogueError",
     "ExpertDialogue",
     "QuestionMachine",
-    "check_recording",
     "SegmentLike",
+    "check_recording",
     "trajectory_file_for",
 ]

@@ -30,6 +30,7 @@ from baxter_tutor.common.errors import BaxterTutorError, SessionFileError
 from baxter_tutor.common.files import load_json
 from baxter_tutor.dialogue.effects import Effect, Note, Save
 from baxter_tutor.dialogue.machine import DEFAULT_STILL_THRESHOLD, DialogueError, ExpertDialogue
+from baxter_tutor.dialogue.matching import check_spread, segment_spread
 from baxter_tutor.robot.sdk_csv import read_sdk_csv_text, sdk_csv_text
 from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.session.base import (
@@ -68,10 +69,21 @@ class StoredSegment:
     Same attributes as :class:`baxter_tutor.learning.segmentation.Segment` (``index``,
     ``start``, ``end``, ``classes``, ``joint_names``, ``displacement``, ``description``,
     ``moving``, ``duration``); stored here so that reopening a session does not need the
-    learning package to rebuild exactly what it made.
+    learning package to rebuild exactly what it made. ``spread`` (per joint, rad, or None):
+    the demonstrations' spread over the segment, within which the dialogue matches known
+    motions (:mod:`baxter_tutor.dialogue.matching`).
     """
 
-    __slots__ = ("classes", "description", "displacement", "end", "index", "joint_names", "start")
+    __slots__ = (
+        "classes",
+        "description",
+        "displacement",
+        "end",
+        "index",
+        "joint_names",
+        "spread",
+        "start",
+    )
 
     def __init__(
         self,
@@ -82,6 +94,7 @@ class StoredSegment:
         joint_names: Sequence[str],
         displacement: Sequence[float],
         description: str,
+        spread: Sequence[float] | None = None,
     ) -> None:
         self.index = int(index)
         self.start = float(start)
@@ -90,6 +103,7 @@ class StoredSegment:
         self.joint_names = tuple(str(n) for n in joint_names)
         self.displacement = tuple(float(d) for d in displacement)
         self.description = str(description)
+        self.spread = None if spread is None else tuple(float(x) for x in spread)
 
     @property
     def duration(self) -> float:
@@ -100,8 +114,9 @@ class StoredSegment:
         return tuple(n for n, c in zip(self.joint_names, self.classes, strict=True) if c != 2)
 
     def to_json(self) -> dict[str, Any]:
-        """Full precision (floats as JSON numbers, which round-trip exactly)."""
-        return {
+        """Full precision (floats as JSON numbers, which round-trip exactly); ``spread`` only
+        when known."""
+        doc: dict[str, Any] = {
             "index": self.index,
             "start": self.start,
             "end": self.end,
@@ -110,9 +125,13 @@ class StoredSegment:
             "displacement": list(self.displacement),
             "description": self.description,
         }
+        if self.spread is not None:
+            doc["spread"] = list(self.spread)
+        return doc
 
     @classmethod
-    def from_segment(cls, seg: Any) -> StoredSegment:
+    def from_segment(cls, seg: Any, spread: Sequence[float] | None = None) -> StoredSegment:
+        """``spread`` (or the segment's own ``spread``, if it has one) is kept with it."""
         return cls(
             seg.index,
             seg.start,
@@ -121,6 +140,7 @@ class StoredSegment:
             seg.joint_names,
             getattr(seg, "displacement", (0.0,) * len(seg.classes)),
             seg.description,
+            spread if spread is not None else getattr(seg, "spread", None),
         )
 
 
@@ -162,9 +182,13 @@ def _parse_segments(doc: Any, path: Path) -> tuple[str, list[StoredSegment]]:
                 item["joints"],
                 item["displacement"],
                 item["description"],
+                item.get("spread"),
             )
             if len(seg.classes) != len(seg.joint_names):
                 raise ValueError("classes and joints differ in length")
+            problem = check_spread(seg.spread, len(seg.joint_names))
+            if problem is not None:
+                raise ValueError(problem)
         except (KeyError, TypeError, ValueError) as exc:
             raise bad(f"segment {k} is malformed ({exc})") from None
         out.append(seg)
@@ -272,6 +296,7 @@ class ExpertSession(SessionBase):
             arm=arm,
             still_threshold=still_threshold,
             learned_info=info,
+            spread=learned.spread,
         )
         session.learned = learned
         return session
@@ -290,17 +315,29 @@ class ExpertSession(SessionBase):
         arm: str = "left",
         still_threshold: float = DEFAULT_STILL_THRESHOLD,
         learned_info: dict[str, Any] | None = None,
+        spread: Any = None,
     ) -> ExpertSession:
         """Save a new session on an already learned motion (``learned``, shape
         ``(n_steps, >=7)``, with its ``segments``): what :meth:`create` does after learning.
 
         For callers that learn themselves (the learning experiment) and for tests that need a
         learned motion independent of the pipeline. ``learned_info`` goes to meta.json's
-        ``learned``; ``demos`` are saved under demos/.
+        ``learned``; ``demos`` are saved under demos/. ``spread`` (shape ``(n_steps, 7)``,
+        over ``learned``'s samples; :attr:`LearnedMotion.spread`) gives each segment the
+        demonstrations' spread, within which known motions are matched (without it, the
+        dialogue's default spread).
         """
         folder = new_session_folder(root, name, f"baxter-tutor resume {name}")
         learned_text = sdk_csv_text(learned.arm(arm))
-        stored = [StoredSegment.from_segment(s) for s in segments]
+        stored = [
+            StoredSegment.from_segment(
+                s,
+                None
+                if spread is None
+                else segment_spread(spread, learned.times, float(s.start), float(s.end)),
+            )
+            for s in segments
+        ]
         seg_doc = _segments_doc(stored, arm)
         # Build the dialogue from the stored forms, exactly as open() will, so a session run
         # straight through and one resumed after a kill are the same machine.
