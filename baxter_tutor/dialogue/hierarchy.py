@@ -86,7 +86,7 @@ class SemanticHierarchy:
             raise ValueError("the task needs a name")
         if not parts:
             raise ValueError("the task needs at least one part")
-        g: nx.DiGraph = nx.DiGraph()
+        g: nx.DiGraph[str] = nx.DiGraph()
         g.graph.update(task=task, parts=[], discarded=[], skipped=[])
         g.add_node("task", kind="task", label=task)
         self._g = g
@@ -359,7 +359,7 @@ class SemanticHierarchy:
 
 def _graph_of(data: Mapping[str, Any], bad: Callable[[str], SessionFileError]) -> nx.DiGraph:
     """The graph of schema-valid node-link ``data``; refuses duplicate nodes, unknown ends."""
-    g: nx.DiGraph = nx.DiGraph()
+    g: nx.DiGraph[str] = nx.DiGraph()
     g.graph.update(json.loads(json.dumps(dict(data["graph"]))))
     for nd in data["nodes"]:
         if nd["id"] in g:

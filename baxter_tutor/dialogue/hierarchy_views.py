@@ -64,7 +64,7 @@ def _scalar_copy(h: SemanticHierarchy) -> nx.DiGraph:
         return v
 
     src = h.graph
-    g: nx.DiGraph = nx.DiGraph()
+    g: nx.DiGraph[str] = nx.DiGraph()
     g.graph.update({k: conv(v) for k, v in src.graph.items()})
     g.graph["schema_version"] = SCHEMA_VERSION
     for n, d in src.nodes(data=True):

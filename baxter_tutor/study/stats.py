@@ -14,7 +14,6 @@ Direction: every difference is semantic minus control, so a negative ``coef_cond
 from __future__ import annotations
 
 import csv
-import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -338,9 +337,6 @@ class StudyReport:
             }
         )
 
-    def to_json_text(self) -> str:
-        return json.dumps(self.to_json(), indent=2, sort_keys=False) + "\n"
-
 
 def study_report(
     rows: Sequence[Mapping[str, Any]],
@@ -449,7 +445,7 @@ def rich_tables(report: StudyReport) -> list[Any]:
             "ANCOVA p",
         ):
             t.add_column(col, justify="left" if col == "metric" else "right")
-        rows_m = [
+        rows_m: list[tuple[str, Any, Any, Any]] = [
             (m, report.summary[s][m], report.welch[s][m], report.ancova[s][m]) for m in METRICS
         ]
         for key, sub in report.subtasks.get(s, {}).items():
