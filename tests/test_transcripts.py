@@ -43,6 +43,7 @@ def _golden(name: str, actual: str) -> None:
     path = GOLDEN / f"{name}.out"
     if REGEN:
         path.write_text(actual, encoding="utf-8")
+        pytest.fail(f"regenerated {path}: review `git diff`, then run again without REGEN")
     expected = path.read_text(encoding="utf-8")
     assert actual == expected, f"stdout differs from {path} (regenerate: see module docstring)"
 
@@ -173,27 +174,31 @@ def test_every_answer_kind(run):
         kinds = {m["label"]: m["kind"] for m in h.motions_in_order(include_repeats=False)}
         assert kinds == {
             "lift the hand": "motion",
-            "beside the head": "motion",
+            "yank up": "motion",
             "salute": "motion",
+            "Lift The Hand": "motion",  # a different motion with a known name, kept distinct
             "wave": "motion",
             "turn the palm": "motion",
             "circle": "motion",
+            "arm out": "motion",
         }
         repeats = [m for m in h.motions_in_order() if m["kind"] == "repeat"]
-        assert [(m["label"], m["part"]) for m in repeats] == [
-            ("lift the hand", "Please"),
-            ("salute", "Please"),
-            ("circle", "Please"),
+        assert [(m["label"], m["part"], m["repeats"]) for m in repeats] == [
+            ("salute", "Please", "motion:4")
         ]
         demos = [m for m in h.motions_in_order() if m["source"] == "demonstration"]
-        assert [m["segment_index"] for m in demos] == [4, 12, 18]
-        assert set(h.discarded) == {1, 10, 14, 20}
+        assert [m["segment_index"] for m in demos] == [4, 8, 12, 18]
+        assert set(h.discarded) == {1, 10, 14} and h.joined == (20,)
+        assert h.node("motion:18")["joined"] == [20]  # continue joined 20 to "circle"
+        assert h.parts == ("Hello", "Please", "Goodbye")
+        assert h.node("motion:22")["part"] == "Goodbye"
         assert all(m["recording"].startswith("recordings/rec_") for m in demos)
     # bad answers are journalled like any other (replay needs them)
-    assert [r["text"] for r in run.records()[1:5]] == [
+    assert [r["text"] for r in run.records()[1:6]] == [
         "lift the hand",
         "maybe",
         "42",
+        "Yes.",
         "unimportant",
     ]
 
@@ -382,10 +387,11 @@ def test_strict_collisions_stop_the_run_with_nothing_of_the_demonstration_saved(
 
 
 def test_label_prompt_names_and_part_rules_in_transcript(run):
-    lines = [b"yes\n", b"Please: wave\n", b"Wave\n"]
+    # segment 1 (a hold) is not the motion segment 0 (a lift) was: the robot asks
+    lines = [b"yes\n", b"Please: wave\n", b"Wave\n", b"yes\n"]
     assert run(lines) == ExitCode.INCOMPLETE
-    assert run.out.count("Sorry, this is new to me") == 1
-    assert "I know this motion" in run.out
+    assert run.out.count("Sorry, this is new to me") == 2
+    assert "'Wave' was a different motion before" in run.out
     with run.session() as s:
         assert s.dialogue.current_part == "Please"
         assert s.pending.question == Q_CORRECT

@@ -26,10 +26,10 @@ SAY_KNOWN = "I know this motion"
 SAY_NEW = "Sorry, this is new to me"
 
 # Re-asks after an answer that does not fit.
-REASK_JUDGEMENT = "Please answer yes, no or unimportant (or give the motion's name)."
+REASK_JUDGEMENT = "Please answer yes, no, unimportant or continue (or give the motion's name)."
 REASK_NAME = (
     f"Please give the motion's name (up to {MAX_LABEL_LENGTH} characters with at least one "
-    "letter), or Part: name."
+    "letter), Part: name, or continue."
 )
 REASK_EMPTY = "The name cannot be empty."
 REASK_DEMO = (
@@ -66,11 +66,6 @@ def say_continued(label: str) -> str:
     return f"The same motion, continued: this is part of '{label}'."
 
 
-def no_such_part(part: str, parts: Sequence[str]) -> str:
-    """Prefix of a re-ask after ``Part: label`` with a part that a confirmation refused."""
-    return f"There is no part '{part}' (the parts are {', '.join(parts)}). "
-
-
 def bad_characters(codes: Sequence[str]) -> str:
     """Prefix of a re-ask after text with control or bidirectional-override characters;
     ``codes`` are their ``U+XXXX`` names (the characters themselves are never echoed)."""
@@ -84,10 +79,6 @@ def note_skipped(segment_index: int, duration: float) -> str:
 
 def note_discarded(segment_index: int) -> str:
     return f"discarded segment {segment_index} (unimportant)"
-
-
-def note_joined(segment_index: int, node_segment: int) -> str:
-    return f"segment {segment_index} joined to the subtask of segment {node_segment}"
 
 
 NOTE_NOTHING_TO_UNDO = "nothing to undo"
@@ -132,9 +123,7 @@ __all__ = [
     "SAY_KNOWN",
     "SAY_NEW",
     "bad_characters",
-    "no_such_part",
     "note_discarded",
-    "note_joined",
     "note_skipped",
     "note_undid",
     "q_new_part",
