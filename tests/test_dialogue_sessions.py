@@ -27,9 +27,9 @@ ANSWERS = ["lift the hand", "continue", "Goodbye:", "yank up", "continue", "u"]
 
 @pytest.fixture(scope="module")
 def template(tmp_path_factory) -> Path:
-    root = tmp_path_factory.mktemp("tpl")
-    traj, segs = fixture_motion()
-    ExpertSession.create_from_learned("template", traj, segs, root=root).close()
+    """A new session on the fixed motion of tests/golden/fixture.ctl."""
+    root = tmp_path_factory.mktemp("fixed")
+    ExpertSession.create_from_learned("template", *fixture_motion(), root=root).close()
     return root
 
 
