@@ -293,7 +293,7 @@ def _torn_file_holds_the_cut(ctx: Ctx, res: subprocess.CompletedProcess) -> None
 def _unknown_answers_reasked(ctx: Ctx, res: subprocess.CompletedProcess) -> None:
     recs = [json.loads(x) for x in _journal_lines(ctx)]
     assert [r["text"] for r in recs[4:]] == ["maybe", "42", "Please:", "Nowhere: wave"]
-    assert res.stdout.count("Please answer yes, no or unimportant") >= 2
+    assert res.stdout.count("Please answer yes, no, unimportant or continue") >= 2
 
 
 #: What the simulator says, and where, when transcript_collision.in's script hits the torso.

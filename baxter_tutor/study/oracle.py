@@ -537,6 +537,7 @@ class OracleExpert:
 
         - ``Ask`` awaiting a judgement: ``unimportant``, ``no``, ``yes`` or the label itself;
         - ``Ask`` awaiting a label: the label (``Part: label`` when the part changes);
+        - ``Ask`` awaiting a confirmation (docs/dialogue.md): ``yes``;
         - ``Ask`` awaiting a demonstration: ``[]`` — the demonstration answers the
           ``RequestDemonstration`` that the dialogue emits with it;
         - ``RequestDemonstration``: the ``script`` .. ``end`` lines (started from its pose).
@@ -548,6 +549,10 @@ class OracleExpert:
             return []
         if effect.awaiting == "label":
             return [self._label_text(decision, dialogue)]
+        if effect.awaiting == "confirmation":
+            # A gold label given again to a motion that does not match the first (or a new
+            # part): the gold names it so, so keep it under that name.
+            return ["yes"]
         if decision.verdict == "unimportant":
             return ["unimportant"]
         if decision.verdict == "redo":
