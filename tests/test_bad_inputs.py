@@ -311,7 +311,7 @@ def _collision_kept_the_shortened_demonstration(ctx: Ctx, res: subprocess.Comple
     assert [(r["type"], r.get("text")) for r in recs[4:]] == [
         ("answer", "no"),
         ("demonstration", None),
-        ("answer", "wave"),
+        ("answer", "reach down"),  # a new name: "wave" is already another motion
     ]
     assert recs[5]["file"] == "recordings/rec_0002.csv"
     demo = read_sdk_csv(ctx.s / "recordings" / "rec_0002.csv").arm("left")
@@ -330,7 +330,7 @@ def _collision_kept_the_shortened_demonstration(ctx: Ctx, res: subprocess.Comple
     assert meta["inputs"] == 7 and meta["pending"]["awaiting"] == "judgement"
     hier = json.loads((ctx.s / "hierarchy.json").read_text())
     node = next(n for n in hier["nodes"] if n.get("recording") == "recordings/rec_0002.csv")
-    assert node["source"] == "demonstration" and node["label"] == "wave"
+    assert node["source"] == "demonstration" and node["label"] == "reach down"
 
 
 def _locked(ctx: Ctx) -> None:
