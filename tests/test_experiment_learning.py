@@ -115,6 +115,7 @@ def test_json_and_png(small, tmp_path):
     assert set(e0["rmse"]["dba_projected"]) == set(METRICS)
     assert e0["decisions"] and {d["verdict"] for d in e0["decisions"]} <= {
         "label",
+        "continue",
         "redo",
         "unimportant",
     }

@@ -316,3 +316,36 @@ def test_redemonstrations_are_made_at_the_experts_own_skill(gold_script, gold):
 def gold_script_span(script, k):
     _, spans = run_control_script(script)
     return spans[k].start, spans[k].end
+
+
+def test_an_input_cut_in_two_is_labelled_then_continued(gold_script, gold):
+    """The segmentation cut input 4 in two halves; neither alone executes it, together they
+    do: the expert names the first and answers ``continue`` to the second (the dialogue
+    joins them), instead of re-demonstrating."""
+    traj, segs = _learned(gold_script)
+    k = 3  # the sweep to the chest, 3.2 s
+    s = next(sg for sg in segs if sg.start == pytest.approx(gold_script_span(gold_script, k)[0]))
+    mid = 0.5 * (s.start + s.end)
+    halves = [
+        Segment(s.index, s.start, mid, s.classes, s.joint_names, s.displacement, "first half"),
+        Segment(s.index + 1, mid, s.end, s.classes, s.joint_names, s.displacement, "second"),
+    ]
+    cut = []
+    for sg in segs:
+        if sg is s:
+            cut += halves
+        else:
+            shift = 1 if sg.index > s.index else 0
+            cut.append(
+                Segment(sg.index + shift, sg.start, sg.end, sg.classes, sg.joint_names,
+                        sg.displacement, sg.description)
+            )  # fmt: skip
+    oracle = OracleExpert(gold_script, gold, learned=traj, skill=None)
+    plan = oracle.plan(traj, cut)
+    assert plan[s.index].verdict == "label" and plan[s.index].inputs == (k,)
+    assert plan[s.index + 1].verdict == "continue" and "together" in plan[s.index + 1].reason
+    d = oracle.run_dialogue(traj, cut)
+    kept = d.hierarchy.motions_in_order()
+    assert [m["label"] for m in kept] == [i.label for i in gold_script.inputs]
+    assert d.hierarchy.joined == (s.index + 1,) or list(d.hierarchy.joined) == [s.index + 1]
+    assert dtw_rmse(d.semantic_motion(), gold) < 1e-6

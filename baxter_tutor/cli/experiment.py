@@ -194,7 +194,7 @@ def result_tables(result: Any) -> list[Any]:
     from baxter_tutor.study.learning_experiment import METRICS, p_text
 
     per = Table(title="Learning experiment: RMSE against the gold standard (rad)")
-    for col in ("expert", "skill", "segs", "lab/redo/unimp/skip"):
+    for col in ("expert", "skill", "segs", "lab/cont/redo/unimp/skip"):
         per.add_column(col, justify="right" if col != "expert" else "left")
     for m in METRICS:
         short = "time" if m == "time_normalised" else "DTW"
@@ -202,7 +202,7 @@ def result_tables(result: Any) -> list[Any]:
             per.add_column(f"{name} {short}", justify="right")
     for e in result.experts:
         v = e.verdicts
-        counts = f"{v['label']}/{v['redo']}/{v['unimportant']}/{e.skipped}"
+        counts = f"{v['label']}/{v['continue']}/{v['redo']}/{v['unimportant']}/{e.skipped}"
         skill = "" if e.skill is None else f"{e.skill:.2f}"
         cells = [e.name, skill, str(e.n_segments), counts]
         for m in METRICS:

@@ -49,7 +49,8 @@ class ExpertResult:
 
     ``dba`` (DBA alone), ``projected`` (DBA + projection) and ``semantic`` map a metric of
     :data:`METRICS` to the RMSE (rad) against the gold.
-    ``verdicts`` counts the oracle's answers (``label``, ``redo``, ``unimportant``);
+    ``verdicts`` counts the oracle's answers (``label``, ``continue``, ``redo``,
+    ``unimportant``);
     ``skipped`` the still segments the dialogue did not ask about; ``labels`` the labels of
     the kept subtasks in order; ``decisions`` the oracle's decision for each asked segment.
     """
@@ -266,7 +267,7 @@ def run_expert(
     dialogue = oracle.run_dialogue(lm.trajectory, lm.segments, parts=gold_script.parts or None)
     semantic = dialogue.semantic_motion()
     plan = oracle.plan(lm.trajectory, lm.segments)
-    verdicts = {"label": 0, "redo": 0, "unimportant": 0}
+    verdicts = {"label": 0, "continue": 0, "redo": 0, "unimportant": 0}
     for d in plan.values():
         verdicts[d.verdict] += 1
     kept = dialogue.hierarchy.motions_in_order()

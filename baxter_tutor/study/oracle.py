@@ -95,7 +95,7 @@ SUBSTANTIAL = 0.25
 #: Slowest joint rate (rad/s) a re-demonstration uses; a joint needing less is left alone.
 MIN_RATE = 1e-3
 
-Verdict = Literal["label", "unimportant", "redo"]
+Verdict = Literal["label", "unimportant", "redo", "continue"]
 
 
 @dataclass(frozen=True)
@@ -328,8 +328,8 @@ class OracleExpert:
             if not (all(int(c) == 2 for c in s.classes) and s.end - s.start < still_threshold)
         ]
         cov = self._coverage(learned.select(list(self._names)), gmap, segs)
-        claims, owner = self._claims(cov)
-        decisions = self._verdicts(cov, claims, owner)
+        claims, owner, continued = self._claims(cov)
+        decisions = self._verdicts(cov, claims, owner, continued)
         self._plans[key] = decisions
         return decisions
 
@@ -367,14 +367,21 @@ class OracleExpert:
                 share[si, k] = best
         return _Coverage(lt, segs, cover, share, disps, ranges)
 
-    def _problems(self, cov: _Coverage, si: int, k: int) -> tuple[list[str], float]:
-        """Why segment ``si`` is not a good execution of input ``k`` alone (empty: it is)."""
+    def _problems(
+        self, cov: _Coverage, si: int, k: int, last: int | None = None
+    ) -> tuple[list[str], float]:
+        """Why segments ``si`` to ``last`` (default ``si``: one segment) are not a good
+        execution of input ``k`` alone (empty: they are)."""
+        last = si if last is None else last
         gi = self.inputs[k]
-        d = cov.disps[si]
-        err = self._error(d, cov.ranges[si], gi.displacement, set(gi.joints))
+        t0, t1 = float(cov.segs[si].start), float(cov.segs[last].end)
+        d = cov.lt.at(t1) - cov.lt.at(t0)
+        rng = cov.ranges[si] if last == si else np.ptp(cov.lt.slice(t0, t1).positions, axis=0)
+        covered = float(cov.cover[si : last + 1, k].sum())
+        err = self._error(d, rng, gi.displacement, set(gi.joints))
         out = []
-        if cov.cover[si, k] < self.good_cover:
-            out.append(f"covers only {cov.cover[si, k]:.0%} of it")
+        if covered < self.good_cover:
+            out.append(f"covers only {covered:.0%} of it")
         wrong = [
             j
             for j, rate in gi.rates.items()
@@ -389,7 +396,7 @@ class OracleExpert:
             out.append(f"displacement error {err:.3f} rad > {self.tolerance:g}")
         # Where the arm ends matters too: the input's joints must end near the intended
         # pose (an offset left by earlier inputs shows here, and a redo can fix it).
-        q_end = cov.lt.at(cov.segs[si].end)
+        q_end = cov.lt.at(t1)
         g_end = self.gold.at(gi.end)
         off = max(abs(q_end[SHORT_NAMES.index(j)] - g_end[SHORT_NAMES.index(j)]) for j in gi.joints)
         if off > self.tolerance:
@@ -397,35 +404,54 @@ class OracleExpert:
         others = [
             j
             for j in range(len(self.inputs))
-            if j != k and cov.relevant[si, j] and cov.cover[si, j] >= self.merge_cover
+            for x in range(si, last + 1)
+            if j != k and cov.relevant[x, j] and cov.cover[x, j] >= self.merge_cover
         ]
         if others:
-            out.append("it also carries " + ", ".join(repr(self.inputs[j].label) for j in others))
+            names = ", ".join(dict.fromkeys(repr(self.inputs[j].label) for j in others))
+            out.append("it also carries " + names)
         return out, err
 
-    def _claims(self, cov: _Coverage) -> tuple[dict[int, list[int]], dict[int, int]]:
-        """Which segment carries each gold input: ``(claims per segment, owner per input)``.
+    def _claims(
+        self, cov: _Coverage
+    ) -> tuple[dict[int, list[int]], dict[int, int], dict[int, int]]:
+        """Which segment carries each gold input: ``(claims per segment, owner per input,
+        continued)``; ``continued`` maps a segment to the input it finishes.
 
         Each gold input is claimed by one relevant segment, in input order and never by a
         segment before the previous input's: the one that executes it well (the best
-        covering, if several do); else the first that makes a substantial part of it
-        (share >= SUBSTANTIAL), preferring one that carries no other input yet, so that the
+        covering, if several do); else, when two consecutive segments together execute it
+        well (an input the segmentation cut in two), the first, and the second is its
+        ``continue``; else the first that makes a substantial part of it (share >=
+        SUBSTANTIAL), preferring one that carries no other input yet, so that the
         re-demonstration starts where the input should start and as few inputs as possible
         are merged into one demonstration; else the first relevant one. The input's other
         fragments are then unimportant: it has been shown whole.
         """
         claims: dict[int, list[int]] = {si: [] for si in range(len(cov.segs))}
         owner: dict[int, int] = {}
+        continued: dict[int, int] = {}
         floor = 0
         for k in range(len(self.inputs)):
             cands = [int(si) for si in np.flatnonzero(cov.relevant[:, k]) if si >= floor]
             if not cands:
                 continue
             goods = [si for si in cands if not claims[si] and not self._problems(cov, si, k)[0]]
+            pairs = [
+                si
+                for si in cands
+                if si + 1 in cands
+                and not claims[si]
+                and si + 1 not in continued
+                and not self._problems(cov, si, k, si + 1)[0]
+            ]
             big = [si for si in cands if cov.share[si, k] >= SUBSTANTIAL]
             free = [si for si in big if not claims[si]]
             if goods:
                 best = max(goods, key=lambda si: cov.cover[si, k])
+            elif pairs:
+                best = pairs[0]
+                continued[best + 1] = k
             elif free:
                 best = free[0]
             elif big:
@@ -434,17 +460,33 @@ class OracleExpert:
                 best = cands[0]
             claims[best].append(k)
             owner[k] = best
-            floor = best
-        return claims, owner
+            floor = best + (1 if best + 1 in continued else 0)
+        return claims, owner, continued
 
     def _verdicts(
-        self, cov: _Coverage, claims: dict[int, list[int]], owner: dict[int, int]
+        self,
+        cov: _Coverage,
+        claims: dict[int, list[int]],
+        owner: dict[int, int],
+        continued: dict[int, int],
     ) -> dict[int, Decision]:
-        """One decision per asked segment from the claims (unimportant, label or redo)."""
+        """One decision per asked segment from the claims (unimportant, label, redo or
+        continue)."""
         decisions: dict[int, Decision] = {}
         n_labels = 0
         for si, s in enumerate(cov.segs):
             ks = sorted(claims[si])
+            if si in continued:
+                k = continued[si]
+                decisions[s.index] = Decision(
+                    s.index,
+                    "continue",
+                    (k,),
+                    f"the rest of '{self.inputs[k].label}', which segment "
+                    f"{cov.segs[owner[k]].index} starts: together they execute it well",
+                    cover=(float(cov.cover[si, k]),),
+                )
+                continue
             if not ks:
                 decisions[s.index] = Decision(
                     s.index, "unimportant", (), self._unclaimed_reason(cov, si, owner)
@@ -466,7 +508,8 @@ class OracleExpert:
                 )
                 continue
             gi = self.inputs[ks[0]]
-            why, err = self._problems(cov, si, ks[0])
+            pair = si + 1 if continued.get(si + 1) == ks[0] else None
+            why, err = self._problems(cov, si, ks[0], pair)
             if why:
                 decisions[s.index] = Decision(
                     s.index,
@@ -616,6 +659,7 @@ class OracleExpert:
 
         - ``Ask`` awaiting a judgement: ``unimportant``, ``no``, ``yes`` or the label itself;
         - ``Ask`` awaiting a label: the label (``Part: label`` when the part changes);
+        - ``Ask`` awaiting a confirmation (docs/dialogue.md): ``yes``;
         - ``Ask`` awaiting a demonstration: ``[]`` — the demonstration answers the
           ``RequestDemonstration`` that the dialogue emits with it;
         - ``RequestDemonstration``: the ``script`` .. ``end`` lines (started from its pose).
@@ -627,8 +671,14 @@ class OracleExpert:
             return []
         if effect.awaiting == "label":
             return [self._label_text(decision, dialogue)]
+        if effect.awaiting == "confirmation":
+            # A gold label given again to a motion that does not match the first (or a new
+            # part): the gold names it so, so keep it under that name.
+            return ["yes"]
         if decision.verdict == "unimportant":
             return ["unimportant"]
+        if decision.verdict == "continue":
+            return ["continue"]
         if decision.verdict == "redo":
             return ["no"]
         return [self._label_text(decision, dialogue)] if decision.direct else ["yes"]
