@@ -90,6 +90,13 @@ def test_a_tiny_sweep_over_skill_and_error_rate(tmp_path):
         d, sm = c["mean"]["dba"]["dtw"], c["mean"]["semantic"]["dtw"]
         assert c["semantic_vs_dba"]["dtw"] == pytest.approx(sm / d - 1)
         assert c["tests"]["dtw"]["n"] == 2
+    pooled = sweep["pooled"]["dtw"]
+    assert pooled["n"] == 4
+    want = stats.ttest_rel(
+        [e["dba"] for c in cells for e in c["experts"]],
+        [e["semantic"] for c in cells for e in c["experts"]],
+    )
+    assert pooled["p"] == pytest.approx(float(want.pvalue), rel=1e-12)
     # more errors in the demonstrations: DBA alone is further from the gold
     assert cells[1]["mean"]["dba"]["dtw"] > cells[0]["mean"]["dba"]["dtw"]
     png = plot_sweep(sweep, tmp_path / "sweep.png")

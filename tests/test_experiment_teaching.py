@@ -87,7 +87,7 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path):
         block = doc["power"]["sessions"][session]
         assert block["effect"] == 0.2 and 0.0 <= block["power"] <= 1.0
         assert math.isclose(
-            block["observed_p"], doc["welch"][session]["rmse_dtw"]["p"], rel_tol=1e-9
+            block["populations_p"], doc["welch"][session]["rmse_dtw"]["p"], rel_tol=1e-9
         )
     assert doc["retention_gap_days"]["semantic"]["mean"] >= 2.0
     names = {a["name"] for a in doc["assumptions"]}

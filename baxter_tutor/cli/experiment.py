@@ -184,6 +184,13 @@ def sweep_table(result: dict[str, Any]) -> Any:
             f"{test['semantic_better']}/{test['n']}",
             f"{c['redo_per_expert']:.1f}",
         )
+    pooled = result.get("pooled", {}).get("dtw")
+    if pooled:
+        t.caption = (
+            f"All {pooled['n']} experts: DBA alone {pooled['mean_dba']:.4f}, semantic "
+            f"{pooled['mean_semantic']:.4f}, paired {p_text(pooled['p'])}, semantic better for "
+            f"{pooled['semantic_better']}. Simulated experts."
+        )
     return t
 
 

@@ -475,6 +475,11 @@ def _cell_summary(skill: float, scale: float, results: Sequence[ExpertResult]) -
         "redo_per_expert": float(np.mean([r.verdicts["redo"] for r in results])),
         "labels_per_expert": float(np.mean([r.verdicts["label"] for r in results])),
         "unimportant_per_expert": float(np.mean([r.verdicts["unimportant"] for r in results])),
+        "continue_per_expert": float(np.mean([r.verdicts["continue"] for r in results])),
+        "experts": [
+            {method: getattr(r, method)["dtw"] for method in ("dba", "projected", "semantic")}
+            for r in results
+        ],
     }
     for m in METRICS:
         d, sm = out["mean"]["dba"][m], out["mean"]["semantic"][m]
@@ -502,9 +507,10 @@ def run_sweep(
     :data:`~baxter_tutor.study.experts.NAIVE_WHOLE_SEQUENCE` scaled by the cell's factor
     (wrong joints, overshoots, skipped and extra inputs), and re-demonstrate on request with
     :data:`~baxter_tutor.study.experts.REDEMONSTRATION` scaled by the same factor. Returns
-    ``{"settings": ..., "cells": [...]}`` (each cell: the three motions' mean RMSEs, the
-    paired tests, the relative change semantic against DBA alone and against DBA +
-    projection, the dialogue's verdict counts).
+    ``{"settings": ..., "cells": [...], "pooled": ...}`` (each cell: the three motions' mean
+    RMSEs, the paired tests, the relative change semantic against DBA alone and against DBA +
+    projection, the dialogue's verdict counts, each expert's DTW-aligned RMSEs; ``pooled``:
+    the paired test of DBA alone against semantic over every expert of the grid).
     """
     if gold_script is None:
         from baxter_tutor.data import load_gold_script
@@ -531,8 +537,15 @@ def run_sweep(
                 cells.append(cell)
                 if progress is not None:
                     progress(k + 1, len(jobs))
+    pooled = {
+        "dtw": paired_test(
+            [e["dba"] for c in cells for e in c["experts"]],
+            [e["semantic"] for c in cells for e in c["experts"]],
+        )
+    }
     return {
         "experiment": "learning sweep",
+        "pooled": pooled,
         "unit": "rad",
         "settings": {
             "skills": list(skills),
@@ -571,7 +584,8 @@ def plot_sweep(sweep: dict[str, Any], path: str | Path, metric: str = "dtw") -> 
     lim = max(5.0, float(np.nanmax(np.abs(grid)))) if np.isfinite(grid).any() else 5.0
     im = ax.imshow(grid, cmap="RdBu_r", vmin=-lim, vmax=lim, origin="lower", aspect="auto")
     for (i, j), text in notes.items():
-        ax.text(j, i, text, ha="center", va="center", fontsize=7)
+        dark = abs(grid[i, j]) > 0.6 * lim
+        ax.text(j, i, text, ha="center", va="center", fontsize=7, color="w" if dark else "k")
     ax.set_xticks(range(len(scales)), [f"x{s:g}" for s in scales])
     ax.set_yticks(range(len(skills)), [f"{s:g}" for s in skills])
     ax.set_xlabel("error rates (wrong joint, overshoot, skip, extra) x factor", fontsize=8)

@@ -150,7 +150,8 @@ class PowerAnalysis:
     """The power analysis per session (``day1``, ``retention``) of one metric.
 
     ``sessions[s]``: ``effect``, ``power`` (p < alpha at ``n``), ``median_p``,
-    ``observed_p`` (the simulated study itself), ``n_for_power`` (per group, equal groups),
+    ``populations_p`` (Welch's p between the whole populations, before the effect; with no
+    pool, the simulated study's own), ``n_for_power`` (per group, equal groups),
     ``means`` (the populations' means before the effect) and, when asked, ``paper_effects``:
     the effect giving the paper's p and the power and n at that effect.
     """
@@ -239,12 +240,12 @@ def power_analysis(
         if len(sem) < 2 or len(ctl) < 2:
             continue
         p = simulated_studies(sem, ctl, effect=effect, n=n, reps=reps, seed=seed)
-        observed = stats.ttest_ind(sem, ctl, equal_var=False).pvalue
+        whole = stats.ttest_ind(sem, ctl, equal_var=False).pvalue
         block: dict[str, Any] = {
             "effect": float(effect),
             "power": float(np.mean(p < alpha)),
             "median_p": float(np.median(p)),
-            "observed_p": float(observed),
+            "populations_p": float(whole),
             "n_for_power": n_for_power(
                 sem, ctl, effect=effect, target=target, alpha=alpha, reps=reps, seed=seed
             ),
