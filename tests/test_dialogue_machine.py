@@ -812,3 +812,27 @@ def test_continue_is_replayed_and_undone_like_any_answer():
     a.undo()
     assert a.hierarchy.joined == () and a.pending.question_id == "segment-2/judgement"
     assert a.hierarchy.node("motion:0")["end"] == 2.0
+
+
+# ---------------------------------------------------------------------- one home for phrases
+def test_the_dialogue_phrases_are_not_copied_elsewhere():
+    """Every sentence of ``phrases.py`` is written there only: a copy elsewhere (the session
+    layer's "nothing to undo" was one) drifts apart when the wording changes. The scan
+    covers the package except the TUI, whose own copy (tui/expert.py, Q_DEMO) belongs to the
+    TUI's engineer."""
+    import ast
+    from pathlib import Path
+
+    import baxter_tutor
+
+    sentences = {v: k for k, v in vars(P).items() if k.isupper() and isinstance(v, str)}
+    package = Path(baxter_tutor.__file__).parent
+    copies = []
+    for path in sorted(package.rglob("*.py")):
+        rel = path.relative_to(package).as_posix()
+        if rel == "dialogue/phrases.py" or rel.startswith("tui/"):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Constant) and node.value in sentences:
+                copies.append(f"{rel}:{node.lineno} copies phrases.{sentences[node.value]}")
+    assert copies == []

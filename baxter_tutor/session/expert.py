@@ -31,6 +31,7 @@ from baxter_tutor.common.files import load_json
 from baxter_tutor.dialogue.effects import Effect, Note, Save
 from baxter_tutor.dialogue.machine import DEFAULT_STILL_THRESHOLD, DialogueError, ExpertDialogue
 from baxter_tutor.dialogue.matching import check_spread, segment_spread
+from baxter_tutor.dialogue.phrases import NOTE_NOTHING_TO_UNDO
 from baxter_tutor.robot.sdk_csv import read_sdk_csv_text, sdk_csv_text
 from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.session.base import (
@@ -459,7 +460,7 @@ class ExpertSession(SessionBase):
         restart). With nothing to undo, returns a Note and writes nothing."""
         self._need_open()
         if not self.dialogue.history:
-            return [Note("nothing to undo")]
+            return [Note(NOTE_NOTHING_TO_UNDO)]
         self._append({"type": "undo"})
         effects = self.dialogue.undo()
         self._persist(effects, force=True)
