@@ -15,7 +15,7 @@ from rich.console import Console
 
 from baxter_tutor.common.errors import SessionFileError
 from baxter_tutor.dialogue import SCHEMA_VERSION, SemanticHierarchy
-from baxter_tutor.dialogue.hierarchy_schema import HIERARCHY_SCHEMA
+from baxter_tutor.dialogue.hierarchy_schema import HIERARCHY_SCHEMA, REQUIRED_ATTRS
 from baxter_tutor.dialogue.hierarchy_views import (
     COLORS,
     draw_png,
@@ -141,6 +141,24 @@ def test_validation_errors(mutate, message):
         SemanticHierarchy.from_json(_broken(mutate), path="sessions/a/hierarchy.json")
     assert message in str(err.value)
     assert "sessions/a/hierarchy.json" in str(err.value) and err.value.hint
+
+
+_EVERY_REQUIRED = [(kind, attr) for kind, attrs in REQUIRED_ATTRS.items() for attr in attrs]
+
+
+@pytest.mark.parametrize(
+    "kind, attr", _EVERY_REQUIRED, ids=[f"{k}-{a}" for k, a in _EVERY_REQUIRED]
+)
+def test_every_required_attribute_is_checked(kind, attr):
+    """The schema refuses a node of each kind without each of its required attributes, and
+    says which node lacks which attribute."""
+    data = copy.deepcopy(sample().to_json())
+    node = next(n for n in data["nodes"] if n["kind"] == kind)
+    del node[attr]
+    with pytest.raises(SessionFileError) as err:
+        SemanticHierarchy.from_json(data, path="sessions/a/hierarchy.json")
+    assert err.value.problem == f"{kind} node {node['id']!r} is missing attribute {attr!r}"
+    assert err.value.path == "sessions/a/hierarchy.json" and err.value.hint
 
 
 def test_wrong_child_kind_is_refused():
