@@ -36,6 +36,7 @@ from baxter_tutor.dialogue import (
 )
 from baxter_tutor.dialogue import phrases as P
 from baxter_tutor.dialogue.answers import normalize_label, parse_answer, parse_judgement
+from baxter_tutor.dialogue.matching import DEFAULT_SPREAD, MATCH_FACTOR, match_motion
 from baxter_tutor.dialogue.phrases import REASK_JUDGEMENT, REASK_NAME
 from baxter_tutor.robot.joints import POSES, VELOCITY, joint_names
 from baxter_tutor.robot.trajectory import Trajectory
@@ -233,7 +234,7 @@ def test_yes_then_new_label_stores_segment():
 
 
 #: A motion with a repeat: s1 up, back down, up again from the same pose, then up further
-#: (same shape, another start pose) and e1 (another shape from the same pose as segment 4).
+#: (same shape, another start pose) and e1 (another shape, from where 5 ended).
 REPEAT_PLAN = [
     (0.0, 1.0, {1: 0.3}),  # 0: s1 up from P
     (1.0, 1.5, {}),  # 1: skipped
@@ -242,6 +243,17 @@ REPEAT_PLAN = [
     (3.0, 4.0, {1: 0.3}),  # 4: s1 up from P: the same motion as 0
     (4.0, 5.0, {1: 0.3}),  # 5: s1 up again, from higher up: same shape, another start
     (5.0, 6.0, {3: 0.3}),  # 6: e1 from where 5 ended: another shape
+]
+#: Shape and start pose apart: s1 up from P and back to P exactly, then e1 from P (another
+#: shape from exactly segment 0's start pose), e1 back to 0.04 rad short of P, then s1 up
+#: from there (segment 0's shape, its start pose 0.04 rad off on e1: within the tolerance
+#: 2 * sqrt(2) * DEFAULT_SPREAD = 0.057 rad of segments without a spread).
+SHAPE_PLAN = [
+    (0.0, 1.0, {1: 0.3}),  # 0: s1 up from P
+    (1.0, 2.0, {1: -0.3}),  # 1: s1 down, back to P
+    (2.0, 3.0, {3: 0.3}),  # 2: e1 bends from P: another shape, the same start pose
+    (3.0, 4.0, {3: -0.26}),  # 3: e1 back, to P + 0.04 rad on e1
+    (4.0, 5.0, {1: 0.3}),  # 4: s1 up from P + 0.04 on e1: the same shape, offset
 ]
 
 
@@ -273,20 +285,29 @@ def test_known_label_on_the_same_motion_says_i_know_plays_stored_and_records_rep
 
 
 @pytest.mark.parametrize(
-    "segment, why", [(5, "same shape, another start pose"), (6, "another shape, same pose")]
+    "plan, before, segment, why",
+    [
+        (REPEAT_PLAN, ["wave", "down", "up"], 5, "the same shape from another start pose"),
+        (SHAPE_PLAN, ["wave", "down"], 2, "another shape from exactly the same start pose"),
+    ],
+    ids=["same-shape-other-pose", "other-shape-same-pose"],
 )
-def test_known_label_on_a_different_motion_is_asked_about(segment, why):
-    d = make_repeat()
+def test_known_label_on_a_different_motion_is_asked_about(plan, before, segment, why):
+    """Shape and start pose are each enough to make another motion of a known label."""
+    learned, segs = learned_motion(plan)
+    d = ExpertDialogue(learned, segs)
     d.start()
-    for a in ["wave", "down", "up"]:  # segments 0, 2, 4 (4 named "up": a new motion)
+    for a in before:
         d.answer(a)
-    if segment == 6:
-        d.answer("continue")  # 5 joins "up", so 6 starts where "up" ended: not wave's pose
-        d = make_repeat()
-        d.start()
-        for a in ["wave", "down", "u", "u"]:  # 4 and 5 discarded: 6 starts after 5
-            d.answer(a)
     assert d.current_segment.index == segment
+    seg = segs[segment]
+    piece, known = learned.slice(seg.start, seg.end), learned.slice(0.0, 1.0)
+    match = match_motion(piece, known, None, None)
+    if plan is SHAPE_PLAN:  # the premise: nothing but the shape differs
+        assert np.allclose(piece.positions[0], known.positions[0], rtol=0, atol=1e-12)
+        assert match.pose_ratio < 1e-9 and match.shape_ratio > 1.0
+    else:
+        assert match.shape_ratio < 1e-9 and match.pose_ratio > 1.0
     eff = d.answer("Wave")
     [ask] = eff
     assert (
@@ -307,6 +328,26 @@ def test_known_label_on_a_different_motion_is_asked_about(segment, why):
     assert node["kind"] == "motion" and node["label"] == "Wave"
     assert d.hierarchy.motions_named("wave") == ["motion:0", f"motion:{segment}"]
     assert not [m for m in d.hierarchy.motions_in_order() if m["kind"] == "repeat"]
+
+
+def test_the_same_shape_from_a_start_pose_within_tolerance_is_the_known_motion():
+    """Segment 4 of SHAPE_PLAN does what segment 0 did, from 0.04 rad off on e1: shapes are
+    compared relative to their own first pose, so the offset counts once (as the start pose,
+    within tolerance), not along the whole motion too."""
+    learned, segs = learned_motion(SHAPE_PLAN)
+    piece, known = learned.slice(4.0, 5.0), learned.slice(0.0, 1.0)
+    offset = piece.positions[0] - known.positions[0]
+    assert np.allclose(offset, [0, 0, 0, 0.04, 0, 0, 0])  # the premise
+    match = match_motion(piece, known, None, None)
+    tol = MATCH_FACTOR * np.sqrt(2) * DEFAULT_SPREAD
+    assert match.shape_ratio < 1e-9, "the shape, taken relative to the start, is the same"
+    assert match.pose_ratio == pytest.approx(0.04 / tol) and match.same
+    d = ExpertDialogue(learned, segs)
+    d.start()
+    for a in ["wave", "down", "bend", "straighten"]:
+        d.answer(a)
+    eff = d.answer("wave")  # segment 4
+    assert texts(eff) == [SAY_KNOWN] and d.hierarchy.node("repeat:4")["repeats"] == "motion:0"
 
 
 def test_no_to_the_same_name_question_asks_for_another_name():
