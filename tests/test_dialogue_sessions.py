@@ -15,11 +15,16 @@ import pytest
 from test_transcripts import fixture_motion
 
 from baxter_tutor.common.errors import ExitCode
-from baxter_tutor.dialogue import SAY_KNOWN, SAY_NEW
+from baxter_tutor.dialogue import SAY_KNOWN, SAY_NEW, Effect, ExpertDialogue, Play, Say
 from baxter_tutor.dialogue import phrases as P
+from baxter_tutor.dialogue.matching import segment_spread
+from baxter_tutor.learning.pipeline import learn_motion
+from baxter_tutor.robot.joints import joint_names
 from baxter_tutor.robot.sdk_csv import read_sdk_csv
+from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.session import Journal, SessionFolder
-from baxter_tutor.session.expert import ExpertSession
+from baxter_tutor.session.expert import ExpertSession, StoredSegment
+from baxter_tutor.study import joystick_gen as jg
 from baxter_tutor.transcript import runner as transcript
 
 ANSWERS = ["lift the hand", "continue", "Goodbye:", "yank up", "continue", "u"]
@@ -151,3 +156,84 @@ def test_four_different_circle_pieces_named_circle_are_not_one_motion(bundled, t
         h = s.hierarchy
         assert len(h.motions_named("circle")) == len(circle)
         assert not [m for m in h.motions_in_order() if m["kind"] == "repeat"]
+
+
+# ---------------------------------------------------------------------- the second generator
+@pytest.fixture(scope="module")
+def joystick_wave() -> tuple[Trajectory, list[StoredSegment]]:
+    """The motion learned from 4 demonstrations of ``wave(3)`` by the second generator's
+    expert (skill 0.8, seed 1), with its segments carrying the demonstrations' spread as a
+    session stores them. Data written apart from the dialogue and the learning."""
+    demos = jg.simulate(jg.wave(3), skill=0.8, seed=1, n_demos=4)
+    names = tuple(joint_names("left"))
+    learned = learn_motion([Trajectory(d.times, d.positions, names) for d in demos], arm="left")
+    traj = learned.trajectory
+    segs = [
+        StoredSegment.from_segment(s, segment_spread(learned.spread, traj.times, s.start, s.end))
+        for s in learned.segments
+    ]
+    return traj, segs
+
+
+def _strokes(traj: Trajectory, segs: list[StoredSegment]) -> dict[int, str]:
+    """Segment index -> "wave out" / "wave back" for the segments in which w0 alone moves,
+    by the direction w0 moves in (the generator's wave pushes w0+ first)."""
+    w0 = traj.joint_names.index("left_w0")
+    out = {}
+    for s in segs:
+        if [n.split("_")[1] for n in s.moving] == ["w0"]:
+            rise = traj.at(s.end)[w0] - traj.at(s.start)[w0]
+            out[s.index] = "wave out" if rise > 0 else "wave back"
+    return out
+
+
+def test_repeats_on_the_second_generators_wave(joystick_wave):
+    """The six half-cycles of a 3-cycle wave, labelled "wave out" and "wave back" in turn:
+    the first of each is new, each later one is "I know this motion" and repeats the first
+    of its own direction."""
+    traj, segs = joystick_wave
+    strokes = _strokes(traj, segs)
+    order = sorted(strokes)
+    assert [strokes[i] for i in order] == ["wave out", "wave back"] * 3  # the generator's truth
+    d = ExpertDialogue(traj, segs)
+    d.start()
+    said: dict[int, list[Effect]] = {}
+    while not d.finished:
+        index = d.current_segment.index
+        if index in strokes:
+            assert d.answer("yes") == [d.pending]
+            said[index] = d.answer(strokes[index])
+            assert d.confirmation is None, f"segment {index} was taken for another motion"
+        else:
+            d.answer("unimportant")
+    first: dict[str, str] = {}  # label -> the node of its first stroke
+    for i in order:
+        first.setdefault(strokes[i], f"motion:{i}")
+    h = d.hierarchy
+    for i in order:
+        says = [e.text for e in said[i] if isinstance(e, Say)]
+        if f"motion:{i}" in first.values():
+            assert says == [SAY_NEW], i
+            continue
+        assert says == [SAY_KNOWN], i
+        node = h.node(f"repeat:{i}")
+        assert node["repeats"] == first[strokes[i]] and node["label"] == strokes[i]
+        [play] = [e for e in said[i] if isinstance(e, Play)][:1]
+        assert play.label == strokes[i] and f"motion:{play.segment_index}" == first[strokes[i]]
+    assert sorted(h.motions_named("wave out") + h.motions_named("wave back")) == sorted(
+        first.values()
+    )
+
+
+def test_a_stroke_named_like_the_other_direction_is_asked_about(joystick_wave):
+    """The back stroke called "wave out" is not the out stroke: the same-name question."""
+    traj, segs = joystick_wave
+    strokes = _strokes(traj, segs)
+    out, back = sorted(strokes)[:2]
+    d = ExpertDialogue(traj, segs)
+    d.start()
+    while d.current_segment.index != back:
+        d.answer("wave out" if d.current_segment.index == out else "unimportant")
+    [ask] = d.answer("wave out")
+    assert ask.question == P.q_same_name("wave out")
+    assert d.confirmation is not None and d.confirmation.known == (f"motion:{out}",)
