@@ -196,6 +196,28 @@ def test_control_characters_are_refused_with_a_clear_re_ask(text, code):
     assert parse_answer("wave\u200dhand", ("Hello",)).kind == "label"  # a joiner is fine
 
 
+@pytest.mark.parametrize(
+    "task, parts, what, code",
+    [
+        ("Hello, please", ("He\u202ello", "Please"), "part 1", "U+202E"),
+        ("Hello, please", ("Hello", "Plea\x1bse"), "part 2", "U+001B"),
+        ("Hello,\u2028please", ("Hello",), "the task's name", "U+2028"),
+        ("Hello\x85", ("Hello",), "the task's name", "U+0085"),  # \s would eat it
+        ("Hello", ("Hel\x1flo",), "part 1", "U+001F"),  # and this
+    ],
+)
+def test_control_characters_in_the_task_or_parts_are_refused(task, parts, what, code):
+    traj, segs = learned_motion()
+    with pytest.raises(DialogueError) as err:
+        ExpertDialogue(traj, segs, task=task, parts=parts)
+    text = str(err.value)
+    assert text.startswith(f"{what} contains control characters ({code})") and err.value.hint
+    assert chr(int(code[2:], 16)) not in text  # named, never echoed
+    assert ExpertDialogue(traj, segs, task="Hello,\tplease", parts=("Hel\u200dlo",)).parts == (
+        "Hel\u200dlo",
+    )  # a tab is a space, a joiner is fine (as in answers)
+
+
 # ---------------------------------------------------------------------- the protocol
 def test_start_plays_first_segment_and_asks():
     d = make()

@@ -8,6 +8,8 @@ from __future__ import annotations
 import io
 import json
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -237,3 +239,35 @@ def test_a_stroke_named_like_the_other_direction_is_asked_about(joystick_wave):
     [ask] = d.answer("wave out")
     assert ask.question == P.q_same_name("wave out")
     assert d.confirmation is not None and d.confirmation.known == (f"motion:{out}",)
+
+
+# ---------------------------------------------------------------------- the CLI
+CLI = str(Path(sys.executable).with_name("baxter-tutor"))
+
+
+@pytest.mark.parametrize(
+    "option, value, what, code",
+    [
+        ("--parts", "He\u202ello,Please", "part 1", "U+202E"),
+        ("--task", "Hello,\x1b[2J please", "the task's name", "U+001B"),
+    ],
+)
+def test_the_cli_refuses_control_characters_in_task_and_parts(tmp_path, option, value, what, code):
+    """``baxter-tutor expert`` with a control character in --task or --parts: exit 2, the
+    character named by code and never printed, no traceback, no session made (and nothing
+    learned first: the check comes before learning)."""
+    script = tmp_path / "answers.in"
+    script.write_text("unimportant\n", encoding="utf-8")
+    sessions = tmp_path / "sessions"
+    res = subprocess.run(
+        [CLI, "expert", option, value, "--script", str(script), "--no-sim"]
+        + ["--sessions-dir", str(sessions), "--session", "s"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == ExitCode.BAD_INPUT, res.stderr
+    assert f"{what} contains control characters ({code})" in res.stderr
+    bad = chr(int(code[2:], 16))
+    assert bad not in res.stderr and bad not in res.stdout
+    assert "Traceback" not in res.stderr and not (sessions / "s").exists()

@@ -26,7 +26,13 @@ import numpy as np
 
 from baxter_tutor.common.errors import SessionError
 from baxter_tutor.dialogue import phrases as P
-from baxter_tutor.dialogue.answers import Answer, clean_label, normalize_label, parse_answer
+from baxter_tutor.dialogue.answers import (
+    Answer,
+    clean_label,
+    control_characters,
+    normalize_label,
+    parse_answer,
+)
 from baxter_tutor.dialogue.effects import (
     Ask,
     Awaiting,
@@ -173,16 +179,7 @@ class ExpertDialogue(QuestionMachine):
     ) -> None:
         if learned_trajectory.n_steps < 2:
             raise DialogueError("the learned motion needs at least 2 samples")
-        task = clean_label(task)
-        parts = tuple(clean_label(p) for p in parts)
-        if not task:
-            raise DialogueError("the task needs a name")
-        if not parts or any(not p for p in parts):
-            raise DialogueError("the task needs at least one part, and parts need names")
-        if len({normalize_label(p) for p in parts}) != len(parts):
-            raise DialogueError(f"two parts have the same name: {list(parts)}")
-        if any(":" in p for p in parts):
-            raise DialogueError("a part name cannot contain ':' (it separates part and label)")
+        task, parts = check_task(task, parts)
         segs = list(segments)
         _check_segments(segs, learned_trajectory)
         if still_threshold < 0:
@@ -726,6 +723,36 @@ class ExpertDialogue(QuestionMachine):
         )
 
 
+def check_task(task: str, parts: Sequence[str]) -> tuple[str, tuple[str, ...]]:
+    """The task's name and its parts' names as the dialogue keeps them (trimmed, inner
+    whitespace collapsed), or DialogueError for names it cannot take: empty, two parts of one
+    name, a ``:`` in a part (it separates part and label), or a control character (the
+    answers' rule, :func:`~baxter_tutor.dialogue.answers.control_characters`: such a
+    character can reverse or hide the text after it, so the message names it by code and
+    never prints it). Checked before anything is learned, and again by the machine."""
+    names = [("the task's name", task)] + [(f"part {k + 1}", p) for k, p in enumerate(parts)]
+    for what, name in names:
+        codes = control_characters(name)
+        if codes:
+            raise DialogueError(
+                f"{what} contains control characters ({', '.join(codes)}); names cannot "
+                "contain them",
+                hint="type the name again without them (they can reverse or hide the text "
+                "shown after them)",
+            )
+    task = clean_label(task)
+    cleaned = tuple(clean_label(p) for p in parts)
+    if not task:
+        raise DialogueError("the task needs a name")
+    if not cleaned or any(not p for p in cleaned):
+        raise DialogueError("the task needs at least one part, and parts need names")
+    if len({normalize_label(p) for p in cleaned}) != len(cleaned):
+        raise DialogueError(f"two parts have the same name: {list(cleaned)}")
+    if any(":" in p for p in cleaned):
+        raise DialogueError("a part name cannot contain ':' (it separates part and label)")
+    return task, cleaned
+
+
 def _check_segments(segs: Sequence[SegmentLike], learned: Trajectory) -> None:
     tol = 1e-6
     for a, b in zip(segs, segs[1:], strict=False):
@@ -780,5 +807,6 @@ __all__ = [
     "QuestionMachine",
     "SegmentLike",
     "check_recording",
+    "check_task",
     "trajectory_file_for",
 ]

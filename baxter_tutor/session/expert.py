@@ -29,7 +29,12 @@ from typing import Any
 from baxter_tutor.common.errors import BaxterTutorError, SessionFileError
 from baxter_tutor.common.files import load_json
 from baxter_tutor.dialogue.effects import Effect, Note, Save
-from baxter_tutor.dialogue.machine import DEFAULT_STILL_THRESHOLD, DialogueError, ExpertDialogue
+from baxter_tutor.dialogue.machine import (
+    DEFAULT_STILL_THRESHOLD,
+    DialogueError,
+    ExpertDialogue,
+    check_task,
+)
 from baxter_tutor.dialogue.matching import check_spread, segment_spread
 from baxter_tutor.dialogue.phrases import NOTE_NOTHING_TO_UNDO
 from baxter_tutor.robot.sdk_csv import read_sdk_csv_text, sdk_csv_text
@@ -268,6 +273,7 @@ class ExpertSession(SessionBase):
         task or parts.
         """
         new_session_folder(root, name, f"baxter-tutor resume {name}")  # before learning
+        check_task(task, parts)  # likewise
         if demos is None:
             from baxter_tutor.data import default_demos
 
