@@ -476,7 +476,8 @@ def test_a_part_name_alone_moves_to_that_part_at_any_question():
     assert d.pending.question == Q_CORRECT and d.pending.question_id == "segment-0/judgement"
     assert d.current_part == "Please" and d.hierarchy.motions_in_order() == []
     d.answer("yes")
-    eff = d.answer("Goodbye:")  # at the name question: a new part, no question asked
+    d.answer("Goodbye:")  # at the name question: a new part, asked first ...
+    eff = d.answer("yes")  # ... and started
     assert texts(eff) == [P.say_new_part("Goodbye")] and of(eff, Save)
     assert d.pending.question == Q_NAME and d.current_part == "Goodbye"
     d.answer("wave")
@@ -486,11 +487,53 @@ def test_a_part_name_alone_moves_to_that_part_at_any_question():
     assert d.parts == ("Hello", "Please", "Goodbye") and d.current_part == "Hello"
     assert d.hierarchy.node("motion:0")["part"] == "Goodbye"
     # undo takes a new part back like any answer
-    d.undo()
-    d.undo()
-    d.undo()
-    d.undo()
+    for _ in range(4):
+        d.undo()
     assert d.parts == ("Hello", "Please") and d.hierarchy.parts == ("Hello", "Please")
+    assert d.pending.question_id == "segment-0/confirmation/new_part"
+
+
+@pytest.mark.parametrize("stage", ["judgement", "label", "demonstration", "confirmation"])
+def test_an_unknown_part_name_alone_asks_first_like_part_and_label(stage):
+    """``Goodbye:`` alone, at any question, asks before it starts a part, as ``Goodbye: wave``
+    does: a typo never grows the task silently. ``yes`` starts the part and puts the question
+    before it again; ``no`` puts that question again and starts nothing."""
+    for answer in ("yes", "no"):
+        d = make_repeat()
+        d.start()
+        if stage == "label":
+            d.answer("yes")
+        elif stage == "demonstration":
+            d.answer("no")
+        elif stage == "confirmation":
+            d.answer("wave")
+            d.answer("down")
+            d.answer("up")
+            d.answer("wave")  # segment 5: the same-name question
+        before = d.pending
+        assert before.awaiting == stage
+        eff = d.answer(" goodbye :")
+        [ask] = eff
+        assert (
+            ask.question
+            == P.q_new_part("goodbye")
+            == ("There is no part 'goodbye' yet: start a new part 'goodbye'?")
+        )
+        assert ask.question_id == before.question_id.split("/")[0] + "/confirmation/new_part"
+        assert d.confirmation == Confirmation("new_part", None, "goodbye")
+        assert d.parts == ("Hello", "Please") and d.hierarchy.parts == ("Hello", "Please")
+        [again] = d.answer("maybe")  # re-asked like any yes/no question
+        assert again.question == f"{P.REASK_YES_NO} {ask.question}"
+        eff = d.answer(answer)
+        assert eff[-1] == before and d.pending == before and d.awaiting == stage
+        if answer == "yes":
+            assert texts(eff) == [P.say_new_part("goodbye")] and of(eff, Save)
+            assert d.parts == ("Hello", "Please", "goodbye") and d.current_part == "goodbye"
+        else:
+            assert eff == [before] and d.parts == ("Hello", "Please")
+            assert d.current_part == "Hello"
+        if stage == "confirmation":  # the question it interrupted is still pending
+            assert d.confirmation == Confirmation("same_name", "wave", None, ("motion:0",))
 
 
 @pytest.mark.parametrize("bad", ["maybe", "???", "42", "", "   ", "help"])
@@ -649,6 +692,7 @@ SCRIPT = [
     "DEMO",
     "twist",
     "Goodbye:",
+    "yes",
     "continue",
     "wave",
     "yes",

@@ -29,7 +29,7 @@ from baxter_tutor.session.expert import ExpertSession, StoredSegment
 from baxter_tutor.study import joystick_gen as jg
 from baxter_tutor.transcript import runner as transcript
 
-ANSWERS = ["lift the hand", "continue", "Goodbye:", "yank up", "continue", "u"]
+ANSWERS = ["lift the hand", "continue", "Goodbye:", "yes", "yank up", "continue", "u"]
 
 
 @pytest.fixture(scope="module")

@@ -114,11 +114,13 @@ class Confirmation:
     ``kind``: ``"same_name"`` (``label`` is known, but as a different motion: yes = a new
     motion with the same name; no = another name) or ``"new_part"`` (``Part: label`` named a
     part the task does not have: yes = start part ``part`` with motion ``label``; no = another
-    name). ``known``: the motion node ids already holding ``label`` (``same_name``).
+    name; ``Part:`` alone, ``label`` None: yes = start part ``part``, no = do not; either way
+    the question it interrupted is put again). ``known``: the motion node ids already holding
+    ``label`` (``same_name``).
     """
 
     kind: Literal["same_name", "new_part"]
-    label: str
+    label: str | None
     part: str | None
     known: tuple[str, ...] = ()
 
@@ -205,6 +207,8 @@ class ExpertDialogue(QuestionMachine):
         self._demo: Trajectory | None = None
         self._demo_file: str | None = None
         self._confirm: Confirmation | None = None
+        # What an unknown ``Part:`` alone interrupted (stage, question, confirmation).
+        self._interrupted: tuple[Stage, Ask, Confirmation | None] | None = None
         self._inputs: list[_Input] = []
         self._history: list[dict[str, Any]] = []
 
@@ -299,7 +303,9 @@ class ExpertDialogue(QuestionMachine):
         ans = parse_answer(text, self._parts)
         if ans.kind == "part":
             assert ans.part is not None
-            return _merge_saves(self._move_to_part(ans.part, ans.new_part))
+            if ans.new_part:
+                return self._ask_new_part(ans.part)
+            return _merge_saves(self._move_to_part(ans.part, False))
         handler = {
             "judgement": self._on_judgement,
             "label": self._on_label,
@@ -416,12 +422,15 @@ class ExpertDialogue(QuestionMachine):
     def _on_confirmation(self, ans: Answer) -> list[Effect]:
         conf = self._confirm
         assert conf is not None and self._pending is not None
+        if conf.label is None and ans.kind in ("yes", "no"):
+            return self._end_new_part(conf, ans.kind == "yes")
         if ans.kind == "yes":
             self._confirm = None
             if conf.kind == "new_part":
-                assert conf.part is not None
+                assert conf.part is not None and conf.label is not None
                 out = self._move_to_part(conf.part, True, reask=False)
                 return out + self._name(conf.label, None, False)
+            assert conf.label is not None
             return self._keep_new(conf.label)
         if ans.kind == "no":
             self._confirm = None
@@ -457,12 +466,32 @@ class ExpertDialogue(QuestionMachine):
         if conf.kind == "new_part":
             assert conf.part is not None
             return P.q_new_part(conf.part, conf.label)
+        assert conf.label is not None
         return P.q_same_name(conf.label)
 
     def _confirm_first(self, conf: Confirmation) -> list[Effect]:
         self._confirm = conf
         self._stage = "confirmation"
         return [self._ask(self._confirmation_question(conf), "confirmation", conf.kind)]
+
+    def _ask_new_part(self, part: str) -> list[Effect]:
+        """``Part:`` alone naming a part the task does not have: ask before starting it (as
+        ``Part: label`` does), keeping the question it interrupts to put it again after."""
+        assert self._pending is not None
+        if self._interrupted is None:
+            conf = self._confirm if self._stage == "confirmation" else None
+            self._interrupted = (self._stage, self._pending, conf)
+        return self._confirm_first(Confirmation("new_part", None, part))
+
+    def _end_new_part(self, conf: Confirmation, start: bool) -> list[Effect]:
+        """The answer to :meth:`_ask_new_part`'s question: start the part or not, then put the
+        interrupted question again."""
+        assert conf.part is not None and self._interrupted is not None
+        self._stage, self._pending, self._confirm = self._interrupted
+        self._interrupted = None
+        if start:
+            return self._move_to_part(conf.part, True)
+        return [self._pending]
 
     def _move_to_part(self, part: str, new: bool, *, reask: bool = True) -> list[Effect]:
         """``Part:``: make ``part`` current (adding it to the task when ``new``), then put the

@@ -48,9 +48,11 @@ def q_same_name(label: str) -> str:
     return f"'{label}' was a different motion before: is this a new motion with the same name?"
 
 
-def q_new_part(part: str, label: str) -> str:
-    """The question when ``Part: label`` names a part the task does not have yet."""
-    return f"There is no part '{part}' yet: start a new part '{part}' with the motion '{label}'?"
+def q_new_part(part: str, label: str | None = None) -> str:
+    """The question when ``Part: label`` (or ``Part:`` alone, ``label`` None) names a part the
+    task does not have yet."""
+    question = f"There is no part '{part}' yet: start a new part '{part}'"
+    return question + ("?" if label is None else f" with the motion '{label}'?")
 
 
 def say_new_part(part: str) -> str:
