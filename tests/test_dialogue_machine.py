@@ -33,6 +33,7 @@ from baxter_tutor.dialogue import (
     ReturnTo,
     Save,
     Say,
+    SemanticHierarchy,
 )
 from baxter_tutor.dialogue import phrases as P
 from baxter_tutor.dialogue.answers import normalize_label, parse_answer, parse_judgement
@@ -943,3 +944,57 @@ def test_the_dialogue_phrases_are_not_copied_elsewhere():
             if isinstance(node, ast.Constant) and node.value in sentences:
                 copies.append(f"{rel}:{node.lineno} copies phrases.{sentences[node.value]}")
     assert copies == []
+
+
+def test_continue_after_a_repeat_makes_it_a_motion_of_its_own():
+    """A repeat extended by ``continue`` is no longer the motion it repeated (it is longer,
+    and goes on elsewhere): it becomes a new motion with the same name, and a note says so,
+    instead of a repeat of 'wave' (1 s) that holds 2 s of motion."""
+    learned, _ = learned_motion(REPEAT_PLAN)
+    d = make_repeat()
+    d.start()
+    for a in ["wave", "down", "wave"]:  # segment 4 repeats segment 0
+        d.answer(a)
+    assert d.hierarchy.node("repeat:4")["repeats"] == "motion:0" and d.continues == "wave"
+    eff = d.answer("continue")  # segment 5 continues it
+    assert texts(eff) == [P.say_continued("wave")]
+    assert [n.text for n in of(eff, Note)] == [P.note_repeat_continued(4, "wave")]
+    h = d.hierarchy
+    assert "repeat:4" not in h.graph and h.holds_segment(5) == "motion:4"
+    node = h.node("motion:4")
+    assert node["kind"] == "motion" and "repeats" not in node and node["joined"] == [5]
+    assert node["label"] == "wave" and node["end"] == 5.0 and node["duration"] == 2.0
+    assert h.motions_named("wave") == ["motion:0", "motion:4"]
+    assert h.children("part:0") == ["motion:0", "motion:2", "motion:4", "endpoint:0"]
+    assert d.trajectory_of("motion:4").allclose(learned.slice(3.0, 5.0), atol=1e-9)
+    assert SemanticHierarchy.from_json(h.to_json()).to_json() == h.to_json()  # still valid
+    eff = d.answer("u")  # segment 6, and the end
+    assert "3 subtasks kept (3 new, 0 repeated, 0 demonstrated)" in of(eff, Finished)[0].summary
+    # undo brings the repeat back
+    d.undo()
+    d.undo()
+    assert d.hierarchy.node("repeat:4")["repeats"] == "motion:0"
+    assert d.trajectory_of("repeat:4").duration == pytest.approx(1.0)
+
+
+def test_continue_after_a_discarded_segment_joins_the_last_kept_subtask():
+    """``continue`` right after an unimportant segment joins the subtask kept before it: the
+    discarded segment stays discarded and is bridged by a velocity-limited transition, as
+    in the semantic motion."""
+    learned, _ = learned_motion()
+    d = make()
+    d.start()
+    d.answer("lift")  # segment 0 (s1 up, 0..2 s)
+    d.answer("u")  # segment 2 (e1 bends 0.64 rad) discarded
+    assert d.current_segment.index == 3 and d.continues == "lift"
+    eff = d.answer("continue")  # segment 3 (a hold, where segment 2 ended) joins "lift"
+    assert texts(eff) == [P.say_continued("lift")]
+    h = d.hierarchy
+    assert h.discarded == (2,) and h.joined == (3,) and h.node("motion:0")["joined"] == [3]
+    traj = d.trajectory_of("motion:0")
+    assert np.allclose(traj.positions[0], learned.at(0.0))
+    assert np.allclose(traj.positions[-1], learned.at(5.5))
+    steps = np.abs(np.diff(traj.positions, axis=0))
+    assert np.all(steps <= VELOCITY * 0.01 + 1e-12)  # the 0.64 rad gap is bridged ...
+    assert traj.duration > 2.0 + 1.5 + 0.2  # ... by a transition between the two pieces
+    assert h.node("motion:0")["duration"] == pytest.approx(traj.duration)

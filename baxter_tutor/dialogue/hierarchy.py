@@ -75,7 +75,7 @@ class SemanticHierarchy:
     """The task tree: task -> parts -> (motions, repeats in order, then one endpoint).
 
     Build it with :meth:`add_part`, :meth:`add_motion`, :meth:`add_repeat` and
-    :meth:`extend`; read it with :meth:`motions_in_order`, :meth:`labels`,
+    :meth:`extend` (and :meth:`make_motion`); read it with :meth:`motions_in_order`, :meth:`labels`,
     :meth:`find_label`, :meth:`motions_named`, :meth:`node`, :meth:`children`; save it with
     :meth:`to_json`.
     """
@@ -310,6 +310,20 @@ class SemanticHierarchy:
             if d.get("recording") is None and recording is not None:
                 d["recording"] = str(recording)
         self._refresh_endpoint(self.part_id(d["part"]))
+
+    def make_motion(self, node_id: str) -> str:
+        """Turn repeat ``node_id`` into a motion (red box) with the same attributes and
+        label, in the same place; returns its id (``motion:<segment index>``). For a repeat
+        that ``continue`` extends: it no longer is the motion it repeated."""
+        d = self._g.nodes[node_id]
+        if d["kind"] != "repeat":
+            raise ValueError(f"{node_id!r} is not a repeat")
+        new_id = f"motion:{d['segment_index']}"
+        nx.relabel_nodes(self._g, {node_id: new_id}, copy=False)
+        d = self._g.nodes[new_id]
+        d["kind"] = "motion"
+        del d["repeats"]
+        return new_id
 
     def mark_discarded(self, segment_index: int) -> None:
         self._g.graph["discarded"].append(int(segment_index))

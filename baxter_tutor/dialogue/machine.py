@@ -634,10 +634,19 @@ class ExpertDialogue(QuestionMachine):
         return ReturnTo(self._learned.at(self._segments[self._pos].end))
 
     def _continue(self, reask: str) -> list[Effect]:
-        """``continue``: the segment (or its demonstration) extends the last kept subtask."""
+        """``continue``: the segment (or its demonstration) extends the last kept subtask,
+        whatever was discarded or skipped since (bridged by a transition). A repeat so
+        extended is no longer the motion it repeated: it becomes a motion of the same name."""
         node = self._last_kept()
         if node is None:
             return [self._ask(f"{P.NOTHING_TO_CONTINUE} {reask}", self._stage_awaiting())]
+        out: list[Effect] = []
+        rep = self._hier.node(node)
+        if rep["kind"] == "repeat":
+            out.append(Note(P.note_repeat_continued(rep["segment_index"], str(rep["label"]))))
+            motion = self._hier.make_motion(node)
+            self._pieces[motion] = self._pieces.pop(node)
+            node = motion
         seg, piece, spread = self._candidate()
         prev = self._pieces[node]
         d = self._hier.node(node)
@@ -665,7 +674,7 @@ class ExpertDialogue(QuestionMachine):
             demonstrated=self._demo is not None,
             recording=self._demo_file,
         )
-        out: list[Effect] = [Say(P.say_continued(str(d["label"]))), self._save()]
+        out = [Say(P.say_continued(str(d["label"]))), *out, self._save()]
         if self._demo is not None:
             out.append(self._return_after())
         return out + self._advance()

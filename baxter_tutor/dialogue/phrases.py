@@ -83,6 +83,14 @@ def note_discarded(segment_index: int) -> str:
     return f"discarded segment {segment_index} (unimportant)"
 
 
+def note_repeat_continued(segment_index: int, label: str) -> str:
+    """``continue`` extended a repeat: it is no longer the motion it repeated."""
+    return (
+        f"segment {segment_index} was a repeat of '{label}'; continued, it is a new motion "
+        f"named '{label}'"
+    )
+
+
 NOTE_NOTHING_TO_UNDO = "nothing to undo"
 
 
@@ -126,6 +134,7 @@ __all__ = [
     "SAY_NEW",
     "bad_characters",
     "note_discarded",
+    "note_repeat_continued",
     "note_skipped",
     "note_undid",
     "q_new_part",
