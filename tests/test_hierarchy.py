@@ -347,3 +347,15 @@ def test_a_label_can_name_several_motions():
     h.add_motion(**subtask(7, "Wave", "Please"))
     assert h.motions_named("wave") == ["motion:0", "motion:7"]
     assert h.find_label("WAVE") == "motion:0" and h.labels() == ["wave", "lift", "circle"]
+
+
+def test_a_repeat_made_a_motion_keeps_its_place_and_attributes():
+    h = sample()
+    before = {k: v for k, v in h.node("repeat:5").items() if k not in ("kind", "repeats")}
+    assert h.make_motion("repeat:5") == "motion:5"
+    assert h.node("motion:5") == {**before, "kind": "motion"}
+    assert h.children("part:1") == ["motion:3", "motion:5", "endpoint:1"]
+    assert h.motions_named("wave") == ["motion:0", "motion:5"]
+    assert SemanticHierarchy.from_json(h.to_json()).to_json() == h.to_json()
+    with pytest.raises(ValueError, match="not a repeat"):
+        h.make_motion("motion:0")
