@@ -351,9 +351,9 @@ def test_a_label_can_name_several_motions():
 
 def test_a_repeat_made_a_motion_keeps_its_place_and_attributes():
     h = sample()
-    before = {k: v for k, v in h.node("repeat:5").items() if k not in ("kind", "repeats")}
+    before = {k: v for k, v in h.node("repeat:5").items() if k not in ("id", "kind", "repeats")}
     assert h.make_motion("repeat:5") == "motion:5"
-    assert h.node("motion:5") == {**before, "kind": "motion"}
+    assert h.node("motion:5") == {**before, "id": "motion:5", "kind": "motion"}
     assert h.children("part:1") == ["motion:3", "motion:5", "endpoint:1"]
     assert h.motions_named("wave") == ["motion:0", "motion:5"]
     assert SemanticHierarchy.from_json(h.to_json()).to_json() == h.to_json()
