@@ -26,7 +26,13 @@ import numpy as np
 
 from baxter_tutor.common.errors import SessionError
 from baxter_tutor.dialogue import phrases as P
-from baxter_tutor.dialogue.answers import Answer, clean_label, normalize_label, parse_answer
+from baxter_tutor.dialogue.answers import (
+    Answer,
+    clean_label,
+    control_characters,
+    normalize_label,
+    parse_answer,
+)
 from baxter_tutor.dialogue.effects import (
     Ask,
     Awaiting,
@@ -108,11 +114,13 @@ class Confirmation:
     ``kind``: ``"same_name"`` (``label`` is known, but as a different motion: yes = a new
     motion with the same name; no = another name) or ``"new_part"`` (``Part: label`` named a
     part the task does not have: yes = start part ``part`` with motion ``label``; no = another
-    name). ``known``: the motion node ids already holding ``label`` (``same_name``).
+    name; ``Part:`` alone, ``label`` None: yes = start part ``part``, no = do not; either way
+    the question it interrupted is put again). ``known``: the motion node ids already holding
+    ``label`` (``same_name``).
     """
 
     kind: Literal["same_name", "new_part"]
-    label: str
+    label: str | None
     part: str | None
     known: tuple[str, ...] = ()
 
@@ -173,16 +181,7 @@ class ExpertDialogue(QuestionMachine):
     ) -> None:
         if learned_trajectory.n_steps < 2:
             raise DialogueError("the learned motion needs at least 2 samples")
-        task = clean_label(task)
-        parts = tuple(clean_label(p) for p in parts)
-        if not task:
-            raise DialogueError("the task needs a name")
-        if not parts or any(not p for p in parts):
-            raise DialogueError("the task needs at least one part, and parts need names")
-        if len({normalize_label(p) for p in parts}) != len(parts):
-            raise DialogueError(f"two parts have the same name: {list(parts)}")
-        if any(":" in p for p in parts):
-            raise DialogueError("a part name cannot contain ':' (it separates part and label)")
+        task, parts = check_task(task, parts)
         segs = list(segments)
         _check_segments(segs, learned_trajectory)
         if still_threshold < 0:
@@ -208,6 +207,8 @@ class ExpertDialogue(QuestionMachine):
         self._demo: Trajectory | None = None
         self._demo_file: str | None = None
         self._confirm: Confirmation | None = None
+        # What an unknown ``Part:`` alone interrupted (stage, question, confirmation).
+        self._interrupted: tuple[Stage, Ask, Confirmation | None] | None = None
         self._inputs: list[_Input] = []
         self._history: list[dict[str, Any]] = []
 
@@ -302,7 +303,9 @@ class ExpertDialogue(QuestionMachine):
         ans = parse_answer(text, self._parts)
         if ans.kind == "part":
             assert ans.part is not None
-            return _merge_saves(self._move_to_part(ans.part, ans.new_part))
+            if ans.new_part:
+                return self._ask_new_part(ans.part)
+            return _merge_saves(self._move_to_part(ans.part, False))
         handler = {
             "judgement": self._on_judgement,
             "label": self._on_label,
@@ -419,12 +422,15 @@ class ExpertDialogue(QuestionMachine):
     def _on_confirmation(self, ans: Answer) -> list[Effect]:
         conf = self._confirm
         assert conf is not None and self._pending is not None
+        if conf.label is None and ans.kind in ("yes", "no"):
+            return self._end_new_part(conf, ans.kind == "yes")
         if ans.kind == "yes":
             self._confirm = None
             if conf.kind == "new_part":
-                assert conf.part is not None
+                assert conf.part is not None and conf.label is not None
                 out = self._move_to_part(conf.part, True, reask=False)
                 return out + self._name(conf.label, None, False)
+            assert conf.label is not None
             return self._keep_new(conf.label)
         if ans.kind == "no":
             self._confirm = None
@@ -460,12 +466,32 @@ class ExpertDialogue(QuestionMachine):
         if conf.kind == "new_part":
             assert conf.part is not None
             return P.q_new_part(conf.part, conf.label)
+        assert conf.label is not None
         return P.q_same_name(conf.label)
 
     def _confirm_first(self, conf: Confirmation) -> list[Effect]:
         self._confirm = conf
         self._stage = "confirmation"
         return [self._ask(self._confirmation_question(conf), "confirmation", conf.kind)]
+
+    def _ask_new_part(self, part: str) -> list[Effect]:
+        """``Part:`` alone naming a part the task does not have: ask before starting it (as
+        ``Part: label`` does), keeping the question it interrupts to put it again after."""
+        assert self._pending is not None
+        if self._interrupted is None:
+            conf = self._confirm if self._stage == "confirmation" else None
+            self._interrupted = (self._stage, self._pending, conf)
+        return self._confirm_first(Confirmation("new_part", None, part))
+
+    def _end_new_part(self, conf: Confirmation, start: bool) -> list[Effect]:
+        """The answer to :meth:`_ask_new_part`'s question: start the part or not, then put the
+        interrupted question again."""
+        assert conf.part is not None and self._interrupted is not None
+        self._stage, self._pending, self._confirm = self._interrupted
+        self._interrupted = None
+        if start:
+            return self._move_to_part(conf.part, True)
+        return [self._pending]
 
     def _move_to_part(self, part: str, new: bool, *, reask: bool = True) -> list[Effect]:
         """``Part:``: make ``part`` current (adding it to the task when ``new``), then put the
@@ -608,10 +634,19 @@ class ExpertDialogue(QuestionMachine):
         return ReturnTo(self._learned.at(self._segments[self._pos].end))
 
     def _continue(self, reask: str) -> list[Effect]:
-        """``continue``: the segment (or its demonstration) extends the last kept subtask."""
+        """``continue``: the segment (or its demonstration) extends the last kept subtask,
+        whatever was discarded or skipped since (bridged by a transition). A repeat so
+        extended is no longer the motion it repeated: it becomes a motion of the same name."""
         node = self._last_kept()
         if node is None:
             return [self._ask(f"{P.NOTHING_TO_CONTINUE} {reask}", self._stage_awaiting())]
+        out: list[Effect] = []
+        rep = self._hier.node(node)
+        if rep["kind"] == "repeat":
+            out.append(Note(P.note_repeat_continued(rep["segment_index"], str(rep["label"]))))
+            motion = self._hier.make_motion(node)
+            self._pieces[motion] = self._pieces.pop(node)
+            node = motion
         seg, piece, spread = self._candidate()
         prev = self._pieces[node]
         d = self._hier.node(node)
@@ -639,7 +674,7 @@ class ExpertDialogue(QuestionMachine):
             demonstrated=self._demo is not None,
             recording=self._demo_file,
         )
-        out: list[Effect] = [Say(P.say_continued(str(d["label"]))), self._save()]
+        out = [Say(P.say_continued(str(d["label"]))), *out, self._save()]
         if self._demo is not None:
             out.append(self._return_after())
         return out + self._advance()
@@ -726,6 +761,36 @@ class ExpertDialogue(QuestionMachine):
         )
 
 
+def check_task(task: str, parts: Sequence[str]) -> tuple[str, tuple[str, ...]]:
+    """The task's name and its parts' names as the dialogue keeps them (trimmed, inner
+    whitespace collapsed), or DialogueError for names it cannot take: empty, two parts of one
+    name, a ``:`` in a part (it separates part and label), or a control character (the
+    answers' rule, :func:`~baxter_tutor.dialogue.answers.control_characters`: such a
+    character can reverse or hide the text after it, so the message names it by code and
+    never prints it). Checked before anything is learned, and again by the machine."""
+    names = [("the task's name", task)] + [(f"part {k + 1}", p) for k, p in enumerate(parts)]
+    for what, name in names:
+        codes = control_characters(name)
+        if codes:
+            raise DialogueError(
+                f"{what} contains control characters ({', '.join(codes)}); names cannot "
+                "contain them",
+                hint="type the name again without them (they can reverse or hide the text "
+                "shown after them)",
+            )
+    task = clean_label(task)
+    cleaned = tuple(clean_label(p) for p in parts)
+    if not task:
+        raise DialogueError("the task needs a name")
+    if not cleaned or any(not p for p in cleaned):
+        raise DialogueError("the task needs at least one part, and parts need names")
+    if len({normalize_label(p) for p in cleaned}) != len(cleaned):
+        raise DialogueError(f"two parts have the same name: {list(cleaned)}")
+    if any(":" in p for p in cleaned):
+        raise DialogueError("a part name cannot contain ':' (it separates part and label)")
+    return task, cleaned
+
+
 def _check_segments(segs: Sequence[SegmentLike], learned: Trajectory) -> None:
     tol = 1e-6
     for a, b in zip(segs, segs[1:], strict=False):
@@ -780,5 +845,6 @@ __all__ = [
     "QuestionMachine",
     "SegmentLike",
     "check_recording",
+    "check_task",
     "trajectory_file_for",
 ]
