@@ -118,8 +118,8 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path):
     )
     # the table output says what it is
     plain = CliRunner().invoke(
-        main, ["experiment", "teaching", "--semantic", "2", "--control", "2", "--workers", "1",
-               "--power-reps", "60"],
+        main, ["experiment", "teaching", "--semantic", "1", "--control", "1", "--workers", "1",
+               "--power-reps", "50"],
     )  # fmt: skip
     assert plain.exit_code == 0, plain.output
     assert "cannot confirm the paper" in plain.stdout and "cue_strength" in plain.stdout

@@ -129,12 +129,16 @@ def plot_learning(
     metric: str = "rmse_dtw",
     caption: str | None = None,
 ) -> Path:
-    """Figure 2: RMSE of the DBA-only and the semantic learned motions (paired t-test p)."""
+    """Figure 2: RMSE of the expert sessions' learned motions (``learned.csv``: DBA projected
+    onto the primitives, no dialogue) and their semantic motions (paired t-test p)."""
     p = paired(dba, semantic)["p"] if len(dba) == len(semantic) else math.nan
-    title = f"Robot learning: DBA only vs semantic\n{_p_text(p)}, paired t-test, n = {len(dba)}"
+    title = (
+        f"Robot learning: learned (no dialogue) vs semantic\n{_p_text(p)}, paired t-test, "
+        f"n = {len(dba)}"
+    )
     return _box(
         [dba, semantic],
-        ["DBA only", "semantic"],
+        ["learned\n(DBA + projection)", "semantic"],
         title,
         _LABELS.get(metric, metric),
         path,
