@@ -1,56 +1,27 @@
-"""Control scripts: gamepad input over time as text, one control input per line.
-
-A control script says what a person does with the gamepad: which joints they push, in which
-direction, for how long, with pauses between (``docs/control-scripts.md``). The gold standard
-"Hello, please" and the simulated experts are written in it. :func:`run_control_script` turns a
-script into a :class:`~baxter_tutor.robot.trajectory.Trajectory` through the same jog integration
-the gamepad uses (:func:`baxter_tutor.robot.teleop.jog_step`, or an
-:class:`~baxter_tutor.robot.ports.Arm` so that a collision stops it), so a scripted motion
-obeys exactly the limits a human's does.
-
-Example::
-
-    # Hello, please: the gold standard
-    arm left
-    start untuck
-    rate 0.5
-    part Hello
-    s1- e1+ 1.2s   # raise the arm
-    wait 0.5s
+"""Parsing control scripts: text to :class:`~baxter_tutor.robot.control_script.ControlScript`,
+every problem a :class:`~baxter_tutor.common.errors.ControlScriptError` naming its line
+(docs/control-scripts.md lists them).
 """
 
 from __future__ import annotations
 
 import re
-from collections import Counter
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
 
-from baxter_tutor.common.errors import CollisionError, ControlScriptError, open_user_file
-from baxter_tutor.robot.joints import (
-    CONTROL_HZ,
-    LOWER,
-    POSES,
-    SHORT_NAMES,
-    UPPER,
-    VELOCITY,
-    Side,
-    joint_names,
+from baxter_tutor.common.errors import ControlScriptError, open_user_file
+from baxter_tutor.robot.control_script.model import (
+    DEFAULT_RATE,
+    DIRECTIVES,
+    MAX_DURATION,
+    ControlInput,
+    ControlScript,
+    Wait,
 )
-from baxter_tutor.robot.teleop import jog_step
-from baxter_tutor.robot.trajectory import Trajectory
+from baxter_tutor.robot.joints import LOWER, POSES, SHORT_NAMES, UPPER, VELOCITY, Side
 
-if TYPE_CHECKING:
-    from baxter_tutor.robot import ports
-
-#: Speed (rad/s) of a joint token without a rate, before any ``rate`` line.
-DEFAULT_RATE = 0.5
-#: Longest duration (s) one line may ask for; longer is almost surely a typo (ms vs s).
-MAX_DURATION = 3600.0
-DIRECTIVES: tuple[str, ...] = ("arm", "start", "rate", "part", "wait")
+__all__ = ["load_control_script", "parse_control_script"]
 
 _UNSIGNED = r"(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
 _NUMBER_RE = re.compile(rf"[+-]?{_UNSIGNED}", re.ASCII)
@@ -61,84 +32,6 @@ _IDENT_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*", re.ASCII)
 _JOINT_LIST = " ".join(SHORT_NAMES)
 
 
-@dataclass(frozen=True)
-class ControlInput:
-    """One line that moves joints: ``rates`` maps short joint names to signed rad/s."""
-
-    line: int = field(compare=False)
-    rates: dict[str, float]
-    duration: float
-    label: str | None
-    part: str | None
-
-
-@dataclass(frozen=True)
-class Wait:
-    """Nothing pressed for ``duration`` s."""
-
-    line: int = field(compare=False)
-    duration: float
-
-
-@dataclass(frozen=True, eq=False)
-class ControlScript:
-    """A parsed script. ``start`` shape ``(7,)`` (rad, s0..w2) is read-only.
-
-    Equality compares the content (arm, start, steps, parts), not where it came from
-    (``path`` and line numbers), so ``parse(format(s)) == s``.
-    """
-
-    arm: Side
-    start: np.ndarray
-    steps: tuple[ControlInput | Wait, ...]
-    parts: tuple[str, ...]
-    path: str | None = None
-
-    def __post_init__(self) -> None:
-        start = np.array(self.start, dtype=float, copy=True).reshape(-1)
-        if start.shape != (7,):
-            raise ValueError(f"start must have 7 angles, got shape {start.shape}")
-        start.setflags(write=False)
-        object.__setattr__(self, "start", start)
-        object.__setattr__(self, "steps", tuple(self.steps))
-        object.__setattr__(self, "parts", tuple(self.parts))
-
-    @property
-    def inputs(self) -> tuple[ControlInput, ...]:
-        """The control inputs alone, in order (waits left out)."""
-        return tuple(s for s in self.steps if isinstance(s, ControlInput))
-
-    @property
-    def duration(self) -> float:
-        """Total scripted time (s), before rounding to control periods."""
-        return float(sum(s.duration for s in self.steps))
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, ControlScript):
-            return NotImplemented
-        return (
-            self.arm == other.arm
-            and np.array_equal(self.start, other.start)
-            and self.steps == other.steps
-            and self.parts == other.parts
-        )
-
-    __hash__ = None  # type: ignore[assignment]
-
-
-@dataclass(frozen=True)
-class InputSpan:
-    """Where one control input sits in the produced trajectory (times in s)."""
-
-    index: int
-    label: str | None
-    part: str | None
-    joints: tuple[str, ...]
-    start: float
-    end: float
-
-
-# ------------------------------------------------------------------------------ parsing
 class _Parser:
     def __init__(self, path: str | Path | None) -> None:
         self.path = None if path is None else str(path)
@@ -482,213 +375,3 @@ def load_control_script(path: str | Path) -> ControlScript:
             hint="save the script as UTF-8 plain text",
         ) from None
     return parse_control_script(text, p)
-
-
-# ------------------------------------------------------------------------------ running
-def _step_periods(script: ControlScript, hz: int) -> list[int]:
-    """Control periods per step: cumulative rounding (keeps the total), at least 1 each."""
-    bounds: list[int] = []
-    prev = 0
-    elapsed = 0.0
-    for step in script.steps:
-        elapsed += step.duration
-        b = max(prev + 1, int(round(elapsed * hz)))
-        bounds.append(b - prev)
-        prev = b
-    return bounds
-
-
-@dataclass(frozen=True)
-class CollisionStop:
-    """Where a script run on an arm stopped because its next step would collide.
-
-    ``time`` is the trajectory time (s) of the last safe pose (the last sample kept),
-    ``line`` the script line whose step the arm refused, ``reason`` the arm's sentence
-    (``left hand would touch the torso; stopped``), ``where`` the script's name.
-    """
-
-    time: float
-    line: int
-    reason: str
-    where: str = "<control script>"
-
-    @property
-    def message(self) -> str:
-        return f"{self.where}, line {self.line}: {self.reason}"
-
-    def error(self) -> CollisionError:
-        """The :class:`~baxter_tutor.common.errors.CollisionError` a strict run raises."""
-        return CollisionError(
-            self.message,
-            hint="change that control input (direction or duration) so the arm "
-            "stays clear of the head and torso",
-        )
-
-
-@overload
-def run_control_script(
-    script: ControlScript,
-    *,
-    arm: ports.Arm | None = None,
-    hz: int = CONTROL_HZ,
-    t0: float = 0.0,
-    on_collision: Literal["raise"] = "raise",
-) -> tuple[Trajectory, list[InputSpan]]: ...
-
-
-@overload
-def run_control_script(
-    script: ControlScript,
-    *,
-    arm: ports.Arm | None = None,
-    hz: int = CONTROL_HZ,
-    t0: float = 0.0,
-    on_collision: Literal["stop"],
-) -> tuple[Trajectory, list[InputSpan], CollisionStop | None]: ...
-
-
-def run_control_script(
-    script: ControlScript,
-    *,
-    arm: ports.Arm | None = None,
-    hz: int = CONTROL_HZ,
-    t0: float = 0.0,
-    on_collision: Literal["raise", "stop"] = "raise",
-) -> tuple[Trajectory, list[InputSpan]] | tuple[Trajectory, list[InputSpan], CollisionStop | None]:
-    """Integrate the script at ``hz`` into a trajectory of the script's arm.
-
-    Each control period applies the line's joint velocities through
-    :func:`~baxter_tutor.robot.teleop.jog_step` (clipped at the position and velocity limits), or
-    through ``arm.jog`` when an :class:`~baxter_tutor.robot.ports.Arm` is given (which is first put
-    at ``script.start`` and whose collision check then applies). Durations are rounded to whole
-    periods cumulatively, every step lasting at least one period.
-
-    Returns
-    -------
-    trajectory : Trajectory
-        ``n_steps = 1 + total periods`` samples at ``t0 + k / hz``; positions shape
-        ``(n_steps, 7)`` for ``<arm>_s0`` .. ``<arm>_w2``; gripper ``{arm: 100}`` (open).
-    spans : list of InputSpan
-        One per control input, in order: its trajectory start and end time.
-    stop : CollisionStop or None
-        Only with ``on_collision="stop"``: where the arm refused a step, or None when the
-        whole script ran.
-
-    When the arm refuses a step because it would collide: with ``on_collision="raise"``
-    (the default) :class:`~baxter_tutor.common.errors.CollisionError` naming the script line is
-    raised; with ``"stop"`` the run ends there, as a person's demonstration does when the
-    simulator holds the arm: the trajectory holds the samples up to the last safe pose
-    (``n_steps = 1 +`` the periods run before the refused one; 1 when the very first was
-    refused), ``spans`` the inputs up to it (the interrupted one cut at the stop, left out
-    if it had not moved yet), and ``stop`` says where and why.
-    """
-    if on_collision not in ("raise", "stop"):
-        raise ValueError(f"on_collision must be 'raise' or 'stop', not {on_collision!r}")
-    if hz <= 0:
-        raise ValueError("hz must be positive")
-    dt = 1.0 / hz
-    if arm is not None:
-        if arm.side != script.arm:
-            raise ValueError(f"the script drives the {script.arm} arm, not the {arm.side} arm")
-        if abs(arm.control_dt - dt) > 1e-9:
-            raise ValueError(f"arm control period {arm.control_dt} s does not match hz={hz}")
-        arm.set_positions(np.array(script.start))
-        q = np.array(arm.get_positions(), dtype=float)
-    else:
-        q = np.clip(np.array(script.start, dtype=float), LOWER, UPPER)
-    periods = _step_periods(script, hz)
-    total = int(sum(periods))
-    positions = np.empty((total + 1, 7))
-    positions[0] = q
-    spans: list[InputSpan] = []
-    k = 0
-    n_input = 0
-    where = script.path or "<control script>"
-    stop: CollisionStop | None = None
-    for step, count in zip(script.steps, periods, strict=True):
-        v = np.zeros(7)
-        if isinstance(step, ControlInput):
-            for name, rate in step.rates.items():
-                v[SHORT_NAMES.index(name)] = rate
-        begin = k
-        for _ in range(count):
-            if arm is None:
-                q, _, _ = jog_step(q, v, dt)
-            else:
-                result = arm.jog(v)
-                if result.blocked:
-                    stop = CollisionStop(t0 + k * dt, step.line, str(result.blocked), where)
-                    if on_collision == "raise":
-                        raise stop.error()
-                    break
-                q = np.array(result.positions, dtype=float)
-            k += 1
-            positions[k] = q
-        if isinstance(step, ControlInput) and (stop is None or k > begin):
-            spans.append(
-                InputSpan(
-                    index=n_input,
-                    label=step.label,
-                    part=step.part,
-                    joints=tuple(step.rates),
-                    start=t0 + begin * dt,
-                    end=t0 + k * dt,
-                )
-            )
-            n_input += 1
-        if stop is not None:
-            break
-    if stop is not None:
-        total = k
-        positions = positions[: total + 1]
-    times = t0 + np.arange(total + 1) * dt
-    traj = Trajectory(
-        times=times,
-        positions=positions,
-        joint_names=tuple(joint_names(script.arm)),
-        grippers={script.arm: np.full(total + 1, 100.0)},
-    )
-    if on_collision == "stop":
-        return traj, spans, stop
-    return traj, spans
-
-
-# ------------------------------------------------------------------------------ writing
-def format_control_script(script: ControlScript) -> str:
-    """The text of ``script``; ``parse_control_script(format_control_script(s)) == s``.
-
-    Comments other than labels are not kept. The most common speed becomes the ``rate`` line
-    and joints at that speed are written bare (``s1-``); others carry their speed (``e1+0.3``).
-    """
-    out = [f"arm {script.arm}"]
-    pose = next(
-        (name for name, p in POSES.items() if np.array_equal(p[script.arm], script.start)), None
-    )
-    out.append(
-        f"start {pose}" if pose else "start " + " ".join(repr(float(x)) for x in script.start)
-    )
-    mags = Counter(abs(r) for s in script.inputs for r in s.rates.values())
-    rate = mags.most_common(1)[0][0] if mags else DEFAULT_RATE
-    out.append(f"rate {rate!r}")
-    part: str | None = None
-    for step in script.steps:
-        if isinstance(step, Wait):
-            out.append(f"wait {float(step.duration)!r}s")
-            continue
-        if step.part != part:
-            if step.part is None or not step.part.strip() or "#" in step.part or "\n" in step.part:
-                raise ValueError(f"part {step.part!r} cannot be written in a control script")
-            out.append(f"part {step.part}")
-            part = step.part
-        toks = []
-        for name, r in step.rates.items():
-            sign = "+" if r > 0 else "-"
-            toks.append(f"{name}{sign}" if abs(r) == rate else f"{name}{sign}{abs(float(r))!r}")
-        text = " ".join(toks) + f" {float(step.duration)!r}s"
-        if step.label:
-            if "\n" in step.label or "\r" in step.label:
-                raise ValueError(f"label {step.label!r} spans lines")
-            text += f"  # {step.label}"
-        out.append(text)
-    out.append("")
-    return "\n".join(out)
