@@ -30,6 +30,7 @@ import hashlib
 import json
 import os
 import shutil
+import stat
 import subprocess
 import sys
 from collections.abc import Callable
@@ -99,10 +100,23 @@ class Case:
     check: Callable[[Ctx, subprocess.CompletedProcess], None] | None = field(
         default=None, compare=False
     )
+    #: copy the novice template (finished expert session ``e``, finished day 1
+    #: ``novice-P02``, unfinished day 1 ``novice-P03``) into the sessions folder
+    novice: bool = False
+    #: run the command through ``sh -c`` with this around it: ``"$0" "$@"`` is the command
+    #: (to close a standard stream or set a limit exactly as a shell user would)
+    shell: str | None = None
+    #: shown after the command in the table (what ``run`` does to it)
+    note: str = ""
+    #: run the process here instead (it gets the case folder, argv and env)
+    run: Callable[[Ctx, list[str], dict[str, str]], subprocess.CompletedProcess] | None = field(
+        default=None, compare=False
+    )
 
 
 # ----------------------------------------------------------------------------- the corpus
-# CSV files in tests/data/bad/: (line, message). Every *.csv there must be listed.
+# CSV files in tests/data/bad/ played by `play`: (line, message). The other *.csv there
+# (time_*.csv) are recordings that read well but that a session cannot take; cases use them.
 CSV_CASES: dict[str, tuple[int, str]] = {
     "empty.csv": (1, "the file is empty"),
     "header_only.csv": (1, "has 0 data rows; a trajectory needs at least two"),
@@ -139,6 +153,11 @@ CTL_CASES: dict[str, tuple[int | None, str]] = {
     "unknown_directive.ctl": (2, "unknown directive 'speed'"),
     "unknown_pose.ctl": (1, "unknown pose name 'home'"),
     "zero_duration.ctl": (2, "bad duration '0s': it must be more than 0"),
+    "too_long.ctl": (
+        4,
+        "the script lasts too long: this line brings it to 3601 s, more than the 3600 s a "
+        "script may last",
+    ),
 }
 
 
@@ -282,6 +301,185 @@ def _good_output(ctx: Ctx) -> None:
     shutil.copyfile(WAVE, ctx.inputs / "out.csv")  # a good file that a failed convert must keep
 
 
+# ------------------------------------------------------------------ issue 15: attacks from outside
+def _brick(ctx: Ctx) -> None:
+    """What an older version left: a demonstration with time = i x 1e5 s journalled (as
+    recordings/rec_0002.csv) and its label after it; resampling it needed gigabytes, so every
+    later open died."""
+    shutil.copyfile(BAD / "time_spread.csv", ctx.s / "recordings" / "rec_0002.csv")
+    lines = _journal_lines(ctx)
+    stamp = json.loads(lines[-1])["time"]
+    for seq, rec in enumerate(
+        [
+            {"type": "answer", "text": "no", "question_id": "segment-3/judgement"},
+            {
+                "type": "demonstration",
+                "file": "recordings/rec_0002.csv",
+                "question_id": "segment-3/demonstration",
+            },
+            {"type": "answer", "text": "wave", "question_id": "segment-3/label"},
+        ],
+        start=5,
+    ):
+        lines.append((json.dumps({"seq": seq, **rec, "time": stamp}) + "\n").encode())
+    _write_journal(ctx, lines)
+
+
+def _outside(ctx: Ctx) -> Path:
+    out = ctx.dir / "outside"
+    out.mkdir(exist_ok=True)
+    return out
+
+
+def _link_file(rel: str) -> Prepare:
+    """Move a session file outside the folder and leave a symbolic link in its place."""
+
+    def prep(ctx: Ctx) -> None:
+        target = _outside(ctx) / Path(rel).name
+        shutil.move(ctx.s / rel, target)
+        (ctx.s / rel).symlink_to(target)
+
+    return prep
+
+
+def _link_dir(rel: str, fill: bool) -> Prepare:
+    """Move a session folder (``motions/``, ``recordings/``) outside and link it back."""
+
+    def prep(ctx: Ctx) -> None:
+        target = _outside(ctx) / rel
+        if fill:
+            shutil.move(ctx.s / rel, target)
+        else:
+            shutil.rmtree(ctx.s / rel)
+            target.mkdir()
+        (ctx.s / rel).symlink_to(target, target_is_directory=True)
+
+    return prep
+
+
+def _link_session(ctx: Ctx) -> None:
+    shutil.move(ctx.s, _outside(ctx) / "s")
+    ctx.s.symlink_to(_outside(ctx) / "s", target_is_directory=True)
+
+
+def _fifo(rel: str) -> Prepare:
+    def prep(ctx: Ctx) -> None:
+        path = ctx.dir / rel
+        if path.exists():
+            path.unlink()
+        os.mkfifo(path)
+
+    return prep
+
+
+def _sparse(ctx: Ctx) -> None:
+    """A 2 GiB file that uses no disk (sparse): refused by its size, never read."""
+    with open(ctx.inputs / "huge.csv", "wb") as fh:
+        fh.truncate(2 << 30)
+
+
+def _read_only(ctx: Ctx) -> None:
+    path = ctx.inputs / "ro.json"
+    path.write_text("{}\n")
+    path.chmod(0o444)
+
+
+def _existing_output(ctx: Ctx) -> None:
+    (ctx.inputs / "out.json").write_text('{"kept": true}\n')
+
+
+def _bom_journal(ctx: Ctx) -> None:
+    _write_journal(ctx, [b"\xef\xbb\xbf" + _journal_lines(ctx)[0], *_journal_lines(ctx)[1:]])
+
+
+def _evil_folder(ctx: Ctx) -> None:
+    (ctx.root / "\x1b[2Jevil\nname").mkdir()
+
+
+def _evil_label(ctx: Ctx) -> None:
+    """A label holding U+202E (RIGHT-TO-LEFT OVERRIDE) in the saved hierarchy."""
+
+    def edit(doc: dict) -> None:
+        node = next(n for n in doc["nodes"] if n.get("label") == "wave")
+        node["label"] = "wave \u202eevil"
+
+    _edit_json("hierarchy.json", edit)(ctx)
+
+
+def _temp_in_session(ctx: Ctx) -> None:
+    (ctx.s / ".semantic.csv.tmp-999999999-0123abcd").write_bytes(b"time,left_s0\n0.0,")
+
+
+def _temp_beside_output(ctx: Ctx) -> None:
+    (ctx.inputs / ".out.json.tmp-999999999-0123abcd").write_bytes(b'{"half": ')
+
+
+def _big_recording(ctx: Ctx) -> None:
+    """A valid 4000-row recording (about 700 KB as a session writes it)."""
+    q = POSES["untuck"]
+    rest = ",".join(
+        [*(repr(float(x)) for x in q["left"]), "100.0", *(repr(float(x)) for x in q["right"])]
+        + ["100.0"]
+    )
+    rows = [f"{(i + 1) / 100:.2f},{rest}" for i in range(4000)]
+    (ctx.inputs / "big.csv").write_text(SDK_HEADER + "\n" + "\n".join(rows) + "\n")
+    (ctx.inputs / "big_demo.in").write_text("no\ndemo big.csv\n")
+
+
+def _closed_pipe(ctx: Ctx, argv: list[str], env: dict[str, str]) -> subprocess.CompletedProcess:
+    """``resume s | head -1``, deterministically: read one line of the dialogue, close the
+    pipe, then give the next answer; the reply can only go to a closed pipe."""
+    proc = subprocess.Popen(
+        argv,
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        cwd=ctx.dir,
+        env=env,
+    )
+    assert proc.stdin is not None and proc.stdout is not None and proc.stderr is not None
+    first = proc.stdout.readline()
+    proc.stdout.close()  # what `head -1` does after its line
+    try:
+        proc.stdin.write(b"yes\nwave\nunimportant\n")
+        proc.stdin.close()
+    except BrokenPipeError:
+        pass
+    err = proc.stderr.read()
+    proc.wait(timeout=120)
+    return subprocess.CompletedProcess(argv, proc.returncode, first, err)
+
+
+def _no_raw_controls(ctx: Ctx, res: subprocess.CompletedProcess) -> None:
+    both = res.stdout + res.stderr
+    assert "\x1b" not in both and "\u202e" not in both, repr(both)
+
+
+def _cr_lines_are_lines(ctx: Ctx, res: subprocess.CompletedProcess) -> None:
+    recs = [json.loads(x) for x in _journal_lines(ctx)]
+    assert [r.get("text") for r in recs[4:]] == ["yes", "wave", "unimportant"]
+
+
+def _outside_untouched(ctx: Ctx, res: subprocess.CompletedProcess) -> None:
+    assert "0.0," not in res.stdout  # export printed nothing of the link's target
+
+
+def _novice_day1_untouched(ctx: Ctx, res: subprocess.CompletedProcess) -> None:
+    _no_raw_controls(ctx, res)
+
+
+def _replaced_with_force(ctx: Ctx, res: subprocess.CompletedProcess) -> None:
+    doc = json.loads((ctx.inputs / "out.json").read_text())
+    assert doc["graph"]["task"] == "Hello, please"  # the export, not the old content
+
+
+def _resumed_after_skip(ctx: Ctx, res: subprocess.CompletedProcess) -> None:
+    recs = [json.loads(x) for x in _journal_lines(ctx)]
+    assert [r["type"] for r in recs[7:]] == ["demonstration", "answer"]
+    assert recs[7]["file"] == "recordings/rec_0003.csv"
+    assert res.stdout.splitlines()[0] == "Baxter: Please show me the demonstration?"
+
+
 # ------------------------------------------------------------------------------ checks
 def _torn_file_holds_the_cut(ctx: Ctx, res: subprocess.CompletedProcess) -> None:
     torn = list(ctx.s.glob("journal.jsonl.torn-*"))
@@ -411,7 +609,7 @@ def _cases() -> list[Case]:
                 f"convert-{name}",
                 "control script",
                 name,
-                ("convert", f"inputs/{name}", "-o", "inputs/out.csv"),
+                ("convert", f"inputs/{name}", "-o", "inputs/out.csv", "--force"),
                 ExitCode.BAD_INPUT,
                 (f"{_where(name, line)}: {msg}",),
                 prepare=_good_output,
@@ -422,7 +620,7 @@ def _cases() -> list[Case]:
             "convert-missing",
             "control script",
             "a file that does not exist",
-            ("convert", "inputs/nowhere.ctl", "-o", "inputs/out.csv"),
+            ("convert", "inputs/nowhere.ctl", "-o", "inputs/out.csv", "--force"),
             ExitCode.NOT_FOUND,
             ("inputs/nowhere.ctl: no such file",),
             prepare=_good_output,
@@ -719,22 +917,28 @@ def _cases() -> list[Case]:
             resume,
             ExitCode.BAD_INPUT,
             (
-                "sessions/s/journal.jsonl, line 2: file name 'recordings/rec_0001.csv' leads "
-                "outside the session folder",
+                "sessions/s/recordings/rec_0001.csv: is a symbolic link (to ",
+                "never opens, writes or deletes a session's files through a link",
             ),
             _symlink_outside,
         ),
         sf(
             "recording-corrupt",
-            "a journalled recording replaced by nan.csv",
+            "a journalled recording replaced by nan.csv: skipped with the inputs about it, "
+            "the robot asks for it again",
             resume,
-            ExitCode.BAD_INPUT,
+            ExitCode.INCOMPLETE,
             (
-                "sessions/s/journal.jsonl, line 2: the recording "
-                "recordings/rec_0001.csv is unusable",
+                "warning: journal.jsonl, line 2: the demonstration recordings/rec_0001.csv is "
+                "unusable (",
                 "NaN",
+                "skipped, with the 2 input(s) given about it (line 3, 4)",
             ),
             _copy_in("recordings/rec_0001.csv", "nan.csv"),
+            stdout=("Baxter: Please show me the demonstration?",),
+            changes=derived,
+            # derived from the journal: without the skipped demonstration there is no motion
+            deletes=("sessions/s/semantic.csv", "sessions/s/motions/*"),
         ),
         sf(
             "meta-schema-99",
@@ -892,7 +1096,586 @@ def _cases() -> list[Case]:
                 session=True,
             )
         )
+    cases += _issue15_cases(resume, derived, J)
     return cases
+
+
+def _issue15_cases(resume: tuple[str, ...], derived: tuple, J: str) -> list[Case]:
+    """The attacks of issue 15, each reproduced from outside through the real CLI."""
+    grows = ((J, "grows"), *derived)
+    tr_changes = (
+        (J, "grows"),
+        ("sessions/s/meta.json", "meta"),
+        ("sessions/s/hierarchy.json", "derived"),
+    )
+    wave = f"demo {WAVE}\n".encode()
+
+    def c(
+        cid: str, group: str, what: str, argv: tuple[str, ...], code: int, expect=(), **kw
+    ) -> Case:
+        kw.setdefault("session", True)
+        return Case(cid, group, what, argv, code, tuple(expect), **kw)
+
+    p3 = "sessions/novice-P03"
+    novice_derived = ((f"{p3}/meta.json", "meta"), (f"{p3}/scores.json", "derived"))
+    return [
+        # 1. spread-out timestamps
+        c(
+            "clock-demo-spread",
+            "15.1 recording clock",
+            "a `demo` recording with time = i x 1e5 s (5e6 s): refused before it is journalled",
+            ("resume", "s", "--no-sim", "--script", "inputs/transcript_demo_spread.in"),
+            ExitCode.BAD_INPUT,
+            (
+                "inputs/transcript_demo_spread.in, line 2: the demonstration was refused: the "
+                "demonstration lasts 5e+06 s (time 0 s to 5e+06 s), longer than the 3600 s a "
+                "demonstration may last",
+            ),
+            changes=tr_changes,
+        ),
+        c(
+            "clock-demo-1e308",
+            "15.1 recording clock",
+            "a `demo` recording with time 0 then 1e308",
+            ("resume", "s", "--no-sim", "--script", "inputs/transcript_demo_1e308.in"),
+            ExitCode.BAD_INPUT,
+            (
+                "inputs/transcript_demo_1e308.in, line 2: the demonstration was refused: the "
+                "demonstration lasts 1e+308 s",
+            ),
+            changes=tr_changes,
+        ),
+        c(
+            "clock-bricked-resume",
+            "15.1 recording clock",
+            "a session an older version bricked with such a recording (journalled, with its "
+            "label): `resume` skips both and asks for the demonstration again",
+            resume,
+            ExitCode.INCOMPLETE,
+            (
+                "warning: journal.jsonl, line 6: the demonstration recordings/rec_0002.csv lasts "
+                "5e+06 s",
+                "so the session cannot replay it; skipped, with the 1 input(s) given about it "
+                "(line 7). The robot asks for it again",
+            ),
+            prepare=_brick,
+            stdout=("Baxter: Please show me the demonstration?",),
+            changes=derived,
+        ),
+        c(
+            "clock-bricked-tree",
+            "15.1 recording clock",
+            "the same, for `tree`",
+            ("tree", "s"),
+            ExitCode.OK,
+            ("warning: journal.jsonl, line 6: the demonstration recordings/rec_0002.csv lasts",),
+            prepare=_brick,
+            stdout=("Hello, please",),
+            changes=derived,
+        ),
+        c(
+            "clock-bricked-continues",
+            "15.1 recording clock",
+            "the same, then a good demonstration and its label: the session goes on",
+            resume,
+            ExitCode.INCOMPLETE,
+            ("skipped, with the 1 input(s) given about it (line 7)",),
+            prepare=_brick,
+            stdin=wave + b"wave2\n",
+            changes=grows,
+            creates=("sessions/s/recordings/rec_0003.csv",),
+            check=_resumed_after_skip,
+        ),
+        # 2. symbolic links inside a session folder
+        c(
+            "link-journal",
+            "15.2 symlink",
+            "journal.jsonl a link to a file outside (an answer given): refused, the target "
+            "untouched",
+            resume,
+            ExitCode.BAD_INPUT,
+            (
+                "sessions/s/journal.jsonl: is a symbolic link (to ",
+                "baxter-tutor never opens, writes or deletes a session's files through a link",
+            ),
+            prepare=_link_file("journal.jsonl"),
+            stdin=b"yes\n",
+        ),
+        c(
+            "link-motions",
+            "15.2 symlink",
+            "motions/ a link to a folder outside holding segment_*.csv: refused, nothing "
+            "deleted there",
+            resume,
+            ExitCode.BAD_INPUT,
+            ("sessions/s/motions: is a symbolic link (to ",),
+            prepare=_link_dir("motions", fill=True),
+            stdin=b"yes\n",
+        ),
+        c(
+            "link-recordings",
+            "15.2 symlink",
+            "recordings/ a link to a folder outside, a demonstration given: refused before "
+            "anything is written there",
+            resume,
+            ExitCode.BAD_INPUT,
+            ("sessions/s/recordings: is a symbolic link (to ",),
+            prepare=_link_dir("recordings", fill=True),
+            stdin=b"no\n" + wave,
+        ),
+        c(
+            "link-semantic-export",
+            "15.2 symlink",
+            "semantic.csv a link to a file outside, `export --format csv`: refused, the target "
+            "not printed",
+            ("export", "s", "--format", "csv"),
+            ExitCode.BAD_INPUT,
+            ("sessions/s/semantic.csv: is a symbolic link (to ",),
+            prepare=_link_file("semantic.csv"),
+            check=_outside_untouched,
+        ),
+        c(
+            "link-session-folder",
+            "15.2 symlink",
+            "the session folder itself a link to a folder elsewhere",
+            resume,
+            ExitCode.BAD_INPUT,
+            ("sessions/s: is a symbolic link (to ", "not a session folder"),
+            prepare=_link_session,
+        ),
+        # 3. overwrites
+        c(
+            "overwrite-session-file",
+            "15.3 overwrite",
+            "`export -o sessions/s/journal.jsonl --force`: never inside a session folder",
+            ("export", "s", "--format", "json", "-o", "sessions/s/journal.jsonl", "--force"),
+            ExitCode.BAD_INPUT,
+            (
+                "sessions/s/journal.jsonl: is inside the session folder sessions/s: a session's "
+                "files are written by its session only",
+            ),
+        ),
+        c(
+            "overwrite-read-only",
+            "15.3 overwrite",
+            "`export -o` a read-only file, even with --force",
+            ("export", "s", "--format", "json", "-o", "inputs/ro.json", "--force"),
+            ExitCode.BAD_INPUT,
+            ("inputs/ro.json: is read-only; refusing to replace it",),
+            prepare=_read_only,
+        ),
+        c(
+            "overwrite-convert-input",
+            "15.3 overwrite",
+            "`convert x.ctl -o x.ctl --force`: never over an input",
+            ("convert", "inputs/bad_joint.ctl", "-o", "inputs/bad_joint.ctl", "--force"),
+            ExitCode.BAD_INPUT,
+            (
+                "inputs/bad_joint.ctl: is also an input of this command (inputs/bad_joint.ctl); "
+                "refusing to overwrite it",
+            ),
+            session=False,
+        ),
+        c(
+            "overwrite-learn-input",
+            "15.3 overwrite",
+            "`learn a.csv b.csv -o a.csv --force`",
+            ("learn", "inputs/nan.csv", "inputs/inf.csv", "-o", "inputs/nan.csv", "--force"),
+            ExitCode.BAD_INPUT,
+            (
+                "inputs/nan.csv: is also an input of this command (inputs/nan.csv); refusing to "
+                "overwrite it",
+            ),
+            session=False,
+        ),
+        c(
+            "overwrite-existing",
+            "15.3 overwrite",
+            "`export -o` an existing file without --force",
+            ("export", "s", "--format", "json", "-o", "inputs/out.json"),
+            ExitCode.BAD_INPUT,
+            (
+                "inputs/out.json: exists already; refusing to replace it",
+                "give --force to replace it",
+            ),
+            prepare=_existing_output,
+        ),
+        c(
+            "overwrite-force",
+            "15.3 overwrite",
+            "the same with --force: replaced, and the message says so",
+            ("export", "s", "--format", "json", "-o", "inputs/out.json", "--force"),
+            ExitCode.OK,
+            ("written to inputs/out.json (replaced the existing file: --force)",),
+            prepare=_existing_output,
+            changes=(("inputs/out.json", "derived"),),
+            check=_replaced_with_force,
+        ),
+        # 4. hangs and unbounded reads
+        c(
+            "fifo-csv",
+            "15.4 hang",
+            "a FIFO given to `play` as a CSV",
+            ("play", "inputs/fifo.csv"),
+            ExitCode.BAD_INPUT,
+            ("inputs/fifo.csv: is a FIFO (named pipe), not ", "only regular files are read"),
+            prepare=_fifo("inputs/fifo.csv"),
+            session=False,
+        ),
+        c(
+            "fifo-ctl",
+            "15.4 hang",
+            "a FIFO given to `convert` as a control script",
+            ("convert", "inputs/fifo.ctl", "-o", "inputs/fifo_out.csv"),
+            ExitCode.BAD_INPUT,
+            ("inputs/fifo.ctl: is a FIFO (named pipe), not a control script",),
+            prepare=_fifo("inputs/fifo.ctl"),
+            session=False,
+        ),
+        c(
+            "fifo-demo",
+            "15.4 hang",
+            "a FIFO as a transcript's `demo`",
+            ("resume", "s", "--no-sim", "--script", "inputs/transcript_demo_fifo.in"),
+            ExitCode.BAD_INPUT,
+            (
+                "inputs/transcript_demo_fifo.in, line 2: demo fifo.csv: inputs/fifo.csv: is a "
+                "FIFO (named pipe)",
+            ),
+            prepare=_fifo("inputs/fifo.csv"),
+            changes=tr_changes,
+        ),
+        c(
+            "fifo-transcript",
+            "15.4 hang",
+            "a FIFO as the transcript (`--script`)",
+            ("resume", "s", "--no-sim", "--script", "inputs/fifo.in"),
+            ExitCode.BAD_INPUT,
+            ("inputs/fifo.in: is a FIFO (named pipe), not a transcript",),
+            prepare=_fifo("inputs/fifo.in"),
+        ),
+        c(
+            "fifo-journal",
+            "15.4 hang",
+            "a FIFO in place of the journal",
+            resume,
+            ExitCode.BAD_INPUT,
+            ("sessions/s/journal.jsonl: is not a regular file (a FIFO, device or socket)",),
+            prepare=_fifo("sessions/s/journal.jsonl"),
+        ),
+        c(
+            "dev-zero",
+            "15.4 hang",
+            "/dev/zero given to `play` as a CSV",
+            ("play", "/dev/zero"),
+            ExitCode.BAD_INPUT,
+            ("/dev/zero: is a character device, not ", "only regular files are read"),
+            session=False,
+        ),
+        c(
+            "size-limit",
+            "15.4 hang",
+            "a 2 GiB CSV (sparse: it takes no disk)",
+            ("play", "inputs/huge.csv"),
+            ExitCode.BAD_INPUT,
+            ("inputs/huge.csv: is 2 GiB, larger than the 1 GiB accepted for ",),
+            prepare=_sparse,
+            session=False,
+        ),
+        c(
+            "script-too-long-inline",
+            "15.4 hang",
+            "an inline script of 24 x `wait 3600s`",
+            ("resume", "s", "--no-sim", "--script", "inputs/transcript_script_too_long.in"),
+            ExitCode.BAD_INPUT,
+            (
+                "inputs/transcript_script_too_long.in, line 4: inline control script: the script "
+                "lasts too long: this line brings it to 3601 s",
+            ),
+            changes=tr_changes,
+        ),
+        # 5. tracebacks from options and output
+        c(
+            "option-min-gap-nan",
+            "15.5 option",
+            "`novice --retention P01 --min-gap-days nan`",
+            ("novice", "--retention", "P01", "--min-gap-days", "nan", "--no-sim"),
+            ExitCode.BAD_INPUT,
+            ("Invalid value for '--min-gap-days': 'nan' is not a finite number",),
+            session=False,
+        ),
+        c(
+            "option-speed-nan",
+            "15.5 option",
+            "`play --speed nan`",
+            ("play", "--speed", "nan"),
+            ExitCode.BAD_INPUT,
+            ("Invalid value for '--speed': 'nan' is not a finite number",),
+            session=False,
+        ),
+        c(
+            "option-png-no-folder",
+            "15.5 option",
+            "`tree s --png nodir/t.png`",
+            ("tree", "s", "--png", "nodir/t.png"),
+            ExitCode.BAD_INPUT,
+            ("nodir/t.png: cannot be written: the folder nodir does not exist",),
+        ),
+        c(
+            "output-full-export",
+            "15.5 option",
+            "`export` with its output on /dev/full",
+            ("export", "s", "--format", "json"),
+            ExitCode.NO_SPACE,
+            ("cannot write the output: No space left on device",),
+            shell='exec "$0" "$@" >/dev/full',
+        ),
+        c(
+            "output-full-tree",
+            "15.5 option",
+            "`tree` with its output on /dev/full",
+            ("tree", "s"),
+            ExitCode.NO_SPACE,
+            ("cannot write the output: No space left on device",),
+            shell='exec "$0" "$@" >/dev/full',
+        ),
+        c(
+            "output-full-resume",
+            "15.5 option",
+            "`resume` with its output on /dev/full",
+            resume,
+            ExitCode.NO_SPACE,
+            ("cannot write the output: No space left on device",),
+            shell='exec "$0" "$@" >/dev/full',
+            stdin=b"yes\n",
+            changes=grows,
+        ),
+        c(
+            "stdin-closed",
+            "15.5 option",
+            "`resume s <&-`",
+            resume,
+            ExitCode.STREAM_CLOSED,
+            ("standard input is closed", "give the answers with --script FILE"),
+            shell='exec "$0" "$@" <&-',
+            changes=derived,
+        ),
+        # 6. exit codes and hints
+        c(
+            "file-size-limit",
+            "15.6 exit code",
+            "a file-size limit (`ulimit -f 64`) hit while a recording is saved",
+            ("resume", "s", "--no-sim", "--script", "inputs/big_demo.in"),
+            ExitCode.NO_SPACE,
+            ("File too large (a file-size limit was hit)", "nothing recorded before is lost"),
+            prepare=_big_recording,
+            shell='ulimit -f 64; exec "$0" "$@"',
+            changes=tr_changes,
+        ),
+        c(
+            "stdout-closed-export",
+            "15.6 exit code",
+            "`export` to a closed stdout",
+            ("export", "s", "--format", "json"),
+            ExitCode.STREAM_CLOSED,
+            ("standard output is closed",),
+            shell='exec "$0" "$@" >&-',
+        ),
+        c(
+            "closed-pipe",
+            "15.6 exit code",
+            "`resume s | head -1` (the reader goes away after one line)",
+            resume,
+            ExitCode.STREAM_CLOSED,
+            (
+                "stopped: the program reading the output went away",
+                "everything recorded up to here is saved",
+            ),
+            run=_closed_pipe,
+            note=" | head -1",
+            changes=grows,
+        ),
+        c(
+            "journal-bom",
+            "15.6 exit code",
+            "a journal saved with a UTF-8 byte-order mark",
+            resume,
+            ExitCode.INCOMPLETE,
+            (
+                "warning: journal.jsonl, line 1: starts with a UTF-8 byte-order mark (the file was "
+                "saved by an editor); ignored",
+            ),
+            prepare=_bom_journal,
+            changes=derived,
+        ),
+        c(
+            "novice-resume",
+            "15.6 exit code",
+            "`resume` of a novice session (a clash hint used to suggest it; it refused them)",
+            ("resume", "novice-P03", "--no-sim"),
+            ExitCode.INCOMPLETE,
+            (
+                "resuming session 'novice-P03'",
+                "continue with `baxter-tutor novice --session novice-P03`",
+            ),
+            session=False,
+            novice=True,
+            changes=novice_derived,
+        ),
+        c(
+            "novice-kind-hint",
+            "15.6 exit code",
+            "`expert --session novice-P03`: the hint names the command of its kind",
+            ("expert", "--session", "novice-P03", "--no-sim"),
+            ExitCode.BAD_INPUT,
+            (
+                "session 'novice-P03' is a novice session, not an expert one",
+                "continue it with `baxter-tutor novice --session novice-P03`",
+            ),
+            session=False,
+            novice=True,
+        ),
+        # 7. terminal injection
+        c(
+            "inject-participant",
+            "15.7 terminal",
+            "a participant id holding ESC [2J and a newline",
+            (
+                "novice",
+                "--from",
+                "e",
+                "--participant",
+                "P\x1b[2J\nX",
+                "--condition",
+                "semantic",
+                "--session",
+                "n2",
+                "--no-sim",
+            ),
+            ExitCode.BAD_INPUT,
+            ("--participant: the participant id holds control characters (\\x1b, \\x0a)",),
+            session=False,
+            novice=True,
+            check=_no_raw_controls,
+        ),
+        c(
+            "inject-folder-name",
+            "15.7 terminal",
+            "a folder named with escape sequences, in the `sessions` table",
+            ("sessions",),
+            ExitCode.OK,
+            prepare=_evil_folder,
+            stdout=("\\x1b[2Jevil\\x0aname",),
+            check=_no_raw_controls,
+        ),
+        c(
+            "inject-label",
+            "15.7 terminal",
+            "a label holding U+202E, shown by `tree`",
+            ("tree", "s"),
+            ExitCode.OK,
+            prepare=_evil_label,
+            stdout=("wave \\u202eevil",),
+            check=_no_raw_controls,
+        ),
+        # 8. lone CR line ends
+        c(
+            "cr-line-ends",
+            "15.8 line ends",
+            "a transcript with lone CR line ends: three answers, not one",
+            ("resume", "s", "--no-sim", "--script", "inputs/transcript_cr.in"),
+            ExitCode.INCOMPLETE,
+            ("input ended before the session finished",),
+            changes=grows,
+            check=_cr_lines_are_lines,
+        ),
+        # 9. stale temp files
+        c(
+            "temp-export",
+            "15.9 temp files",
+            "a temp file of a killed writer in the session, then `export`",
+            ("export", "s", "--format", "json"),
+            ExitCode.OK,
+            prepare=_temp_in_session,
+            stdout=('"task": "Hello, please"',),  # the hierarchy's JSON
+            deletes=("sessions/s/.semantic.csv.tmp-*",),
+        ),
+        c(
+            "temp-beside-output",
+            "15.9 temp files",
+            "a killed `export -o inputs/out.json` left its temp file: the next one removes it",
+            ("export", "s", "--format", "json", "-o", "inputs/out.json"),
+            ExitCode.OK,
+            ("written to inputs/out.json",),
+            prepare=_temp_beside_output,
+            creates=("inputs/out.json",),
+            deletes=("inputs/.out.json.tmp-*",),
+        ),
+        # 10. bad attempts and rewritten history
+        c(
+            "attempt-spread",
+            "15.10 history",
+            "a 5e6-second attempt in a novice session: refused, not scored",
+            (
+                "novice",
+                "--session",
+                "novice-P03",
+                "--no-sim",
+                "--script",
+                "inputs/novice_attempt_spread.in",
+            ),
+            ExitCode.BAD_INPUT,
+            (
+                "inputs/novice_attempt_spread.in, line 2: the attempt was refused: the attempt "
+                "lasts 5e+06 s",
+            ),
+            session=False,
+            novice=True,
+            changes=((f"{p3}/journal.jsonl", "grows"), *novice_derived),
+        ),
+        c(
+            "finished-day1-untouched",
+            "15.10 history",
+            "the retention test opens the finished day 1: none of its files changes "
+            "(meta.json's `updated` included)",
+            ("novice", "--retention", "P02", "--no-sim", "--now", "2030-01-01T00:00:00Z"),
+            ExitCode.INCOMPLETE,
+            ("started the retention test of participant 'P02'",),
+            session=False,
+            novice=True,
+            creates=("sessions/novice-P02-retention/*",),
+        ),
+        c(
+            "finished-resume-untouched",
+            "15.10 history",
+            "`resume` of the finished day 1: nothing to ask, nothing rewritten",
+            ("resume", "novice-P02", "--no-sim"),
+            ExitCode.OK,
+            ("session 'novice-P02' finished",),
+            session=False,
+            novice=True,
+            stdout=("this session is finished",),
+        ),
+        # 11. play --n-frames 0
+        c(
+            "play-n-frames-0",
+            "15.11 play",
+            "`play --frames f.png --n-frames 0`",
+            ("play", "--frames", "inputs/f.png", "--n-frames", "0"),
+            ExitCode.BAD_INPUT,
+            ("Invalid value for '--n-frames': 0 is not in the range 1<=x<=1000.",),
+            session=False,
+        ),
+        c(
+            "play-n-frames-alone",
+            "15.11 play",
+            "`play --n-frames 3` without --frames",
+            ("play", "--n-frames", "3"),
+            ExitCode.BAD_INPUT,
+            ("Invalid value for --n-frames: is for the strip of --frames FILE.png",),
+            session=False,
+        ),
+    ]
 
 
 CASES = _cases()
@@ -900,14 +1683,26 @@ CASES = _cases()
 
 # ------------------------------------------------------------------------------ running
 def _snapshot(top: Path) -> dict[str, bytes]:
-    """relative path -> content (small files) or sha256 (large ones), every file under top."""
+    """relative path -> content (small files) or sha256 (large ones), every file under top.
+
+    Links are recorded as their target (a linked folder is not walked into: what it holds
+    is recorded where it really is), FIFOs by their kind (never opened: that would block),
+    files over 64 MB by size and modification time (a sparse 2 GiB file is not read).
+    """
     out: dict[str, bytes] = {}
-    for dirpath, _dirs, files in os.walk(top):
-        for f in files:
+    for dirpath, dirs, files in os.walk(top):
+        for f in [*files, *(d for d in dirs if (Path(dirpath) / d).is_symlink())]:
             p = Path(dirpath) / f
             rel = p.relative_to(top).as_posix()
             if p.is_symlink():
                 out[rel] = b"symlink:" + os.readlink(p).encode()
+                continue
+            info = p.stat()
+            if not stat.S_ISREG(info.st_mode):
+                out[rel] = b"special:" + oct(info.st_mode).encode()
+                continue
+            if info.st_size > 64 << 20:
+                out[rel] = f"big:{info.st_size}:{info.st_mtime_ns}".encode()
                 continue
             data = p.read_bytes()
             out[rel] = data if len(data) < 200_000 else b"sha:" + hashlib.sha256(data).digest()
@@ -966,7 +1761,7 @@ class Outcome:
     check_error: str | None = None
 
 
-def _run_case(case: Case, base: Path, template: Path, big: Path) -> Outcome:
+def _run_case(case: Case, base: Path, template: Path, big: Path, novices: Path) -> Outcome:
     ctx = Ctx(base / case.id, big)
     ctx.inputs.mkdir(parents=True)
     ctx.root.mkdir()
@@ -974,6 +1769,9 @@ def _run_case(case: Case, base: Path, template: Path, big: Path) -> Outcome:
         shutil.copyfile(p, ctx.inputs / p.name)
     if case.session:
         shutil.copytree(template, ctx.s, symlinks=True)
+    if case.novice:
+        for folder in novices.iterdir():
+            shutil.copytree(folder, ctx.root / folder.name, symlinks=True)
     if case.prepare is not None:
         case.prepare(ctx)
     if case.id == "journal-torn-tail-then-answer":
@@ -997,15 +1795,21 @@ def _run_case(case: Case, base: Path, template: Path, big: Path) -> Outcome:
         )
         assert holder.stdout is not None and holder.stdout.readline().strip() == "open"
         before = _snapshot(ctx.dir)
+    argv = [CLI, *case.argv]
+    if case.shell is not None:
+        argv = ["sh", "-c", case.shell, *argv]
     try:
-        proc = subprocess.run(
-            [CLI, *case.argv],
-            input=case.stdin,
-            capture_output=True,
-            cwd=ctx.dir,
-            env=env,
-            timeout=120,
-        )
+        if case.run is not None:
+            proc = case.run(ctx, argv, env)
+        else:
+            proc = subprocess.run(
+                argv,
+                input=case.stdin,
+                capture_output=True,
+                cwd=ctx.dir,
+                env=env,
+                timeout=120,
+            )
         after = _snapshot(ctx.dir)
     finally:
         if holder is not None:
@@ -1020,7 +1824,7 @@ def _run_case(case: Case, base: Path, template: Path, big: Path) -> Outcome:
     if case.check is not None and res.returncode == case.code:
         try:
             case.check(ctx, res)
-        except AssertionError as exc:
+        except Exception as exc:  # noqa: BLE001 - reported by the case's own test
             out.check_error = f"{exc!r}"
     return out
 
@@ -1045,6 +1849,54 @@ def _make_big(dir: Path) -> None:
     (dir / "rows_1e6_bad_late.csv").write_text(SDK_HEADER + "\n" + "\n".join(rows) + "\n")
 
 
+def _make_novices(root: Path) -> Path:
+    """A finished expert session ``e`` (the simulated expert on the bundled demonstrations),
+    a finished day 1 of participant P02 (``novice-P02``) and an unfinished one of P03."""
+    env = dict(os.environ, BAXTER_TUTOR_SESSIONS=str(root))
+    script = root.parent / "_perform.in"
+    script.write_text(f"perform\ndemo {WAVE}\n")
+    for argv, code in [
+        (["expert", "--session", "e", "--oracle", "--no-sim"], ExitCode.OK),
+        (
+            [
+                "novice",
+                "--from",
+                "e",
+                "--participant",
+                "P02",
+                "--condition",
+                "semantic",
+                "--proficiency",
+                "3",
+                "--no-sim",
+                "--script",
+                str(script),
+            ],
+            ExitCode.OK,
+        ),
+        (
+            [
+                "novice",
+                "--from",
+                "e",
+                "--participant",
+                "P03",
+                "--condition",
+                "control",
+                "--proficiency",
+                "2",
+                "--no-sim",
+            ],
+            ExitCode.INCOMPLETE,
+        ),
+    ]:
+        made = subprocess.run(
+            [CLI, *argv], capture_output=True, env=env, timeout=120, stdin=subprocess.DEVNULL
+        )
+        assert made.returncode == code, made.stderr.decode()
+    return root
+
+
 @pytest.fixture(scope="module")
 def outcomes(tmp_path_factory) -> dict[str, Outcome]:
     base = tmp_path_factory.mktemp("bad")
@@ -1064,8 +1916,9 @@ def outcomes(tmp_path_factory) -> dict[str, Outcome]:
     assert made.returncode == ExitCode.INCOMPLETE, made.stderr.decode()
     template = troot / "s"
     assert len((template / "journal.jsonl").read_bytes().splitlines()) == 4
+    novices = _make_novices(base / "_novices")
     with ThreadPoolExecutor(max_workers=2) as pool:
-        done = list(pool.map(lambda c: _run_case(c, base, template, big), CASES))
+        done = list(pool.map(lambda c: _run_case(c, base, template, big, novices), CASES))
     return {o.case.id: o for o in done}
 
 
@@ -1081,7 +1934,12 @@ def test_bad_input_gets_its_message_and_exit_code_and_changes_nothing(case, outc
     for fragment in case.stdout:
         assert fragment in res.stdout, (fragment, res.stdout)
     if case.code != ExitCode.OK:
-        assert "baxter-tutor: error: " in res.stderr or case.code == ExitCode.INCOMPLETE
+        # a project error, or click's usage error for an option (both exit 2 or more)
+        assert (
+            "baxter-tutor: error: " in res.stderr
+            or "Error: Invalid value" in res.stderr
+            or case.code == ExitCode.INCOMPLETE
+        ), res.stderr
     assert o.problems == [], o.problems
     assert o.check_error is None, o.check_error
 
@@ -1093,9 +1951,17 @@ def test_every_corpus_file_is_a_case():
         for a in c.argv:
             if a.startswith("inputs/"):
                 used.add(a.removeprefix("inputs/"))
-    used |= {"meta_not_json.json"}
+    used |= {"meta_not_json.json", "time_spread.csv", "time_1e308.csv"}
+    for name in on_disk:  # recordings a transcript case gives as `demo NAME`
+        if name.endswith(".in"):
+            for line in (BAD / name).read_bytes().splitlines():
+                if line.startswith(b"demo "):
+                    used.add(line[5:].decode("utf-8", "replace").strip())
     assert on_disk - used == set(), "corpus files no case uses"
-    assert set(CSV_CASES) == {p.name for p in BAD.glob("*.csv")}
+    assert set(CSV_CASES) == {p.name for p in BAD.glob("*.csv")} - {
+        "time_spread.csv",
+        "time_1e308.csv",
+    }
     assert set(CTL_CASES) == {p.name for p in BAD.glob("*.ctl")}
 
 
@@ -1125,7 +1991,9 @@ def test_strict_collision_leaves_the_session_resumable_at_the_same_question(outc
 
 # ------------------------------------------------------------------------------ the table
 def _cell(text: str) -> str:
-    return text.replace("|", "\\|").replace("\n", " ")
+    from baxter_tutor.common.text import safe_line
+
+    return safe_line(text).replace("|", "\\|")
 
 
 def render_table() -> str:
@@ -1141,6 +2009,9 @@ def render_table() -> str:
         cmd = "baxter-tutor " + " ".join(c.argv).replace(f"{REPO}/", "")
         if c.stdin:
             cmd += " < (stdin)"
+        if c.shell is not None:
+            cmd = c.shell.replace('exec "$0" "$@"', cmd).replace(" >/", " > /")
+        cmd += c.note
         msg = (
             "; ".join(c.expect)
             if c.expect
@@ -1160,7 +2031,11 @@ def test_reliability_table_is_generated_from_the_cases():
     start, end = text.find(TABLE_START), text.find(TABLE_END)
     assert start >= 0 and end > start, f"{DOC} lacks the generated table markers"
     current = text[start : end + len(TABLE_END)]
-    if REGEN and current != table:
+    if current != table and REGEN:
         DOC.write_text(text[:start] + table + text[end + len(TABLE_END) :], encoding="utf-8")
-        current = table
+        pytest.fail(
+            "regenerated the table in docs/reliability.md: review `git diff docs/reliability.md`"
+            " and run the tests again without BAXTER_TUTOR_REGEN_DOCS (a regeneration never "
+            "passes)"
+        )
     assert current == table, "docs/reliability.md's table is stale: BAXTER_TUTOR_REGEN_DOCS=1"

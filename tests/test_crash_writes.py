@@ -41,6 +41,7 @@ import json
 import os
 import shutil
 import signal
+import stat
 import subprocess
 import sys
 import time
@@ -318,3 +319,134 @@ def test_sigkill_during_large_recording_writes_loses_nothing(world):
     )
     assert lost == 0
     assert kills >= max(1, (2 * len(results)) // 3)
+
+
+# ----------------------------------------------------------------------- durability, call by call
+class _Calls:
+    """Records the file-system calls that make a write durable, as (call, path, kind).
+
+    ``os.write``/``os.fsync`` are recorded with the path of their descriptor (from
+    /proc/self/fd) and ``kind`` "file" or "dir"; ``os.replace`` as (replace, src, dst).
+    """
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.log: list[tuple[str, str, str]] = []
+        real_write, real_fsync, real_replace = os.write, os.fsync, os.replace
+
+        def where(fd: int) -> tuple[str, str]:
+            kind = "dir" if stat.S_ISDIR(os.fstat(fd).st_mode) else "file"
+            return os.readlink(f"/proc/self/fd/{fd}"), kind
+
+        def write(fd: int, data) -> int:
+            path, kind = where(fd)
+            self.log.append(("write", path, kind))
+            return real_write(fd, data)
+
+        def fsync(fd: int) -> None:
+            path, kind = where(fd)
+            self.log.append(("fsync", path, kind))
+            real_fsync(fd)
+
+        def replace(src, dst) -> None:
+            self.log.append(("replace", str(src), str(dst)))
+            real_replace(src, dst)
+
+        monkeypatch.setattr(os, "write", write)
+        monkeypatch.setattr(os, "fsync", fsync)
+        monkeypatch.setattr(os, "replace", replace)
+
+    def under(self, top: Path) -> list[tuple[str, str, str]]:
+        top_s = str(top.resolve())
+        return [c for c in self.log if c[1].startswith(top_s)]
+
+
+def _squash(calls: list[tuple[str, str, str]]) -> list[tuple[str, str, str]]:
+    """Consecutive writes to one file are one step (a large write may take several)."""
+    out: list[tuple[str, str, str]] = []
+    for c in calls:
+        if not (out and c[0] == "write" and out[-1] == c):
+            out.append(c)
+    return out
+
+
+def _atomic_order(calls: list[tuple[str, str, str]], target: Path) -> None:
+    """write temp -> fsync temp -> rename temp over target -> fsync the folder."""
+    target = target.resolve()
+    steps = _squash(calls)
+    assert len(steps) == 4, steps
+    (w, tmp, wk), (f, ftmp, fk), (r, src, dst), (d, folder, dk) = steps
+    assert (w, wk, f, fk) == ("write", "file", "fsync", "file"), steps
+    assert Path(tmp).parent == target.parent and Path(tmp).name.startswith(f".{target.name}.tmp-")
+    assert ftmp == tmp and (r, Path(src), Path(dst)) == ("replace", Path(tmp), target), steps
+    assert (d, Path(folder), dk) == ("fsync", target.parent, "dir"), steps
+
+
+def test_atomic_write_is_write_fsync_rename_fsync_folder(tmp_path, monkeypatch):
+    """The one atomic-write helper, call by call. Dropping the folder's fsync (a rename that
+    a power loss can undo) or the file's fsync fails here."""
+    from baxter_tutor.common.files import atomic_write_bytes
+
+    target = tmp_path / "f.json"
+    target.write_bytes(b"old")
+    calls = _Calls(monkeypatch)
+    atomic_write_bytes(target, b"new" * 50_000)
+    monkeypatch.undo()
+    _atomic_order(calls.under(tmp_path), target)
+    assert target.read_bytes() == b"new" * 50_000
+
+
+@pytest.mark.parametrize("writer", ["sdk_csv", "tidy_csv", "truth_json", "session_file"])
+def test_every_writer_goes_through_the_atomic_helper(writer, tmp_path, monkeypatch):
+    """The files the program writes for people (recordings, the study's CSV, the simulated
+    experts' truth, a session's files) all follow the same four steps."""
+    from baxter_tutor.data import gold_trajectory
+    from baxter_tutor.robot.sdk_csv import write_sdk_csv
+    from baxter_tutor.study.stats import write_tidy_csv
+
+    traj = gold_trajectory()
+    root = tmp_path / "sessions"
+    if writer == "session_file":
+        folder = SessionFolder(root, "s").create("expert")
+    calls = _Calls(monkeypatch)
+    if writer == "sdk_csv":
+        target = tmp_path / "out.csv"
+        write_sdk_csv(target, traj)
+    elif writer == "tidy_csv":
+        target = tmp_path / "study.csv"
+        write_tidy_csv([{"participant": "P01", "condition": "semantic", "rmse": 0.25}], target)
+    elif writer == "truth_json":
+        from baxter_tutor.data import load_gold_script
+        from baxter_tutor.study.experts import write_bundle
+
+        out = tmp_path / "bundle"
+        write_bundle(out, script=load_gold_script(), seed=1, experts=1, demos=1)
+        monkeypatch.undo()
+        # every file of the bundle: one write-fsync-rename-fsync each, truth.json last
+        steps = _squash(calls.under(out))
+        assert len(steps) == 4 * 2, steps
+        _atomic_order(steps[4:], out / "truth.json")
+        _atomic_order(steps[:4], out / "demo1.csv")
+        return
+    else:
+        target = folder.write_json("hierarchy.json", {"a": 1})
+    monkeypatch.undo()
+    _atomic_order(calls.under(tmp_path), target)
+
+
+def test_journal_append_is_one_write_then_fsync(tmp_path, monkeypatch):
+    """The one journal append: the record is written with one write and fsynced before
+    append() returns (a new journal's folder is fsynced too). An append without its fsync
+    fails here."""
+    path = tmp_path / "journal.jsonl"
+    j = Journal(path, types=("answer",))
+    calls = _Calls(monkeypatch)
+    j.append({"type": "answer", "text": "yes"})
+    first = calls.under(tmp_path)
+    calls.log.clear()
+    j.append({"type": "answer", "text": "wave"})
+    second = calls.under(tmp_path)
+    monkeypatch.undo()
+    jp = str(path.resolve())
+    assert first == [("write", jp, "file"), ("fsync", jp, "file"), ("fsync", str(tmp_path), "dir")]
+    assert second == [("write", jp, "file"), ("fsync", jp, "file")]
+    assert [r["text"] for r in Journal.read(path).records] == ["yes", "wave"]

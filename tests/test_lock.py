@@ -132,6 +132,37 @@ def test_stale_lock_from_another_host_is_taken_over_and_named(tmp_path: Path) ->
         assert "on host elsewhere.example" in (lock.warning or "")
 
 
+def test_takeover_rechecks_that_the_stale_file_is_still_the_lock(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The race the same-file recheck closes: we open a stale lock file, and before our
+    flock lands another process takes the stale lock over (replacing the file with its
+    own, flocked). Our flock then succeeds, on the *old* file, which is no longer the lock:
+    taking over now would replace a live holder's lock. With the recheck we start over and
+    find the new holder. Without it, two processes would hold the session."""
+    (tmp_path / "lock").write_text(json.dumps({"pid": 999_999_999, "host": "h", "started": "x"}))
+    stale = os.stat(tmp_path / "lock")
+    real_flock = lock_module.fcntl.flock
+    racer: list[subprocess.Popen[str]] = []
+
+    def flock(fd: int, op: int) -> None:
+        info = os.fstat(fd)
+        if not racer and (info.st_dev, info.st_ino) == (stale.st_dev, stale.st_ino):
+            racer.append(start_holder(tmp_path))  # takes the stale lock over, for real
+            out = racer[0].stdout
+            assert out is not None and out.readline().startswith("won stale")
+        real_flock(fd, op)
+
+    monkeypatch.setattr(lock_module.fcntl, "flock", flock)
+    try:
+        with pytest.raises(SessionLocked, match="in use by process"):
+            SessionLock(tmp_path, name="demo").acquire()
+        assert racer and read_lock(tmp_path).pid == racer[0].pid  # its lock is untouched
+    finally:
+        for proc in racer:
+            proc.communicate("", timeout=30)
+
+
 def test_racing_processes_exactly_one_wins(tmp_path: Path) -> None:
     for round_ in range(4):
         if round_ % 2:  # odd rounds race for a stale lock instead of a free one

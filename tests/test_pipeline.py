@@ -68,12 +68,29 @@ def test_outlier_demonstration_is_named_and_can_be_excluded(demos):
     assert [o.name for o in lm.outliers] == ["other.csv"]
     rep = lm.outliers[0]
     assert rep.ratio > 2.5 and rep.index == 3
+    # exactly its distance over the median of the three others' (not of all four)
+    assert rep.distance == lm.distances[3]
+    assert rep.ratio == pytest.approx(lm.distances[3] / np.median(lm.distances[:3]), rel=1e-12)
     assert (
         rep.message.startswith("other.csv is ") and "further from the learned motion" in rep.message
     )
     cleaned = learn_motion([*demos[:3], other], names=names, exclude_outliers=True)
     assert cleaned.excluded == ["other.csv"] and cleaned.used == (0, 1, 2)
     assert cleaned.distances.max() < lm.distances[:3].max()
+
+
+def test_outlier_ratio_is_the_distance_over_the_median_of_the_others():
+    """The exact ratio: a demonstration's distance over the median of the *other*
+    demonstrations' distances. With 1, 2, 3, 10 rad the others' median is 2, so the last is
+    5.0x (a median over all four, itself included, would say 4.0x)."""
+    from baxter_tutor.learning.pipeline import _outliers
+
+    names = ["a", "b", "c", "d"]
+    [rep] = _outliers(np.array([1.0, 2.0, 3.0, 10.0]), names, [0, 1, 2, 3], 2.5)
+    assert rep.name == "d" and rep.ratio == 5.0 and rep.distance == 10.0
+    assert "5.0x further" in rep.message and "(10.000 vs 2.000 rad)" in rep.message
+    # 2.5 is not above 2.5: the threshold is strict
+    assert _outliers(np.array([2.0, 2.0, 2.0, 5.0]), names, [0, 1, 2, 3], 2.5) == []
 
 
 def test_bad_inputs_give_clear_learning_errors(demos):

@@ -82,7 +82,9 @@ def test_failed_write_keeps_previous_version_and_removes_temp(
     with pytest.raises(SessionError) as info:
         atomic_write_bytes(target, b"new" * 1000)
     assert "No space left on device" in info.value.message
-    assert "disk is full" in (info.value.hint or "")
+    assert "the disk is full" in info.value.message
+    assert info.value.exit_code == ExitCode.NO_SPACE  # not "bad input"
+    assert "previous version of the file is intact" in (info.value.hint or "")
     assert target.read_bytes() == b"previous"
     assert os.listdir(tmp_path) == ["f.bin"]
 

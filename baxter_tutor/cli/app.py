@@ -12,6 +12,7 @@ from pathlib import Path
 import click
 
 from baxter_tutor.cli import main
+from baxter_tutor.cli.options import FiniteFloat
 from baxter_tutor.common.errors import ExitCode
 
 
@@ -43,8 +44,20 @@ def _run_transcript(sessions_dir: Path | None) -> int:
     default=None,
     help="Folder of saved sessions (default: $BAXTER_TUTOR_SESSIONS or ./sessions).",
 )
-@click.option("--speed", type=float, default=1.0, show_default=True, help="Playback speed.")
-@click.option("--fps", type=float, default=20.0, show_default=True, help="Robot view frame rate.")
+@click.option(
+    "--speed",
+    type=FiniteFloat(0, open=True),
+    default=1.0,
+    show_default=True,
+    help="Playback speed.",
+)
+@click.option(
+    "--fps",
+    type=FiniteFloat(0, open=True),
+    default=20.0,
+    show_default=True,
+    help="Robot view frame rate.",
+)
 @click.option("--no-gamepad", is_flag=True, help="Do not look for a gamepad.")
 @click.option(
     "--tui/--transcript",
@@ -128,37 +141,32 @@ def novice_in_app(
     day-1 session taught from ``expert`` (named ``name`` or ``novice-<participant>``), or the
     existing session of that name resumed. Missing options are a usage error (exit code 2).
     """
+    from baxter_tutor.session.opener import plan_novice
+
+    # The one novice opener decides what the options mean (and refuses bad ones) before
+    # the app starts; the app opens the session in a worker.
+    plan = plan_novice(
+        name=name,
+        expert=expert,
+        participant=participant,
+        condition=condition,
+        proficiency=proficiency,
+        retention=retention,
+        day1=day1,
+        root=sessions_dir,
+    )
+    start = plan.start()
+    options: dict[str, object] = {}
+    if plan.action == "retention":
+        options = {"day1": plan.day1}
+    elif plan.action == "create":
+        options = {
+            "expert": plan.expert,
+            "participant": plan.participant,
+            "condition": plan.condition,
+            "proficiency": plan.proficiency,
+        }
     from baxter_tutor.tui.app import BaxterTutorApp
 
-    if retention is not None:
-        start: tuple[str, str | None] = ("retention", retention)
-        options: dict[str, object] = {"day1": day1}
-    else:
-        from baxter_tutor.tui.driver import sessions_root
-
-        session = name or (f"novice-{participant}" if participant else None)
-        base = Path(sessions_dir) if sessions_dir is not None else sessions_root()
-        if session is not None and (base / session).is_dir():
-            start, options = ("resume", session), {}
-        else:
-            missing = [
-                opt
-                for opt, value in (
-                    ("--from", expert),
-                    ("--participant", participant),
-                    ("--condition", condition),
-                )
-                if not value
-            ]
-            if missing or session is None:
-                click.echo(f"baxter-tutor: novice needs {', '.join(missing)}", err=True)
-                return int(ExitCode.BAD_INPUT)
-            start = ("novice", session)
-            options = {
-                "expert": expert,
-                "participant": participant,
-                "condition": condition,
-                "proficiency": proficiency,
-            }
     BaxterTutorApp(sessions_dir=sessions_dir, start=start, start_options=options).run()
     return int(ExitCode.OK)

@@ -17,7 +17,9 @@ from typing import Any
 import click
 
 from baxter_tutor.cli import main
+from baxter_tutor.cli.options import FORCE, FiniteFloat, output
 from baxter_tutor.common.errors import ExitCode, InputFileError, SessionError
+from baxter_tutor.common.text import safe_block
 
 # ----------------------------------------------------------------------------- options
 # Shared by the transcript commands here and in cli/tutor.py (each keeps its own help words
@@ -56,7 +58,7 @@ def script_option(help: str) -> Any:
 
 
 def speed_option(help: str) -> Any:
-    return click.option("--speed", type=float, default=None, help=help)
+    return click.option("--speed", type=FiniteFloat(0, open=True), default=None, help=help)
 
 
 def verbose_option(help: str) -> Any:
@@ -250,6 +252,8 @@ def resume(name: str, skip_answered: bool, **options: Any) -> None:
         folder.open()  # SessionNotFound with the known names
     # (not open() on an existing session: it would remove the temp files of a killed writer
     # before the session reports them in its warnings)
+    if _kind(folder) == "novice":
+        _resume_novice(name, skip_answered, options)
     _run_transcript(
         "resume_in_app",
         dict(name=name, sessions_dir=sessions_dir),
@@ -257,6 +261,39 @@ def resume(name: str, skip_answered: bool, **options: Any) -> None:
         resume=True,
         skip_answered=skip_answered,
         **options,
+    )
+
+
+def _kind(folder: Any) -> str | None:
+    """The session's kind from its meta.json, or None when that cannot be read (opening the
+    session then reports why)."""
+    from baxter_tutor.common.errors import BaxterTutorError
+
+    try:
+        return str(folder.read_meta().get("kind"))
+    except BaxterTutorError:
+        return None
+
+
+def _resume_novice(name: str, skip_answered: bool, options: dict[str, Any]) -> None:
+    """``resume NAME`` of a novice session: what ``novice --session NAME`` does. Exits."""
+    if options.get("oracle"):
+        raise click.BadParameter(
+            "the simulated expert answers expert sessions only", param_hint="--oracle"
+        )
+    from baxter_tutor.cli.tutor import novice_command
+
+    novice_command(
+        name=name,
+        script=options["script"],
+        jsonl=options["jsonl"],
+        voice=options["voice"],
+        sessions_dir=options["sessions_dir"],
+        speed=options["speed"],
+        no_sim=options["no_sim"],
+        skip_answered=skip_answered,
+        verbose=options["verbose"],
+        strict_collisions=options["strict_collisions"],
     )
 
 
@@ -279,7 +316,10 @@ def _saved_hierarchy(name: str, sessions_dir: Path | None) -> tuple[Any, Any]:
     if behind:
         holder = lock_holder(folder.path)
         if holder is None:
-            ExpertSession.open(name, root=sessions_dir).close()  # replays, rewrites
+            opened = ExpertSession.open(name, root=sessions_dir)  # replays, rewrites
+            opened.close()
+            for w in opened.warnings:
+                click.echo(f"baxter-tutor: warning: {safe_block(w)}", err=True)
         else:
             click.echo(
                 f"baxter-tutor: session '{name}' is in use by {holder.describe()}; showing its "
@@ -298,16 +338,30 @@ def _saved_hierarchy(name: str, sessions_dir: Path | None) -> tuple[Any, Any]:
     default=None,
     help="Also draw the tree as a PNG in the style of the paper's Figure 1.",
 )
+@FORCE
 @_SESSIONS_DIR
-def tree(session: str, png: Path | None, sessions_dir: Path | None) -> None:
+def tree(session: str, png: Path | None, force: bool, sessions_dir: Path | None) -> None:
     """Show the semantic hierarchy of a session as a tree."""
     from rich.console import Console
 
+    target = None if png is None else output(png, force=force, sessions_dir=sessions_dir)
     hier, _ = _saved_hierarchy(session, sessions_dir)
     Console().print(hier.rich_tree())
-    if png is not None:
-        hier.draw_png(png)
-        click.echo(f"tree drawn in {png}", err=True)
+    if target is not None:
+        _draw_png(hier, target.path)
+        click.echo(f"tree drawn in {target.path}{target.note}", err=True)
+
+
+def _draw_png(hier: Any, path: Path) -> None:
+    """The tree's PNG, written atomically (drawn into a temp folder first)."""
+    import tempfile
+
+    from baxter_tutor.common.files import atomic_write_bytes
+
+    with tempfile.TemporaryDirectory() as tmp:
+        drawn = Path(tmp) / "tree.png"
+        hier.draw_png(drawn)
+        atomic_write_bytes(path, drawn.read_bytes())
 
 
 @main.command("export")
@@ -322,18 +376,23 @@ def tree(session: str, png: Path | None, sessions_dir: Path | None) -> None:
 @click.option(
     "-o",
     "--output",
+    "out_path",
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
     help="Write here (default: stdout).",
 )
+@FORCE
 @_SESSIONS_DIR
-def export(session: str, fmt: str, output: Path | None, sessions_dir: Path | None) -> None:
+def export(
+    session: str, fmt: str, out_path: Path | None, force: bool, sessions_dir: Path | None
+) -> None:
     """Export a session's semantic motion or hierarchy."""
     import json
     import tempfile
 
     from baxter_tutor.common.files import atomic_write_text
 
+    target = None if out_path is None else output(out_path, force=force, sessions_dir=sessions_dir)
     hier, folder = _saved_hierarchy(session, sessions_dir)
     if fmt == "csv":
         if not folder.semantic_path.exists():
@@ -341,7 +400,7 @@ def export(session: str, fmt: str, output: Path | None, sessions_dir: Path | Non
                 f"session '{session}' has no semantic motion yet: no motion has been kept",
                 hint=f"answer more questions with `baxter-tutor resume {session}`",
             )
-        text = folder.semantic_path.read_text(encoding="utf-8")
+        text = folder.read_bytes(folder.SEMANTIC).decode("utf-8")
     elif fmt == "json":
         text = json.dumps(hier.to_json(), indent=1) + "\n"
     elif fmt == "dot":
@@ -351,11 +410,11 @@ def export(session: str, fmt: str, output: Path | None, sessions_dir: Path | Non
             p = Path(tmp) / "h.graphml"
             hier.to_graphml(p)
             text = p.read_text(encoding="utf-8")
-    if output is None:
+    if target is None:
         click.echo(text, nl=not text.endswith("\n"))
     else:
-        atomic_write_text(output, text)
-        click.echo(f"{fmt} of session '{session}' written to {output}", err=True)
+        atomic_write_text(target.path, text)
+        click.echo(f"{fmt} of session '{session}' written to {target.path}{target.note}", err=True)
 
 
 @main.command("sessions")
@@ -364,17 +423,23 @@ def sessions(sessions_dir: Path | None) -> None:
     """List the saved sessions with their state."""
     from rich.console import Console
     from rich.table import Table
+    from rich.text import Text
 
+    from baxter_tutor.common.text import safe_line
     from baxter_tutor.session.folder import list_sessions
     from baxter_tutor.session.names import sessions_root
+
+    def cell(value: object) -> Text:
+        # Folder names and meta.json fields are not ours: no markup, no control characters.
+        return Text(safe_line(str(value)))
 
     root = sessions_root(sessions_dir)
     infos = list_sessions(root)
     console = Console()
     if not infos:
-        console.print(f"no saved sessions in {root}")
+        console.print(cell(f"no saved sessions in {root}"))
         return
-    table = Table(title=f"sessions in {root}")
+    table = Table(title=cell(f"sessions in {root}"))
     for col in ("name", "kind", "state", "last change", "problem"):
         table.add_column(col, overflow="fold")
     for info in infos:
@@ -382,7 +447,9 @@ def sessions(sessions_dir: Path | None) -> None:
         if info.in_use is not None:
             state += f" (in use by {info.in_use.describe()})"
         updated = (info.updated or "")[:19].replace("T", " ")
-        table.add_row(info.name, info.kind or "?", state, updated, info.problem or "")
+        table.add_row(
+            *(cell(v) for v in (info.name, info.kind or "?", state, updated, info.problem or ""))
+        )
     console.print(table)
 
 

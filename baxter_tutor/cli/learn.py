@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from baxter_tutor.cli import main
+from baxter_tutor.cli.options import FORCE, output
 from baxter_tutor.common.errors import LearningError
 
 _ARM = click.option(
@@ -41,7 +42,9 @@ def _segment_table(segments, title: str):
 
 @main.command()
 @click.argument("demos", nargs=-1, required=True, type=click.Path(path_type=Path))
-@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), required=True)
+@click.option(
+    "-o", "--output", "out_path", type=click.Path(path_type=Path, dir_okay=False), required=True
+)
 @click.option("--segments", "segments_out", type=click.Path(path_type=Path, dir_okay=False))
 @_ARM
 @click.option("--exclude-outliers", is_flag=True, help="Drop flagged outlier demonstrations.")
@@ -50,13 +53,15 @@ def _segment_table(segments, title: str):
     is_flag=True,
     help="Write the DBA average itself, not its projection onto ramps and holds.",
 )
+@FORCE
 def learn(
     demos: tuple[Path, ...],
-    output: Path,
+    out_path: Path,
     segments_out: Path | None,
     arm: str,
     exclude_outliers: bool,
     no_projection: bool,
+    force: bool,
 ) -> None:
     """Average demonstrations (DBA) into a learned motion, cut at its change points and
     projected onto straight ramps and holds (--no-projection: the average itself)."""
@@ -71,6 +76,10 @@ def learn(
             f"learning needs at least two demonstrations; got {len(demos)}",
             hint="record the task several times (the paper used four) and pass every file",
         )
+    target = output(out_path, inputs=demos, force=force)
+    seg_target = None
+    if segments_out is not None:
+        seg_target = output(segments_out, inputs=(*demos, out_path), force=force)
     trajs = [read_sdk_csv(p) for p in demos]
     learned = learn_motion(
         trajs,
@@ -84,11 +93,11 @@ def learn(
         err.print(f"[yellow]outlier:[/] {o.message}")
     for name in learned.excluded:
         err.print(f"excluded {name}")
-    write_sdk_csv(output, learned.trajectory)
-    if segments_out is not None:
-        atomic_write_json(segments_out, learned.segments_json())
+    write_sdk_csv(target.path, learned.trajectory)
+    if seg_target is not None:
+        atomic_write_json(seg_target.path, learned.segments_json())
     click.echo(
-        f"learned {output} from {len(learned.used)} demonstrations: "
+        f"learned {target.path}{target.note} from {len(learned.used)} demonstrations: "
         f"{learned.trajectory.duration:.2f} s, {len(learned.segments)} segments, "
         f"{len(learned.segments) - 1} change points"
     )

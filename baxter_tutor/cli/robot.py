@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Any
 
 import click
 import numpy as np
 
 from baxter_tutor.cli import main
+from baxter_tutor.cli.options import FORCE, FiniteFloat, output
 from baxter_tutor.common.errors import CollisionError, InputFileError
 
 
@@ -34,15 +36,35 @@ def load_motion(path: Path | None, arm: str):
 @main.command()
 @click.argument("file", required=False, type=click.Path(path_type=Path))
 @click.option("--arm", type=click.Choice(["left", "right"]), default="left", show_default=True)
-@click.option("--speed", type=float, default=1.0, show_default=True, help="Playback speed factor.")
+@click.option(
+    "--speed",
+    type=FiniteFloat(0, open=True),
+    default=1.0,
+    show_default=True,
+    help="Playback speed factor.",
+)
 @click.option(
     "--frames",
     "frames_out",
     type=click.Path(path_type=Path, dir_okay=False),
     help="Write a strip of rendered frames to this PNG.",
 )
-@click.option("--n-frames", type=int, default=6, show_default=True, help="Frames in the strip.")
-def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_frames: int) -> None:
+@click.option(
+    "--n-frames",
+    type=click.IntRange(1, 1000),
+    default=6,
+    show_default=True,
+    help="Frames in the strip (with --frames).",
+)
+@FORCE
+def play(
+    file: Path | None,
+    arm: str,
+    speed: float,
+    frames_out: Path | None,
+    n_frames: int,
+    force: bool,
+) -> None:
     """Play a Baxter SDK recording (or a control script) on the simulated Baxter, headless.
 
     With no FILE, plays the bundled gold standard "Hello, please".
@@ -52,6 +74,15 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
 
     if speed <= 0:
         raise click.BadParameter("must be positive", param_hint="--speed")
+    if (
+        frames_out is None
+        and click.get_current_context().get_parameter_source("n_frames")
+        == click.core.ParameterSource.COMMANDLINE
+    ):
+        raise click.BadParameter("is for the strip of --frames FILE.png", param_hint="--n-frames")
+    strip = None
+    if frames_out is not None:
+        strip = output(frames_out, inputs=[file] if file else [], force=force)
     if arm == "right" and file is None:
         raise click.BadParameter("the gold standard is a left-arm motion", param_hint="--arm")
     # Read (and check) the file before the simulator loads: a bad file fails fast, and
@@ -86,12 +117,12 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
                     stopped = frame.stopped
         wall = time.perf_counter() - wall0
         sim = last.sim_time if last is not None else 0.0
-        if frames_out is not None and picks:
-            save_strip(frames_out, picks, columns=min(len(picks), 3))
+        if strip is not None and picks:
+            _save_strip(save_strip, strip.path, picks)
         click.echo(
             f"played {name} ({arm} arm, speed {speed:g}): {sim:.2f} s simulated in {wall:.2f} s"
             f" ({sim / max(wall, 1e-9):.0f}x real time)"
-            + (f"; frames -> {frames_out}" if frames_out is not None and picks else "")
+            + (f"; frames -> {strip.path}{strip.note}" if strip is not None and picks else "")
         )
         if stopped:
             raise CollisionError(f"playback stopped at t = {last.traj_time:.2f} s: {stopped}")
@@ -99,22 +130,38 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
         robot.close()
 
 
+def _save_strip(save_strip: Any, path: Path, picks: list) -> None:
+    """The strip PNG, written atomically (drawn into a temp folder first)."""
+    import tempfile
+
+    from baxter_tutor.common.files import atomic_write_bytes
+
+    with tempfile.TemporaryDirectory() as tmp:
+        drawn = Path(tmp) / "strip.png"
+        save_strip(drawn, picks, columns=min(len(picks), 3))
+        atomic_write_bytes(path, drawn.read_bytes())
+
+
 @main.command()
 @click.argument("script", type=click.Path(path_type=Path))
-@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), required=True)
-def convert(script: Path, output: Path) -> None:
+@click.option(
+    "-o", "--output", "out_path", type=click.Path(path_type=Path, dir_okay=False), required=True
+)
+@FORCE
+def convert(script: Path, out_path: Path, force: bool) -> None:
     """Turn a control script into a Baxter SDK joint_recorder CSV."""
     from baxter_tutor.robot.control_script import load_control_script, run_control_script
     from baxter_tutor.robot.sdk_csv import write_sdk_csv
 
+    target = output(out_path, inputs=[script], force=force)
     parsed = load_control_script(script)
     # Start one control period after 0: the SDK trajectory playback adds the arm's current
     # pose as a point at t = 0, so a file starting at 0 would give it two points there.
     traj, spans = run_control_script(parsed, t0=0.01)
-    write_sdk_csv(output, traj)
+    write_sdk_csv(target.path, traj)
     click.echo(
-        f"{script} -> {output}: {len(spans)} control inputs, {traj.n_steps} rows, "
-        f"{traj.duration:.2f} s"
+        f"{script} -> {target.path}: {len(spans)} control inputs, {traj.n_steps} rows, "
+        f"{traj.duration:.2f} s{target.note}"
     )
 
 

@@ -30,6 +30,7 @@ from baxter_tutor.cli.dialogue import (
     voice_option,
 )
 from baxter_tutor.cli.experiment import experiment
+from baxter_tutor.cli.options import FiniteFloat
 
 
 def _clock(now: str | None) -> Any:
@@ -100,7 +101,7 @@ def _novice_options(f: Any) -> Any:
             click.option(
                 "--min-gap-days",
                 "min_gap",
-                type=float,
+                type=FiniteFloat(0),
                 default=None,
                 help="Warn when the retention test comes sooner than this (default 2, or "
                 "$BAXTER_TUTOR_MIN_GAP_DAYS).",
@@ -166,6 +167,31 @@ def _novice(retention_only: bool, **kw: Any) -> None:
         strict_collisions=kw["strict_collisions"],
     )
     sys.exit(code)
+
+
+def novice_command(**given: Any) -> None:
+    """Run ``novice`` with these options (the others at their defaults): what ``resume NAME``
+    of a novice session does. Exits."""
+    kw: dict[str, Any] = dict.fromkeys(
+        (
+            "name",
+            "expert",
+            "participant",
+            "condition",
+            "proficiency",
+            "retention",
+            "day1",
+            "min_gap",
+            "script",
+            "sessions_dir",
+            "speed",
+            "now",
+        )
+    )
+    kw.update(jsonl=False, voice=False, no_sim=False, skip_answered=False, verbose=False)
+    kw.update(strict_collisions=False)
+    kw.update(given)
+    _novice(False, **kw)
 
 
 @main.command("novice")

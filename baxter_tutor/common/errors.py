@@ -23,6 +23,8 @@ class ExitCode(IntEnum):
     COLLISION = 5  #: the simulated arm would have collided; motion stopped
     NOT_FOUND = 6  #: a named session or file does not exist
     DEVICE = 7  #: a device (gamepad, speech) problem
+    NO_SPACE = 8  #: the disk is full or a file-size limit was reached; nothing recorded is lost
+    STREAM_CLOSED = 9  #: stdin/stdout is closed or its reader went away (``| head``)
 
 
 class BaxterTutorError(Exception):
@@ -39,7 +41,12 @@ class BaxterTutorError(Exception):
         super().__init__(message)
 
     def __str__(self) -> str:
-        return f"{self.message}\n  hint: {self.hint}" if self.hint else self.message
+        # Messages quote what people typed and what is on disk (names, labels, file names):
+        # control and direction characters are shown escaped, never sent to the terminal.
+        from baxter_tutor.common.text import safe_block
+
+        text = f"{self.message}\n  hint: {self.hint}" if self.hint else self.message
+        return safe_block(text)
 
 
 class InputFileError(BaxterTutorError):
@@ -104,6 +111,21 @@ class DeviceError(BaxterTutorError):
     exit_code = ExitCode.DEVICE
 
 
+class NoSpaceError(SessionError):
+    """A write failed because the disk is full or a file-size limit (``ulimit -f``) was hit.
+
+    Not "bad input": the input was fine and the previous version of the file is intact.
+    """
+
+    exit_code = ExitCode.NO_SPACE
+
+
+class StreamClosedError(BaxterTutorError):
+    """Standard input or output is closed, or the program reading our output has gone."""
+
+    exit_code = ExitCode.STREAM_CLOSED
+
+
 def open_user_file(
     path: str | Path,
     error: type[InputFileError],
@@ -113,20 +135,15 @@ def open_user_file(
     directory_hint: str | None = None,
     read_hint: str | None = None,
 ) -> BinaryIO:
-    """Open a file the user named, for binary reading, with every OS failure as ``error``.
+    """:func:`baxter_tutor.common.files.open_user_file` (the one safe opener), kept importable
+    from here for the readers that import it from this module."""
+    from baxter_tutor.common.files import open_user_file as opener
 
-    One place says what a missing file (exit code NOT_FOUND), a directory or an unreadable
-    file means, so the CSV reader, the control-script reader and the transcript reader
-    report them alike. ``what`` completes "is a directory, not ...". The caller closes it.
-    """
-    p = Path(path)
-    try:
-        return open(p, "rb")  # noqa: SIM115 - the caller closes it
-    except FileNotFoundError:
-        err = error(p, "no such file", hint=missing_hint)
-        err.exit_code = ExitCode.NOT_FOUND
-        raise err from None
-    except IsADirectoryError:
-        raise error(p, f"is a directory, not {what}", hint=directory_hint) from None
-    except OSError as exc:
-        raise error(p, f"cannot be read ({exc.strerror or exc})", hint=read_hint) from None
+    return opener(
+        path,
+        error,
+        what=what,
+        missing_hint=missing_hint,
+        directory_hint=directory_hint,
+        read_hint=read_hint,
+    )

@@ -524,9 +524,11 @@ class SemanticHierarchy:
         from rich.markup import escape
         from rich.tree import Tree
 
+        from baxter_tutor.common.text import safe_line
+
         def text(n: str) -> str:
             d = self._g.nodes[n]
-            kind, label = d["kind"], escape(str(d["label"]))
+            kind, label = d["kind"], escape(safe_line(str(d["label"])))
             if kind == "task":
                 return f"[bold blue]{label}[/]"
             if kind == "part":

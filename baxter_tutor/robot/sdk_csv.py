@@ -14,15 +14,19 @@ line by line to locate a problem once the fast path has failed.
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
 
-from baxter_tutor.common.errors import TrajectoryFileError, open_user_file
+from baxter_tutor.common.errors import (
+    NoSpaceError,
+    SessionError,
+    TrajectoryFileError,
+    open_user_file,
+)
+from baxter_tutor.common.files import atomic_write_text
 from baxter_tutor.robot.joints import ARMS, LOWER, POSES, SHORT_NAMES, UPPER, Side, joint_names
 from baxter_tutor.robot.trajectory import Trajectory
 
@@ -453,31 +457,20 @@ def write_sdk_csv(
 ) -> None:
     """Write ``traj`` as a ``joint_recorder`` CSV at ``path`` (see :func:`sdk_csv_text`).
 
-    The file is written to a temporary file beside it and moved into place, so a crash or a
-    power loss leaves either the old file or the complete new one, never half of either.
+    The file is written to a temporary file beside it and moved into place
+    (:func:`~baxter_tutor.common.files.atomic_write_text`), so a crash or a power loss leaves
+    either the old file or the complete new one, never half of either. A failed write raises
+    the helper's error (:class:`~baxter_tutor.common.errors.NoSpaceError` for a full disk).
     """
     p = Path(path)
     text = sdk_csv_text(traj, fill_pose=fill_pose, path=p, limit_tolerance=limit_tolerance)
-    tmp_name: str | None = None
     try:
-        mode = p.stat().st_mode & 0o777 if p.exists() else 0o644
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-        os.chmod(tmp_name, mode)
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp_name, p)
-        tmp_name = None
-    except OSError as exc:
+        atomic_write_text(p, text)  # the one atomic-write helper: temp, fsync, rename, dir fsync
+    except NoSpaceError:
+        raise
+    except SessionError as exc:
+        cause = exc.__cause__
+        reason = cause.strerror if isinstance(cause, OSError) and cause.strerror else exc.message
         raise TrajectoryFileError(
-            p,
-            f"cannot be written ({exc.strerror or exc})",
-            hint="check that the folder exists and is writable",
+            p, f"cannot be written ({reason})", hint="check that the folder exists and is writable"
         ) from None
-    finally:
-        if tmp_name is not None:
-            try:
-                os.unlink(tmp_name)
-            except OSError:
-                pass

@@ -19,6 +19,7 @@ Headless core: no textual, pygame, pybullet or click.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, ClassVar
@@ -33,13 +34,22 @@ from baxter_tutor.session.journal import Journal
 from baxter_tutor.session.lock import SessionLock
 
 __all__ = [
+    "MAX_RECORDING_SAMPLES",
+    "MAX_RECORDING_SECONDS",
     "STATE_ASKING",
     "STATE_DEMONSTRATION",
     "STATE_FINISHED",
     "SessionBase",
+    "check_replayable",
     "pending_json",
     "state_of",
 ]
+
+#: Longest recording a session takes, in seconds. The taught task lasts seconds; an hour is
+#: far beyond any demonstration or attempt, and a session can still hold it at 100 Hz.
+MAX_RECORDING_SECONDS = 3600.0
+#: Most samples a recording a session takes may hold (an hour at 500 Hz).
+MAX_RECORDING_SAMPLES = 1_800_000
 
 #: meta.json ``state`` values (both kinds).
 STATE_ASKING = "asking"
@@ -62,6 +72,33 @@ def pending_json(machine: Any) -> dict[str, Any] | None:
     if ask is None:
         return None
     return {"question": ask.question, "awaiting": ask.awaiting, "question_id": ask.question_id}
+
+
+def check_replayable(traj: Trajectory, noun: str) -> str | None:
+    """Why the session could not replay this recording (a phrase: "lasts 5e+06 s ..."), or
+    None when it can.
+
+    Why: an input is journalled before the machine sees it, and the journal is replayed
+    every time the session is opened. A recording whose clock runs for days (``time = i x
+    1e5 s``) or to 1e308 passes a CSV reader, but resampling it at the control rate needs
+    gigabytes or overflows: journalled, it would stop every later open. So such a recording
+    is refused *before* it is journalled, and one journalled by an older version is skipped
+    on replay (:meth:`SessionBase._replay`).
+    """
+    start, end = float(traj.times[0]), float(traj.times[-1])
+    duration = end - start
+    if not (math.isfinite(start) and math.isfinite(end) and math.isfinite(duration)):
+        return f"has a time column from {start:g} s to {end:g} s, which is not a duration"
+    if duration > MAX_RECORDING_SECONDS:
+        return (
+            f"lasts {duration:.6g} s (time {start:.6g} s to {end:.6g} s), longer than the "
+            f"{MAX_RECORDING_SECONDS:g} s a {noun} may last"
+        )
+    if traj.n_steps > MAX_RECORDING_SAMPLES:
+        return (
+            f"has {traj.n_steps} samples, more than the {MAX_RECORDING_SAMPLES} a {noun} may have"
+        )
+    return None
 
 
 def new_session_folder(root: str | Path | None, name: str, continue_with: str) -> SessionFolder:
@@ -143,7 +180,7 @@ class SessionBase:
         if meta.get("kind") != cls.KIND:
             raise SessionError(
                 f"session '{folder.name}' is a {meta.get('kind')} session, not {cls.KIND_PHRASE}",
-                hint="open it with the command for its kind",
+                hint=f"continue it with `{folder.continue_command()}`",
             )
         cls._check_meta(folder, meta)
         lock = folder.lock()
@@ -185,13 +222,30 @@ class SessionBase:
 
     def _replay(self, records: list[dict[str, Any]]) -> None:
         """Feed the journal's records to the machine in order, checking each answers the
-        pending question; a record that does not fit raises SessionFileError with its line."""
+        pending question; a record that does not fit raises SessionFileError with its line.
+
+        A journalled recording that is on disk but cannot be replayed (its content refused by
+        the reader, or past :func:`check_replayable`'s limits: an older version journalled
+        it) does not stop the session: it is skipped, with the records after it that do not
+        answer the question then pending (they were given about the skipped recording), and
+        :attr:`warnings` says so. The robot asks for it again; the file and the journal are
+        left as they are. A missing recording still stops the open (it can be restored).
+        """
         path = self.folder.journal_path
+        skipped: tuple[int, str, str] | None = None  # line, file, why
+        after: list[int] = []
         for rec in records:
             line = int(rec["seq"])
             kind = rec["type"]
             pending = self._machine.pending
             qid = rec.get("question_id")
+            if skipped is not None:
+                if pending is None or qid != pending.question_id:
+                    after.append(line)
+                    self._n_records += 1
+                    continue
+                self._warn_skipped(skipped, after)
+                skipped, after = None, []
             if kind in ("answer", "demonstration"):
                 if pending is None:
                     raise SessionFileError(
@@ -218,7 +272,16 @@ class SessionBase:
                     rel = rec.get("file")
                     if not isinstance(rel, str):
                         raise SessionFileError(path, f"the {self.NOUN} has no 'file'", line=line)
-                    self._machine.demonstration(self._read_recording(rel, line), rel)
+                    traj, why = self._replayable_recording(rel, line)
+                    if traj is not None:
+                        try:
+                            self._machine.demonstration(traj, rel)
+                        except (MemoryError, OverflowError, FloatingPointError) as exc:
+                            why = f"could not be replayed ({type(exc).__name__}: {exc})"
+                    if why:
+                        skipped = (line, rel, why)
+                        self._n_records += 1
+                        continue
                 else:  # "undo": only the kinds that journal it
                     self._machine.undo()
             except self.ERROR as exc:
@@ -227,22 +290,42 @@ class SessionBase:
                 ) from None
             self._replayed(rec)
             self._n_records += 1
+        if skipped is not None:
+            self._warn_skipped(skipped, after)
+
+    def _warn_skipped(self, skipped: tuple[int, str, str], after: list[int]) -> None:
+        line, rel, why = skipped
+        tail = ""
+        if after:
+            lines = ", ".join(map(str, after))
+            tail = f", with the {len(after)} input(s) given about it (line {lines})"
+        self.warnings.append(
+            f"journal.jsonl, line {line}: the {self.NOUN} {rel} {why}, so the session cannot "
+            f"replay it; skipped{tail}. The robot asks for it again"
+        )
 
     def _replayed(self, rec: dict[str, Any]) -> None:
         """Called after each record is replayed (the novice keeps its clock)."""
 
-    def _read_recording(self, rel: str, line: int) -> Trajectory:
+    def _replayable_recording(self, rel: str, line: int) -> tuple[Trajectory | None, str]:
+        """A journalled recording for the replay: ``(trajectory, "")``, or ``(None, why)``
+        when it is on disk but cannot be replayed (its content is refused by the reader, or
+        it is past :func:`check_replayable`'s limits), so the replay skips it.
+
+        A recording that is missing or cannot be read at all raises SessionFileError: it can
+        be restored, and the session waits for that rather than going on without it.
+        """
         full = self.folder.file(rel, source=self.folder.journal_path, line=line)
         try:
-            raw = full.read_bytes()
-        except OSError as exc:
-            raise self._unreadable_recording(rel, line, exc) from None
+            raw = self.folder.read_bytes(rel, source=self.folder.journal_path, line=line)
+        except SessionFileError as exc:
+            raise self._unreadable_recording(rel, line, OSError(exc.problem)) from None
         try:
-            return read_sdk_csv_text(raw, full).arm(self.side)  # type: ignore[arg-type]
+            traj = read_sdk_csv_text(raw, full).arm(self.side)  # type: ignore[arg-type]
         except (BaxterTutorError, KeyError) as exc:
-            raise SessionFileError(
-                self.folder.journal_path, f"the recording {rel} is unusable: {exc}", line=line
-            ) from None
+            return None, f"is unusable ({exc})"
+        why = check_replayable(traj, self.NOUN)
+        return (None, why) if why is not None else (traj, "")
 
     def _unreadable_recording(self, rel: str, line: int, exc: OSError) -> SessionFileError:
         return SessionFileError(
@@ -334,6 +417,13 @@ class SessionBase:
             hint=f"record it with the {self.side} arm{self.ARM_HINT_TAIL}",
             error=self.ERROR,
         )
+        why = check_replayable(traj, noun)
+        if why is not None:
+            raise self.ERROR(
+                f"the {noun} {why}",
+                hint="check the recording's time column: it counts seconds, and the recorder "
+                "writes a row every 10 ms",
+            )
         text = sdk_csv_text(traj)
         stored = read_sdk_csv_text(text).arm(self.side)  # type: ignore[arg-type]
         rel = self.folder.save_recording(text)

@@ -27,6 +27,7 @@ import os
 import re
 import secrets
 import shutil
+import stat
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from datetime import datetime
@@ -47,6 +48,7 @@ from baxter_tutor.common.files import (
     fsync_dir,
     load_json,
     pid_alive,
+    read_user_file,
     utc_now_iso,
 )
 from baxter_tutor.session.journal import Journal
@@ -55,8 +57,10 @@ from baxter_tutor.session.names import sessions_root, validate_session_name
 
 __all__ = [
     "KINDS",
+    "MAX_SESSION_FILE_BYTES",
     "META_SCHEMA_VERSION",
     "SessionFolder",
+    "continue_command",
     "SessionInfo",
     "list_sessions",
     "save_recording",
@@ -70,6 +74,10 @@ KINDS = ("expert", "novice")
 #: Keys of meta.json that only this module sets.
 _OWN_KEYS = frozenset({"schema_version", "kind", "created", "updated"})
 _MAX_META_BYTES = 1024 * 1024
+#: How deep a session folder's own folders go (``recordings/``, ``motions/``, ...).
+_MAX_DEPTH = 4
+#: Largest session file :meth:`SessionFolder.read_bytes` reads (a 2000 s recording is 25 MB).
+MAX_SESSION_FILE_BYTES = 512 * 1024 * 1024
 _TEMP_DIR_RE = re.compile(r"^\..+\.tmp-(?P<pid>\d+)-[0-9a-f]{8}$")
 _REC_RE = re.compile(r"^rec_(\d+)\.csv$")
 _DEMO_RE = re.compile(r"^demo_(\d+)\.csv$")
@@ -128,6 +136,15 @@ def validate_meta(obj: Any, path: str | Path | None = None) -> dict[str, Any]:
     if "task" in obj and not isinstance(obj["task"], str):
         raise bad(f"'task' {obj['task']!r} is not a string")
     return obj
+
+
+def continue_command(name: str, meta: Mapping[str, Any] | None) -> str:
+    """The command that continues the session ``name`` of this meta.json (kind, phase)."""
+    if meta is not None and meta.get("kind") == "novice":
+        if meta.get("phase") == "retention" and isinstance(meta.get("participant"), str):
+            return f"baxter-tutor novice --retention {meta['participant']}"
+        return f"baxter-tutor novice --session {name}"
+    return f"baxter-tutor resume {name}"
 
 
 # -- listing -----------------------------------------------------------------------------------
@@ -384,28 +401,93 @@ class SessionFolder:
             raise
         return self
 
+    def continue_command(self) -> str:
+        """The command that continues this session (by its kind), e.g. for a hint."""
+        try:
+            meta: dict[str, Any] | None = self.read_meta()
+        except (BaxterTutorError, OSError):
+            meta = None
+        return continue_command(self.name, meta)
+
     def _exists_error(self) -> SessionError:
         return SessionError(
             f"session '{self.name}' already exists in {self.root}",
             hint=(
-                f"choose another name, continue it with `baxter-tutor resume {self.name}`, "
+                f"choose another name, continue it with `{self.continue_command()}`, "
                 f"or delete {self.path}"
             ),
         )
 
     def open(self) -> SessionFolder:
-        """Check that the session exists and its meta.json is sound; returns ``self``.
+        """Check that the session exists, holds only its own files and has a sound
+        meta.json; returns ``self``.
 
-        Raises SessionNotFound (hint: the known sessions) or SessionFileError. Removes temp
-        files left by writers that were killed (recorded in :attr:`removed_temps`).
+        Raises SessionNotFound (hint: the known sessions) or SessionFileError: for a
+        meta.json that is damaged, and for anything in the folder that is not a plain file or
+        folder of its own (a symbolic link, a FIFO, a device), which is never opened, written
+        or deleted through. Removes temp files left by writers that were killed (recorded in
+        :attr:`removed_temps`).
         """
+        if os.path.islink(self.path):
+            raise SessionFileError(
+                self.path,
+                f"is a symbolic link (to {os.readlink(self.path)}), not a session folder; "
+                "baxter-tutor never follows a link out of the sessions folder",
+                hint="move the session folder itself into the sessions folder",
+            )
         if not self.path.is_dir():
             raise SessionNotFound(
                 f"no session named '{self.name}' in {self.root}", hint=self._known_hint()
             )
+        self.check_contents()
         self.read_meta()
         self.removed_temps = clean_stale_temps(self.path)
         return self
+
+    def check_contents(self) -> None:
+        """Refuse (SessionFileError) a session folder holding a symbolic link, a FIFO, a
+        device or a socket anywhere inside it, or folders nested deeper than its own.
+
+        Why: every file of a session is opened, written or deleted by its path; a link would
+        send a write or a delete outside the folder (a linked journal truncated, a linked
+        ``motions/`` emptied), and a FIFO would block a read forever.
+        """
+        hint = (
+            "a session folder holds only its own files: replace the link by a copy of the "
+            "file (or folder) it points to, or remove it"
+        )
+
+        def walk(folder: Path, depth: int) -> None:
+            try:
+                entries = list(os.scandir(folder))
+            except OSError as exc:
+                raise SessionFileError(
+                    folder, f"cannot be listed ({exc.strerror or exc})"
+                ) from None
+            for entry in entries:
+                path = Path(entry.path)
+                if entry.is_symlink():
+                    target = os.readlink(path)
+                    raise SessionFileError(
+                        path,
+                        f"is a symbolic link (to {target}); baxter-tutor never opens, writes "
+                        "or deletes a session's files through a link",
+                        hint=hint,
+                    )
+                mode = entry.stat(follow_symlinks=False).st_mode
+                if stat.S_ISDIR(mode):
+                    if depth >= _MAX_DEPTH:
+                        raise SessionFileError(path, "is nested too deep for a session folder")
+                    walk(path, depth + 1)
+                elif not stat.S_ISREG(mode):
+                    raise SessionFileError(
+                        path,
+                        "is not a regular file (a FIFO, device or socket); a session folder "
+                        "holds only its own files",
+                        hint="remove it",
+                    )
+
+        walk(self.path, 1)
 
     def _known_hint(self) -> str:
         try:
@@ -433,6 +515,10 @@ class SessionFolder:
         if clash:
             raise ValueError(f"update_meta cannot change {sorted(clash)}")
         doc = self.read_meta()
+        if all(k in doc and doc[k] == v for k, v in changes.items()):
+            # Nothing changes: meta.json (and its ``updated``, the "last change" of the
+            # sessions table) stays as it is, e.g. when a finished session is only opened.
+            return doc
         doc.update(changes)
         doc["updated"] = utc_now_iso()
         validate_meta(doc, self.meta_path)
@@ -474,6 +560,24 @@ class SessionFolder:
                 line=line,
             ) from None
         return full
+
+    def read_bytes(
+        self,
+        relative: str,
+        *,
+        source: str | Path | None = None,
+        line: int | None = None,
+        max_bytes: int = MAX_SESSION_FILE_BYTES,
+    ) -> bytes:
+        """The bytes of a file of the session, read through :meth:`file` (never outside the
+        folder) without following a link, regular files only (SessionFileError otherwise)."""
+        return read_user_file(
+            self.file(relative, source=source, line=line),
+            SessionFileError,
+            what="a session file",
+            max_bytes=max_bytes,
+            follow_symlinks=False,
+        )
 
     def write_bytes(self, relative: str, data: bytes) -> Path:
         """Atomically write a file of the session (e.g. "hierarchy.json")."""

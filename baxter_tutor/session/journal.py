@@ -30,8 +30,15 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from baxter_tutor.common.errors import SessionError, SessionFileError
-from baxter_tutor.common.files import atomic_write_bytes, fsync_dir, utc_now_iso
+from baxter_tutor.common.errors import ExitCode, SessionFileError
+from baxter_tutor.common.files import (
+    atomic_write_bytes,
+    fsync_dir,
+    read_user_file,
+    utc_now_iso,
+    write_all,
+    write_error,
+)
 
 __all__ = ["MAX_JOURNAL_BYTES", "RESERVED_KEYS", "Journal", "JournalReadResult"]
 
@@ -40,6 +47,9 @@ RESERVED_KEYS = frozenset({"seq", "time"})
 
 #: A journal larger than this is refused (256 MiB is far beyond any real session).
 MAX_JOURNAL_BYTES = 256 * 1024 * 1024
+#: Flags of every descriptor on the journal: never through a symbolic link.
+_NOFOLLOW = os.O_NOFOLLOW | getattr(os, "O_CLOEXEC", 0)
+_BOM = b"\xef\xbb\xbf"
 
 _CORRUPT_HINT = (
     "the journal was damaged or hand-edited; restore it from a backup, or delete line {line} "
@@ -144,25 +154,34 @@ class Journal:
         p = Path(path)
         allowed = None if types is None else frozenset(types)
         try:
-            with open(p, "rb") as fh:
-                data = fh.read(MAX_JOURNAL_BYTES + 1)
-        except FileNotFoundError:
-            return JournalReadResult(records=[])
-        except IsADirectoryError as exc:
-            raise SessionFileError(p, "is a directory, expected the journal file") from exc
-        except OSError as exc:
-            raise SessionFileError(p, f"cannot be read: {exc.strerror or exc}") from exc
-        if len(data) > MAX_JOURNAL_BYTES:
-            raise SessionFileError(p, f"is larger than {MAX_JOURNAL_BYTES} bytes")
+            data = read_user_file(
+                p,
+                SessionFileError,
+                what="the journal file",
+                max_bytes=MAX_JOURNAL_BYTES,
+                follow_symlinks=False,
+            )
+        except SessionFileError as exc:
+            if exc.exit_code == ExitCode.NOT_FOUND:
+                return JournalReadResult(records=[])
+            raise
 
+        problems: list[str] = []
+        offset = 0
+        if data.startswith(_BOM):
+            # An editor saved the journal with a byte-order mark: the records are intact.
+            problems.append(
+                "line 1: starts with a UTF-8 byte-order mark (the file was saved by an editor); "
+                "ignored"
+            )
+            offset = len(_BOM)
+            data = data[offset:]
         lines = data.split(b"\n")
         # ``lines[-1]`` is what follows the last newline: b"" for a clean file, otherwise an
         # unterminated (torn) tail.
         complete, tail = lines[:-1], lines[-1]
         records: list[dict[str, Any]] = []
-        problems: list[str] = []
         torn = False
-        offset = 0
         for index, raw in enumerate(complete):
             number = index + 1
             is_last = index == len(complete) - 1 and not tail
@@ -224,9 +243,13 @@ class Journal:
         result = self.load()
         if not result.torn_tail:
             return False
-        with open(self.path, "rb") as fh:
-            fh.seek(result.valid_bytes)
-            torn_bytes = fh.read()
+        torn_bytes = read_user_file(
+            self.path,
+            SessionFileError,
+            what="the journal file",
+            max_bytes=MAX_JOURNAL_BYTES,
+            follow_symlinks=False,
+        )[result.valid_bytes :]
         aside = self.path.with_name(f"{self.path.name}.torn-{result.last_seq + 1}")
         n = 1
         while aside.exists():  # torn twice at the same record: keep both
@@ -234,17 +257,14 @@ class Journal:
             aside = self.path.with_name(f"{self.path.name}.torn-{result.last_seq + 1}.{n}")
         atomic_write_bytes(aside, torn_bytes)
         try:
-            fd = os.open(self.path, os.O_WRONLY)
+            fd = os.open(self.path, os.O_WRONLY | _NOFOLLOW)
             try:
                 os.ftruncate(fd, result.valid_bytes)
                 os.fsync(fd)
             finally:
                 os.close(fd)
         except OSError as exc:
-            raise SessionError(
-                f"cannot repair {self.path}: {exc.strerror or exc}",
-                hint="check that the session folder is writable",
-            ) from exc
+            raise write_error(self.path, exc) from exc
         return True
 
     def append(self, record: Mapping[str, Any]) -> dict[str, Any]:
@@ -277,29 +297,21 @@ class Journal:
         # lone surrogates) can break the encoding; json never emits a raw newline.
         line = (json.dumps(full, ensure_ascii=True, allow_nan=False) + "\n").encode("ascii")
 
-        created = not self.path.exists()
+        created = not os.path.lexists(self.path)
         try:
-            fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
+            flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NONBLOCK | _NOFOLLOW
+            fd = os.open(self.path, flags, 0o666)
         except OSError as exc:
-            raise SessionError(
-                f"cannot write {self.path}: {exc.strerror or exc}",
-                hint="check that the session folder exists and is writable",
-            ) from exc
+            raise write_error(self.path, exc) from exc
         # Until the line is fsynced, forget the numbering: if anything below fails (a full
         # disk, Ctrl-C) a partial line may be on disk, and the next append re-reads the file
         # and repairs that torn tail before writing.
         self._next_seq = None
         try:
-            view = memoryview(line)
-            while view:
-                written = os.write(fd, view)
-                view = view[written:]
+            write_all(fd, line)
             os.fsync(fd)
         except OSError as exc:
-            raise SessionError(
-                f"cannot write {self.path}: {exc.strerror or exc}",
-                hint="free disk space; the answers recorded before this one are safe",
-            ) from exc
+            raise write_error(self.path, exc) from exc
         finally:
             os.close(fd)
         if created:

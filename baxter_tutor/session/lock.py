@@ -36,8 +36,14 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from baxter_tutor.common.errors import SessionError, SessionLocked
-from baxter_tutor.common.files import fsync_dir, pid_alive, this_host, utc_now_iso
+from baxter_tutor.common.errors import SessionError, SessionFileError, SessionLocked
+from baxter_tutor.common.files import (
+    fsync_dir,
+    pid_alive,
+    read_user_file,
+    this_host,
+    utc_now_iso,
+)
 
 __all__ = ["LOCK_NAME", "LockInfo", "SessionLock", "lock_holder", "read_lock"]
 
@@ -101,10 +107,16 @@ def _read_fd(fd: int) -> bytes:
 def read_lock(folder: str | Path) -> LockInfo | None:
     """The content of ``folder/lock``, or ``None`` if absent or unreadable. Never raises."""
     try:
-        with open(Path(folder) / LOCK_NAME, "rb") as fh:
-            return LockInfo.parse(fh.read(_MAX_LOCK_BYTES))
-    except OSError:
+        data = read_user_file(
+            Path(folder) / LOCK_NAME,
+            SessionFileError,
+            what="a lock file",
+            max_bytes=_MAX_LOCK_BYTES,
+            follow_symlinks=False,
+        )
+    except SessionFileError:
         return None
+    return LockInfo.parse(data)
 
 
 def lock_holder(folder: str | Path) -> LockInfo | None:

@@ -672,7 +672,9 @@ def write_bundle(
             entry["demos"].append({"file": rel, **demo.truth_json()})
         truth["experts"].append(entry)
     truth_path = out / "truth.json"
-    truth_path.write_text(json.dumps(truth, indent=1) + "\n", encoding="utf-8")
+    from baxter_tutor.common.files import atomic_write_text
+
+    atomic_write_text(truth_path, json.dumps(truth, indent=1) + "\n")
     written.append(truth_path)
     return written
 

@@ -70,16 +70,19 @@ def write_tidy_csv(rows: Sequence[Mapping[str, Any]], path: str | Path) -> Path:
     Missing values (None, NaN) are empty cells. Floats are written with ``repr`` so
     :func:`read_tidy_csv` reads back exactly the same numbers.
     """
+    import io
+
+    from baxter_tutor.common.files import atomic_write_text
+
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     cols = _columns(rows)
-    tmp = p.with_name(p.name + ".tmp")
-    with tmp.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(cols)
-        for r in rows:
-            w.writerow([_cell(r.get(c)) for c in cols])
-    tmp.replace(p)
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(cols)
+    for r in rows:
+        w.writerow([_cell(r.get(c)) for c in cols])
+    atomic_write_text(p, buf.getvalue())
     return p
 
 

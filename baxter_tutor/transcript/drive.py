@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from typing import IO, Any
+from typing import IO, Any, TextIO, cast
 
 from baxter_tutor.common.errors import CollisionError, ExitCode, SessionError, TranscriptError
+from baxter_tutor.common.text import safe_block
 from baxter_tutor.transcript.feeder import TranscriptRunner
 from baxter_tutor.transcript.reading import TranscriptItem, iter_lines, read_items
 
@@ -52,7 +53,7 @@ def diag_to(err: IO[str]) -> Callable[[str], None]:
     """A function writing ``baxter-tutor: TEXT`` lines on ``err`` (flushed)."""
 
     def diag(text: str) -> None:
-        err.write(f"baxter-tutor: {text}\n")
+        err.write(f"baxter-tutor: {safe_block(text)}\n")
         err.flush()
 
     return diag
@@ -133,4 +134,4 @@ def make_voice(enabled: bool, err: IO[str] | None = None) -> Any:
         return None
     from baxter_tutor.robot.voice import Voice
 
-    return Voice(True, stderr=err)
+    return Voice(True, stderr=cast(TextIO | None, err))

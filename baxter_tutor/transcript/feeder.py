@@ -24,6 +24,7 @@ from baxter_tutor.common.errors import (
     TrajectoryFileError,
     TranscriptError,
 )
+from baxter_tutor.common.text import json_safe, safe_block, safe_line
 from baxter_tutor.dialogue.effects import (
     Ask,
     Effect,
@@ -112,15 +113,18 @@ class TranscriptRunner:
 
     # ---------------------------------------------------------------- output
     def _line(self, text: str) -> None:
-        self.out.write(text + "\n")
+        # Labels, names and file names in the dialogue come from people: a control or
+        # direction character in them is shown escaped, never obeyed by the terminal.
+        self.out.write(safe_line(text) + "\n")
         self.out.flush()
 
     def _json(self, obj: dict[str, Any]) -> None:
-        self._line(json.dumps(obj, ensure_ascii=False, allow_nan=False))
+        self.out.write(json_safe(json.dumps(obj, ensure_ascii=False, allow_nan=False)) + "\n")
+        self.out.flush()
 
     def diag(self, text: str) -> None:
         """A diagnostic line on stderr."""
-        self.err.write(f"baxter-tutor: {text}\n")
+        self.err.write(f"baxter-tutor: {safe_block(text)}\n")
         self.err.flush()
 
     def emit(self, effects: Sequence[Effect]) -> None:

@@ -20,8 +20,8 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import IO, Any
 
-from baxter_tutor.common.errors import SessionError
 from baxter_tutor.dialogue.effects import Effect, Play, RequestDemonstration
+from baxter_tutor.session.opener import novice_session_name, open_or_create_novice
 from baxter_tutor.transcript.runner import (
     DEFAULT_SPEED,
     TranscriptItem,
@@ -36,10 +36,8 @@ __all__ = ["NoviceTranscriptRunner", "default_novice_name", "open_or_create", "r
 
 
 def default_novice_name(participant: str) -> str:
-    """``novice-<participant>`` (the participant id must make a plain session name)."""
-    from baxter_tutor.session.names import validate_session_name
-
-    return validate_session_name(f"novice-{participant}")
+    """``novice-<participant>``: :func:`baxter_tutor.session.opener.novice_session_name`."""
+    return novice_session_name(participant)
 
 
 class NoviceTranscriptRunner(TranscriptRunner):
@@ -75,116 +73,14 @@ class NoviceTranscriptRunner(TranscriptRunner):
 
 def open_or_create(
     *,
-    name: str | None = None,
-    expert: str | None = None,
-    participant: str | None = None,
-    condition: str | None = None,
-    proficiency: int | None = None,
-    retention: str | None = None,
-    day1: str | None = None,
     root: str | Path | None = None,
     clock: Clock | None = None,
-    min_gap: float | None = None,
     diag: Any = None,
+    **options: Any,
 ) -> Any:
-    """The :class:`NoviceSession` a ``novice`` command means: the retention test of
-    ``retention`` (a participant id), an existing session ``name`` (resumed), or a new day-1
-    session (``expert``, ``participant`` and ``condition`` needed)."""
-    from baxter_tutor.session.folder import SessionFolder
-    from baxter_tutor.session.novice import NoviceSession, _novice_metas
-
-    def say(text: str) -> None:
-        if diag is not None:
-            diag(text)
-
-    if retention is not None:
-        for flag, value in (
-            ("--from", expert),
-            ("--condition", condition),
-            ("--proficiency", proficiency),
-            ("--participant", participant),
-        ):
-            if value is not None:
-                raise SessionError(
-                    f"{flag} cannot be given with --retention: it comes from day 1",
-                    hint=f"baxter-tutor novice --retention {retention}",
-                )
-        s = NoviceSession.create_retention(
-            retention, root=root, name=name, day1=day1, clock=clock, min_gap=min_gap
-        )
-        verb = "resuming" if s.n_inputs else "started"
-        say(
-            f"{verb} the retention test of participant '{retention}': session '{s.name}' in "
-            f"{s.folder.root} ({s.condition} condition; {s.meta.get('gap_days', 0):.2f} days "
-            "since day 1)"
-        )
-        return s
-    if name is None:
-        if participant is None:
-            raise SessionError(
-                "a new novice session needs --participant ID (and --from, --condition)",
-                hint="or continue one with --session NAME, or --retention ID",
-            )
-        name = default_novice_name(participant)
-    if SessionFolder(root, name).exists():
-        s = NoviceSession.open(name, root=root, clock=clock)
-        for what, given, have in (
-            ("participant", participant, s.participant),
-            ("condition", condition, s.condition),
-            ("expert session", expert, s.meta.get("expert")),
-        ):
-            if given is not None and given != have:
-                s.close()
-                raise SessionError(
-                    f"session '{name}' exists with {what} {have!r}, not {given!r}",
-                    hint="choose another --session name, or leave the option out to resume it",
-                )
-        say(
-            f"resuming session '{s.name}' in {s.folder.root} ({s.n_inputs} inputs recorded; "
-            f"state {s.state})"
-        )
-        return s
-    missing = [
-        flag
-        for flag, v in (
-            ("--from", expert),
-            ("--participant", participant),
-            ("--condition", condition),
-        )
-        if v is None
-    ]
-    if missing:
-        raise SessionError(
-            f"a new novice session needs {', '.join(missing)}",
-            hint="baxter-tutor novice --from EXPERT --participant ID --condition semantic",
-        )
-    assert participant is not None and expert is not None and condition is not None
-    others = [
-        n
-        for n, meta in _novice_metas(root)
-        if meta.get("phase") == "day1" and meta.get("participant") == participant
-    ]
-    if others:
-        raise SessionError(
-            f"participant '{participant}' already has a day-1 session: {', '.join(others)}",
-            hint=f"continue it with --session {others[0]}, or run the retention test with "
-            f"--retention {participant}",
-        )
-    s = NoviceSession.create(
-        name,
-        expert=expert,
-        participant=participant,
-        condition=condition,
-        proficiency=proficiency,
-        root=root,
-        clock=clock,
-    )
-    say(
-        f"created novice session '{s.name}' in {s.folder.root} (participant {participant}, "
-        f"{condition} condition, teaching what expert session '{expert}' learned: "
-        f"{len(s.subtasks)} subtasks)"
-    )
-    return s
+    """The :class:`NoviceSession` a ``novice`` command means (the one rule for every front
+    end: :func:`baxter_tutor.session.opener.open_or_create_novice`)."""
+    return open_or_create_novice(root=root, clock=clock, say=diag, **options)
 
 
 def run_novice(

@@ -29,6 +29,8 @@ __all__ = [
 #: answer (a binary file or a runaway generator) and stops the run with its line number.
 MAX_LINE_CHARS = 10_000
 _MAX_LINE_BYTES = 4 * MAX_LINE_CHARS + 2
+_LINE_END = re.compile(r"\r\n|\r|\n")
+_LINE_END_B = re.compile(rb"\r\n|\r|\n")
 _DEMO_RE = re.compile(r"demo(?:\s+(?P<path>.*))?\s*$", re.DOTALL)
 
 ItemKind = Literal["answer", "demo", "script"]
@@ -50,22 +52,55 @@ class TranscriptItem:
     end_line: int = 0
 
 
+def _split_item(item: bytes | str) -> Iterator[bytes | str]:
+    """One item of an iterable of lines, split at lone CRs (old Mac line ends)."""
+    if isinstance(item, bytes):
+        if b"\r" not in item.rstrip(b"\r\n"):
+            yield item
+            return
+        pieces_b = _LINE_END_B.split(item.removesuffix(b"\n").removesuffix(b"\r"))
+        yield from (p + b"\n" for p in pieces_b)
+        return
+    if "\r" not in item.rstrip("\r\n"):
+        yield item
+        return
+    yield from (p + "\n" for p in _LINE_END.split(item.removesuffix("\n").removesuffix("\r")))
+
+
 def iter_lines(stream: IO[bytes] | Iterable[bytes | str]) -> Iterator[bytes | str]:
     """Lines of a binary stream read lazily (one ``readline`` at a time, each capped so a
-    huge line is never held whole), or the items of an iterable of lines as they are."""
+    huge line is never held whole), or the items of an iterable of lines.
+
+    A line ends at LF, CR LF or a lone CR (a file saved with old Mac line ends is read line by
+    line, not as one line holding every answer); each line is yielded ending in ``\n`` (the
+    last one as it is). A piece longer than the cap without a line end is yielded once and
+    reading stops: the reader refuses it as too long.
+    """
     readline = getattr(stream, "readline", None)
     if readline is None:
-        yield from stream  # type: ignore[misc]
+        for item in stream:  # type: ignore[union-attr]
+            yield from _split_item(item)
         return
+    carry = b""
     while True:
         raw = readline(_MAX_LINE_BYTES)
         if not raw:
+            if carry:
+                yield carry
             return
-        if len(raw) >= _MAX_LINE_BYTES and not raw.endswith(b"\n"):
+        buf, carry = carry + raw, b""
+        start = 0
+        for m in _LINE_END_B.finditer(buf):
+            if m.group() == b"\r" and m.end() == len(buf):
+                break  # perhaps the first half of CR LF: decided by the next read
+            yield buf[start : m.start()] + b"\n"
+            start = m.end()
+        rest = buf[start:]
+        if len(rest) >= _MAX_LINE_BYTES:
             # Too long: hand the runner this piece (it stops there) and stop reading.
-            yield raw
+            yield rest
             return
-        yield raw
+        carry = rest
 
 
 def _decode(raw: bytes | str, source: str, number: int) -> str:

@@ -386,8 +386,16 @@ Clock = Callable[[], datetime]
 
 
 def novice_name(participant: str) -> str:
-    """The day-1 session's name, ``novice-<participant>`` (as ``baxter-tutor novice``)."""
-    return f"novice-{participant.strip()}"
+    """The day-1 session's name, ``novice-<participant>``: the session layer's one rule
+    (:func:`baxter_tutor.session.opener.novice_session_name`). An id that makes no plain
+    name gives the name as typed, for :func:`check_name` to say why."""
+    from baxter_tutor.common.errors import BaxterTutorError
+    from baxter_tutor.session.opener import novice_session_name
+
+    try:
+        return novice_session_name(participant)
+    except BaxterTutorError:
+        return f"novice-{participant.strip()}"
 
 
 def finished_experts(root: Path | None = None) -> list[str]:
@@ -407,25 +415,30 @@ def create_novice(
     clock: Clock | None = None,
 ) -> Any:
     """A new day-1 ``NoviceSession`` taught from the finished expert session ``expert``
-    (reads the expert's files, may replay its journal: call it from a thread worker)."""
-    from baxter_tutor.session.novice import NoviceSession
+    (reads the expert's files, may replay its journal: call it from a thread worker).
+    The options are checked by the one novice opener, as ``baxter-tutor novice`` does."""
+    from baxter_tutor.session.opener import open_novice, plan_novice
 
-    return NoviceSession.create(
-        name,
+    plan = plan_novice(
+        name=name,
         expert=expert,
         participant=participant,
         condition=condition,
         proficiency=proficiency,
         root=root,
-        clock=clock,
     )
+    if plan.action != "create":
+        from baxter_tutor.common.errors import SessionError
+
+        raise SessionError(f"session {name} exists already: resume it from the table")
+    return open_novice(plan, root=root, clock=clock)
 
 
 def open_novice(name: str, *, root: Path | None = None, clock: Clock | None = None) -> Any:
     """Reopen a saved ``NoviceSession`` (replays and re-scores its journal: a worker's job)."""
-    from baxter_tutor.session.novice import NoviceSession
+    from baxter_tutor.session.opener import NovicePlan, open_novice
 
-    return NoviceSession.open(name, root=root, clock=clock)
+    return open_novice(NovicePlan("resume", name), root=root, clock=clock)
 
 
 def create_retention(
@@ -437,9 +450,9 @@ def create_retention(
 ) -> Any:
     """The retention test of ``participant`` (new, or the unfinished one); its ``warnings``
     carry the gap warning when it comes sooner than the minimum."""
-    from baxter_tutor.session.novice import NoviceSession
+    from baxter_tutor.session.opener import open_or_create_novice
 
-    return NoviceSession.create_retention(participant, root=root, day1=day1, clock=clock)
+    return open_or_create_novice(retention=participant, day1=day1, root=root, clock=clock)
 
 
 @dataclass(frozen=True)

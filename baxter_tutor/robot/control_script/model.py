@@ -16,6 +16,7 @@ __all__ = [
     "DEFAULT_RATE",
     "DIRECTIVES",
     "MAX_DURATION",
+    "MAX_TOTAL_DURATION",
     "ControlInput",
     "ControlScript",
     "InputSpan",
@@ -26,6 +27,10 @@ __all__ = [
 DEFAULT_RATE = 0.5
 #: Longest duration (s) one line may ask for; longer is almost surely a typo (ms vs s).
 MAX_DURATION = 3600.0
+#: Longest a whole script may last (s). Running a script holds every 10 ms sample in memory
+#: (and, inline in a transcript, the session's lock while it runs): an hour is far beyond
+#: any demonstration and matches the longest recording a session takes.
+MAX_TOTAL_DURATION = 3600.0
 DIRECTIVES: tuple[str, ...] = ("arm", "start", "rate", "part", "wait")
 
 

@@ -10,18 +10,23 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_tutor.common.errors import ControlScriptError, open_user_file
+from baxter_tutor.common.errors import ControlScriptError
+from baxter_tutor.common.files import open_user_file
 from baxter_tutor.robot.control_script.model import (
     DEFAULT_RATE,
     DIRECTIVES,
     MAX_DURATION,
+    MAX_TOTAL_DURATION,
     ControlInput,
     ControlScript,
     Wait,
 )
 from baxter_tutor.robot.joints import LOWER, POSES, SHORT_NAMES, UPPER, VELOCITY, Side
 
-__all__ = ["load_control_script", "parse_control_script"]
+__all__ = ["MAX_SCRIPT_BYTES", "load_control_script", "parse_control_script"]
+
+#: Largest control script file read (a script is a few lines per second of motion).
+MAX_SCRIPT_BYTES = 16 * 1024 * 1024
 
 _UNSIGNED = r"(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
 _NUMBER_RE = re.compile(rf"[+-]?{_UNSIGNED}", re.ASCII)
@@ -43,6 +48,7 @@ class _Parser:
         self.rate_line: int | None = None
         self.part: str | None = None
         self.steps: list[ControlInput | Wait] = []
+        self.total = 0.0
         self.saw_code = False
 
     def fail(self, line: int | None, problem: str, hint: str) -> ControlScriptError:
@@ -144,7 +150,7 @@ class _Parser:
                     "write e.g. 'wait 0.5s'",
                 )
             self.need_start(line)
-            self.steps.append(Wait(line=line, duration=self.duration(args[0], line)))
+            self.add(Wait(line=line, duration=self.duration(args[0], line)))
 
     def start_value(self, args: list[str], line: int) -> np.ndarray | str:
         if len(args) == 1 and _IDENT_RE.fullmatch(args[0]):
@@ -219,9 +225,22 @@ class _Parser:
             rates[name] = signed
         duration = self.duration(dur_token, line)
         self.need_start(line)
-        self.steps.append(
+        self.add(
             ControlInput(line=line, rates=rates, duration=duration, label=label, part=self.part)
         )
+
+    def add(self, step: ControlInput | Wait) -> None:
+        """Append a step, refusing the one that takes the script past its total limit."""
+        total = self.total + step.duration
+        if total > MAX_TOTAL_DURATION:
+            raise self.fail(
+                step.line,
+                f"the script lasts too long: this line brings it to {total:g} s, more than "
+                f"the {MAX_TOTAL_DURATION:g} s a script may last",
+                "a demonstration lasts seconds: check the durations (800ms, not 800s)",
+            )
+        self.total = total
+        self.steps.append(step)
 
     def joint_token(self, tok: str, line: int) -> tuple[str, float]:
         m = _JOINT_RE.fullmatch(tok)
@@ -360,11 +379,14 @@ def load_control_script(path: str | Path) -> ControlScript:
         p,
         ControlScriptError,
         what="a control script",
+        max_bytes=MAX_SCRIPT_BYTES,
         missing_hint="check the path of the control script",
         directory_hint="give the path of one script file",
         read_hint="check the file's permissions",
     ) as fh:
-        raw = fh.read()
+        raw = fh.read(MAX_SCRIPT_BYTES + 1)
+    if len(raw) > MAX_SCRIPT_BYTES:
+        raise ControlScriptError(p, f"is larger than {MAX_SCRIPT_BYTES} bytes; not a script")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
