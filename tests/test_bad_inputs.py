@@ -115,8 +115,7 @@ class Case:
 
 
 # ----------------------------------------------------------------------------- the corpus
-# CSV files in tests/data/bad/ played by `play`: (line, message). The other *.csv there
-# (time_*.csv) are recordings that read well but that a session cannot take; cases use them.
+# CSV files in tests/data/bad/: (line, message). Every *.csv there must be listed.
 CSV_CASES: dict[str, tuple[int, str]] = {
     "empty.csv": (1, "the file is empty"),
     "header_only.csv": (1, "has 0 data rows; a trajectory needs at least two"),
@@ -135,6 +134,8 @@ CSV_CASES: dict[str, tuple[int, str]] = {
     "blank_line.csv": (5, "empty line in the middle of the data"),
     "binary_garbage.csv": (2, "is a binary file, not a joint_recorder CSV"),
     "non_utf8.csv": (3, "is not UTF-8 text (byte 0xb0"),
+    "time_spread.csv": (3, "the recording lasts 5e+06 s = 1.39e+03 h"),
+    "time_1e308.csv": (3, "the recording lasts 1e+308 s"),
 }
 # Control scripts in tests/data/bad/: (line or None, message). Every *.ctl must be listed.
 CTL_CASES: dict[str, tuple[int | None, str]] = {
@@ -1127,9 +1128,8 @@ def _issue15_cases(resume: tuple[str, ...], derived: tuple, J: str) -> list[Case
             ("resume", "s", "--no-sim", "--script", "inputs/transcript_demo_spread.in"),
             ExitCode.BAD_INPUT,
             (
-                "inputs/transcript_demo_spread.in, line 2: the demonstration was refused: the "
-                "demonstration lasts 5e+06 s (time 0 s to 5e+06 s), longer than the 3600 s a "
-                "demonstration may last",
+                "inputs/transcript_demo_spread.in, line 2: demo time_spread.csv: "
+                "inputs/time_spread.csv, line 3: the recording lasts 5e+06 s",
             ),
             changes=tr_changes,
         ),
@@ -1140,8 +1140,8 @@ def _issue15_cases(resume: tuple[str, ...], derived: tuple, J: str) -> list[Case
             ("resume", "s", "--no-sim", "--script", "inputs/transcript_demo_1e308.in"),
             ExitCode.BAD_INPUT,
             (
-                "inputs/transcript_demo_1e308.in, line 2: the demonstration was refused: the "
-                "demonstration lasts 1e+308 s",
+                "inputs/transcript_demo_1e308.in, line 2: demo time_1e308.csv: "
+                "inputs/time_1e308.csv, line 3: the recording lasts 1e+308 s",
             ),
             changes=tr_changes,
         ),
@@ -1153,7 +1153,8 @@ def _issue15_cases(resume: tuple[str, ...], derived: tuple, J: str) -> list[Case
             resume,
             ExitCode.INCOMPLETE,
             (
-                "warning: journal.jsonl, line 6: the demonstration recordings/rec_0002.csv lasts "
+                "warning: journal.jsonl, line 6: the demonstration recordings/rec_0002.csv is "
+                "unusable (sessions/s/recordings/rec_0002.csv, line 3: the recording lasts "
                 "5e+06 s",
                 "so the session cannot replay it; skipped, with the 1 input(s) given about it "
                 "(line 7). The robot asks for it again",
@@ -1168,7 +1169,10 @@ def _issue15_cases(resume: tuple[str, ...], derived: tuple, J: str) -> list[Case
             "the same, for `tree`",
             ("tree", "s"),
             ExitCode.OK,
-            ("warning: journal.jsonl, line 6: the demonstration recordings/rec_0002.csv lasts",),
+            (
+                "warning: journal.jsonl, line 6: the demonstration recordings/rec_0002.csv is "
+                "unusable",
+            ),
             prepare=_brick,
             stdout=("Hello, please",),
             changes=derived,
@@ -1626,8 +1630,8 @@ def _issue15_cases(resume: tuple[str, ...], derived: tuple, J: str) -> list[Case
             ),
             ExitCode.BAD_INPUT,
             (
-                "inputs/novice_attempt_spread.in, line 2: the attempt was refused: the attempt "
-                "lasts 5e+06 s",
+                "inputs/novice_attempt_spread.in, line 2: demo time_spread.csv: "
+                "inputs/time_spread.csv, line 3: the recording lasts 5e+06 s",
             ),
             session=False,
             novice=True,
@@ -1951,17 +1955,9 @@ def test_every_corpus_file_is_a_case():
         for a in c.argv:
             if a.startswith("inputs/"):
                 used.add(a.removeprefix("inputs/"))
-    used |= {"meta_not_json.json", "time_spread.csv", "time_1e308.csv"}
-    for name in on_disk:  # recordings a transcript case gives as `demo NAME`
-        if name.endswith(".in"):
-            for line in (BAD / name).read_bytes().splitlines():
-                if line.startswith(b"demo "):
-                    used.add(line[5:].decode("utf-8", "replace").strip())
+    used |= {"meta_not_json.json"}
     assert on_disk - used == set(), "corpus files no case uses"
-    assert set(CSV_CASES) == {p.name for p in BAD.glob("*.csv")} - {
-        "time_spread.csv",
-        "time_1e308.csv",
-    }
+    assert set(CSV_CASES) == {p.name for p in BAD.glob("*.csv")}
     assert set(CTL_CASES) == {p.name for p in BAD.glob("*.ctl")}
 
 

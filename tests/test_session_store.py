@@ -628,3 +628,259 @@ def test_fuzz_meta_shapes(changes: dict) -> None:
     except SessionFileError:
         return
     assert out["schema_version"] == 1 and out["kind"] in ("expert", "novice")
+
+
+# ------------------------------------------------------------------ issue 15: the safe opener
+def test_safe_opener_reads_regular_files_only_within_a_size(tmp_path: Path) -> None:
+    from baxter_tutor.common.errors import InputFileError
+    from baxter_tutor.common.files import read_user_file
+
+    good = tmp_path / "a.csv"
+    good.write_bytes(b"x" * 100)
+    assert read_user_file(good, InputFileError, what="a CSV file") == b"x" * 100
+    with pytest.raises(InputFileError, match=r"is 100 bytes, larger than the 99 bytes accepted"):
+        read_user_file(good, InputFileError, what="a CSV file", max_bytes=99)
+    fifo = tmp_path / "fifo.csv"
+    os.mkfifo(fifo)  # no writer: a blocking open would hang here
+    with pytest.raises(InputFileError, match=r"is a FIFO \(named pipe\), not a CSV file"):
+        read_user_file(fifo, InputFileError, what="a CSV file")
+    with pytest.raises(InputFileError, match="is a character device"):
+        read_user_file("/dev/zero", InputFileError, what="a CSV file")
+    link = tmp_path / "link.csv"
+    link.symlink_to(good)
+    assert read_user_file(link, InputFileError, what="a CSV file") == b"x" * 100
+    with pytest.raises(InputFileError, match="is a symbolic link"):
+        read_user_file(link, InputFileError, what="a CSV file", follow_symlinks=False)
+    with pytest.raises(InputFileError, match="no such file") as info:
+        read_user_file(tmp_path / "nope", InputFileError, what="a CSV file")
+    assert info.value.exit_code == ExitCode.NOT_FOUND
+
+
+def test_outputs_never_replace_inputs_session_files_or_read_only_files(tmp_path: Path) -> None:
+    from baxter_tutor.common.errors import InputFileError
+    from baxter_tutor.common.files import prepare_output
+
+    root = tmp_path / "sessions"
+    folder = SessionFolder(root, "s").create("expert")
+    inp = tmp_path / "in.csv"
+    inp.write_text("x")
+    with pytest.raises(InputFileError, match="is also an input of this command"):
+        prepare_output(inp, inputs=[inp], force=True)
+    with pytest.raises(InputFileError, match="is also an input"):  # through a link, too
+        (tmp_path / "alias.csv").symlink_to(inp)
+        prepare_output(tmp_path / "alias.csv", inputs=[inp], force=True)
+    with pytest.raises(InputFileError, match="is inside the session folder"):
+        prepare_output(folder.journal_path, protected=[root], force=True)
+    with pytest.raises(InputFileError, match="is inside the session folder"):
+        prepare_output(folder.path / "new.json", protected=[root], force=True)
+    # beside the sessions (not in a session) is fine
+    assert prepare_output(root / "README.md", protected=[root]).path == root / "README.md"
+    ro = tmp_path / "ro.json"
+    ro.write_text("{}")
+    ro.chmod(0o444)
+    with pytest.raises(InputFileError, match="is read-only"):
+        prepare_output(ro, force=True)
+    out = tmp_path / "out.json"
+    out.write_text("old")
+    with pytest.raises(InputFileError, match="exists already") as info:
+        prepare_output(out)
+    assert "--force" in (info.value.hint or "")
+    stale = tmp_path / ".out.json.tmp-999999999-0123abcd"
+    stale.write_text("half")
+    target = prepare_output(out, force=True)
+    assert target.replaces and "--force" in target.note and not stale.exists()
+    with pytest.raises(InputFileError, match="the folder .* does not exist"):
+        prepare_output(tmp_path / "nodir" / "x.png")
+    with pytest.raises(InputFileError, match="is a folder"):
+        prepare_output(tmp_path)
+    fifo = tmp_path / "f"
+    os.mkfifo(fifo)
+    with pytest.raises(InputFileError, match="is a FIFO"):
+        prepare_output(fifo, force=True)
+
+
+@pytest.mark.parametrize("what", ["file link", "folder link", "fifo", "session link"])
+def test_a_session_folder_holding_a_link_or_a_fifo_is_refused(tmp_path: Path, what: str) -> None:
+    root = tmp_path / "sessions"
+    folder = SessionFolder(root, "s").create("expert")
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "segment_000.csv").write_text("kept")
+    if what == "file link":
+        (outside / "journal.jsonl").write_bytes(folder.journal_path.read_bytes())
+        folder.journal_path.unlink()
+        folder.journal_path.symlink_to(outside / "journal.jsonl")
+        where = "journal.jsonl: is a symbolic link"
+    elif what == "folder link":
+        (folder.path / "motions").symlink_to(outside, target_is_directory=True)
+        where = "motions: is a symbolic link"
+    elif what == "fifo":
+        os.mkfifo(folder.path / "semantic.csv")
+        where = "semantic.csv: is not a regular file"
+    else:
+        shutil_move = __import__("shutil").move
+        shutil_move(folder.path, outside / "s")
+        folder.path.symlink_to(outside / "s", target_is_directory=True)
+        where = "s: is a symbolic link"
+    with pytest.raises(SessionFileError, match=where):
+        SessionFolder(root, "s").open()
+    assert (outside / "segment_000.csv").read_text() == "kept"
+
+
+def test_journal_is_never_written_or_read_through_a_link(tmp_path: Path) -> None:
+    target = tmp_path / "elsewhere.jsonl"
+    target.write_bytes(b"precious\n")
+    link = tmp_path / "journal.jsonl"
+    link.symlink_to(target)
+    with pytest.raises(SessionFileError, match="symbolic link"):
+        Journal.read(link)
+    with pytest.raises(BaxterTutorError):
+        Journal(link).append({"type": "answer", "text": "yes"})
+    assert target.read_bytes() == b"precious\n"
+
+
+def test_a_journal_with_a_byte_order_mark_reads_with_a_note(tmp_path: Path) -> None:
+    path = tmp_path / "journal.jsonl"
+    j = Journal(path)
+    j.append({"type": "answer", "text": "yes"})
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes())
+    result = Journal.read(path)
+    assert [r["text"] for r in result.records] == ["yes"] and not result.torn_tail
+    assert result.problems == [
+        "line 1: starts with a UTF-8 byte-order mark (the file was saved by an editor); ignored"
+    ]
+    Journal(path).append({"type": "answer", "text": "wave"})  # appends after it
+    assert [r["seq"] for r in Journal.read(path).records] == [1, 2]
+
+
+def test_update_meta_without_a_change_rewrites_nothing(tmp_path: Path) -> None:
+    folder = SessionFolder(tmp_path, "s").create("novice", {"state": "finished"})
+    before = folder.meta_path.read_bytes()
+    stat0 = folder.meta_path.stat()
+    folder.update_meta(state="finished")
+    assert folder.meta_path.read_bytes() == before
+    assert folder.meta_path.stat().st_ino == stat0.st_ino  # not even replaced
+    doc = folder.update_meta(state="asking")
+    assert doc["state"] == "asking" and folder.meta_path.read_bytes() != before
+
+
+def test_an_existing_session_names_the_command_of_its_kind(tmp_path: Path) -> None:
+    SessionFolder(tmp_path, "novice-P02").create("novice", {"phase": "day1", "participant": "P02"})
+    SessionFolder(tmp_path, "r").create("novice", {"phase": "retention", "participant": "P02"})
+    SessionFolder(tmp_path, "e").create("expert")
+    for name, command in [
+        ("novice-P02", "baxter-tutor novice --session novice-P02"),
+        ("r", "baxter-tutor novice --retention P02"),
+        ("e", "baxter-tutor resume e"),
+    ]:
+        with pytest.raises(SessionError) as info:
+            SessionFolder(tmp_path, name).create("novice")
+        assert f"`{command}`" in (info.value.hint or "")
+
+
+# ------------------------------------------------------------------ issue 15: replay never bricks
+@pytest.fixture(scope="module")
+def small_demos() -> list:
+    from baxter_tutor.learning.synthetic import random_script, simulate
+
+    rng = np.random.default_rng(3)
+    script = random_script(rng, 5)
+    return [simulate(script, seed=s)[0] for s in range(4)]
+
+
+def _to_demonstration(session) -> None:
+    while session.pending.awaiting != "demonstration":
+        session.feed_answer("no" if session.pending.awaiting == "judgement" else "wave")
+
+
+def test_a_recording_the_session_cannot_replay_is_never_journalled(
+    tmp_path: Path, small_demos: list
+) -> None:
+    from baxter_tutor.dialogue import DialogueError
+    from baxter_tutor.robot.trajectory import Trajectory
+    from baxter_tutor.session.expert import ExpertSession
+
+    with ExpertSession.create("s", small_demos, root=tmp_path) as s:
+        _to_demonstration(s)
+        n = s.n_inputs
+        good = s.dialogue.learned_trajectory.slice(0.0, 1.0)
+        spread = Trajectory(
+            np.arange(good.n_steps) * 1e5, good.positions, good.joint_names, good.grippers
+        )
+        with pytest.raises(DialogueError, match=r"the demonstration lasts .* longer than"):
+            s.feed_demonstration(spread)
+        assert s.n_inputs == n and len(Journal.read(s.folder.journal_path).records) == n
+        assert not list(s.folder.recordings_dir.iterdir())
+
+
+def test_a_journalled_recording_that_cannot_be_replayed_is_skipped_not_fatal(
+    tmp_path: Path, small_demos: list
+) -> None:
+    """A recording journalled by an older version that this one cannot replay: the session
+    opens, says so, skips it with the answers given about it and asks for it again; a new
+    demonstration then continues it, and the next open replays the same way."""
+    from baxter_tutor.session.expert import ExpertSession
+
+    with ExpertSession.create("s", small_demos, root=tmp_path) as s:
+        _to_demonstration(s)
+        asked = s.pending.question_id
+        piece = s.dialogue.learned_trajectory.slice(0.0, 1.0)
+        s.feed_demonstration(piece)
+        s.feed_answer("circle")
+        rec = s.folder.path / Journal.read(s.folder.journal_path).records[-2]["file"]
+    rec.write_text("time,left_s0\n0.0,nan\n")  # no reader takes it any more
+    with ExpertSession.open("s", root=tmp_path) as s:
+        [warning] = [w for w in s.warnings if "cannot replay" in w]
+        assert "skipped, with the 1 input(s) given about it" in warning
+        assert s.pending.question_id == asked
+        s.feed_demonstration(piece)
+        label_q = s.pending.question_id
+    with ExpertSession.open("s", root=tmp_path) as s:
+        assert s.pending.question_id == label_q  # the new demonstration was replayed
+
+
+# ------------------------------------------------------------------ the one novice opener
+@pytest.mark.parametrize(
+    ("pid", "problem"),
+    [
+        ("", "the participant id is empty"),
+        ("   ", "the participant id is empty"),
+        ("P\x1b[2J\nX", r"holds control characters \(\\x1b, \\x0a\)"),
+        ("P\u202e01", r"holds control characters \(\\u202e\)"),
+        ("P" * 41, "41 characters long"),
+    ],
+)
+def test_participant_ids_are_checked_in_one_place(pid: str, problem: str) -> None:
+    from baxter_tutor.session.opener import plan_novice, validate_participant
+
+    with pytest.raises(SessionError, match=problem):
+        validate_participant(pid)
+    with pytest.raises(SessionError, match=problem):
+        plan_novice(participant=pid, expert="e", condition="semantic")
+
+
+def test_novice_names_and_plans(tmp_path: Path) -> None:
+    from baxter_tutor.session.opener import NovicePlan, novice_session_name, plan_novice
+
+    assert novice_session_name(" P01 ") == "novice-P01"  # the app's field and the CLI agree
+    with pytest.raises(SessionError, match="does not make a plain session name"):
+        novice_session_name("P 01")
+    with pytest.raises(SessionError, match="--from cannot be given with --retention"):
+        plan_novice(retention="P01", expert="e", root=tmp_path)
+    with pytest.raises(SessionError, match="--min-gap-days nan is not a number of days"):
+        plan_novice(retention="P01", min_gap=float("nan"), root=tmp_path)
+    with pytest.raises(SessionError, match="needs --from, --condition"):
+        plan_novice(participant="P01", root=tmp_path)
+    assert plan_novice(retention=" P01", root=tmp_path) == NovicePlan(
+        "retention", None, participant="P01"
+    )
+    plan = plan_novice(participant="P01", expert="e", condition="control", root=tmp_path)
+    assert (plan.action, plan.name) == ("create", "novice-P01")
+    assert plan.start() == ("novice", "novice-P01")
+    SessionFolder(tmp_path, "novice-P01").create(
+        "novice", {"phase": "day1", "participant": "P01", "condition": "control"}
+    )
+    plan = plan_novice(participant="P01", root=tmp_path)
+    assert (plan.action, plan.start()) == ("resume", ("resume", "novice-P01"))
+    with pytest.raises(SessionError, match="already has a day-1 session: novice-P01"):
+        plan_novice(participant="P01", expert="e", condition="control", name="other", root=tmp_path)

@@ -7,7 +7,10 @@ with the PyBullet simulator on. The other cases run in-process through
 demonstrations (the real pipeline), which is what ``expert`` does before its first question.
 
 Regenerate the expected outputs after an intended change, then review ``git diff``:
-``BAXTER_TUTOR_REGEN_GOLDEN=1 .venv/bin/pytest -q tests/test_transcripts.py``.
+``BAXTER_TUTOR_REGEN_GOLDEN=1 .venv/bin/pytest -q tests/test_transcripts.py``. A regenerating
+run writes the ``.out`` files and then FAILS (it never passes); run again without the variable.
+The ``.in`` files are fixed inputs: ``expert_full.in`` was written once from the simulated
+expert's answers and is never rebuilt by the code under test.
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ def _golden(name: str, actual: str) -> None:
     path = GOLDEN / f"{name}.out"
     if REGEN:
         path.write_text(actual, encoding="utf-8")
+        pytest.fail(f"regenerated {path}: review `git diff` and run again without REGEN")
     expected = path.read_text(encoding="utf-8")
     assert actual == expected, f"stdout differs from {path} (regenerate: see module docstring)"
 
@@ -120,31 +124,8 @@ def _lines(name: str) -> list[bytes]:
 
 
 # ------------------------------------------------------------------- the whole session
-FULL_HEADER = [
-    '# The whole bundled expert session: "Hello, please" learned from the 4 bundled',
-    "# demonstrations (baxter_tutor/data/demos). The answers are those of the simulated",
-    "# expert (baxter-tutor expert --oracle); each '# segment' comment says why.",
-    "# Run: baxter-tutor expert < tests/golden/expert_full.in",
-    "",
-]
-
-
-def _regen_full_input(root: Path) -> None:
-    """Rewrite expert_full.in: the oracle's answers for the bundled learned motion."""
-    from baxter_tutor.study.oracle import default_oracle
-
-    with ExpertSession.open("template", root=root) as s:
-        d = s.dialogue
-        lines = default_oracle(d.learned_trajectory, arm=s.side).transcript_for(
-            d.learned_trajectory, d.segments, comments=True
-        )
-    (GOLDEN / "expert_full.in").write_text("\n".join(FULL_HEADER + lines) + "\n")
-
-
-def test_full_bundled_session_through_stdin_matches_the_golden(tmp_path, request):
-    """A real process: `baxter-tutor expert < expert_full.in`, simulator on."""
-    if REGEN:
-        _regen_full_input(request.getfixturevalue("bundled"))
+def test_full_bundled_session_through_stdin_matches_the_golden(tmp_path):
+    """A real process: `baxter-tutor expert < expert_full.in` (a fixed input), simulator on."""
     env = dict(os.environ, BAXTER_TUTOR_SESSIONS=str(tmp_path))
     with open(GOLDEN / "expert_full.in", "rb") as stdin:
         proc = subprocess.run(
@@ -520,3 +501,35 @@ def test_cli_bad_line_and_end_of_input_exit_codes(run):
     res = _cli(["resume", "s", "--no-sim"], run.root, stdin=b"demo missing.csv\n")
     assert res.exit_code == ExitCode.BAD_INPUT
     assert "<stdin>, line 1" in res.output
+
+
+# ------------------------------------------------------------------- issue 15: line ends, output
+def test_lone_cr_line_ends_are_line_ends(run):
+    """A transcript saved with old Mac line ends is three answers, not the one label
+    "yes wave unimportant"."""
+    code = run([b"no\rdemo wave.csv\rwave\r"], sim=False)
+    assert code == ExitCode.INCOMPLETE
+    recs = run.records()
+    assert [(r["type"], r.get("text")) for r in recs] == [
+        ("answer", "no"),
+        ("demonstration", None),
+        ("answer", "wave"),
+    ]
+
+
+def test_the_dialogue_on_stdout_never_carries_control_characters():
+    """Labels and names reach stdout escaped (an ESC, a newline, U+202E), in text and JSONL."""
+    from types import SimpleNamespace
+
+    from baxter_tutor.dialogue.effects import Note
+    from baxter_tutor.transcript.feeder import TranscriptRunner
+
+    out = io.StringIO()
+    runner = TranscriptRunner(SimpleNamespace(side="left"), out=out, err=io.StringIO(), sim=False)
+    runner.emit([Note("wave\x1b[2J\nBaxter: forged \u202eevil")])
+    assert out.getvalue() == "Baxter (note): wave\\x1b[2J\\x0aBaxter: forged \\u202eevil\n"
+    out.truncate(0), out.seek(0)
+    runner.jsonl = True
+    runner.emit([Note("wave \u202eevil")])
+    line = out.getvalue()
+    assert "\u202e" not in line and json.loads(line)["text"] == "wave \u202eevil"

@@ -55,11 +55,11 @@ class _ClosedStream:
 
 def _guard_streams() -> None:
     if sys.stdin is None:
-        sys.stdin = _ClosedStream(  # type: ignore[assignment]
+        sys.stdin = _ClosedStream(
             "input", "give the answers with --script FILE, or pipe them in"
         )
     if sys.stdout is None:
-        sys.stdout = _ClosedStream(  # type: ignore[assignment]
+        sys.stdout = _ClosedStream(
             "output", "run the command with its output going somewhere (a file: > out.txt)"
         )
 
@@ -98,7 +98,7 @@ def _stream_failure(exc: OSError) -> BaxterTutorError | None:
 class _Group(click.Group):
     """A click group that turns project errors into one clear line and their exit code."""
 
-    def invoke(self, ctx: click.Context):  # type: ignore[override]
+    def invoke(self, ctx: click.Context) -> object:
         _guard_streams()
         try:
             try:

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import click
 import numpy as np
 
 from baxter_tutor.cli import main
 from baxter_tutor.cli.options import FORCE, FiniteFloat, output
-from baxter_tutor.common.errors import CollisionError, InputFileError
+from baxter_tutor.common.errors import CollisionError
+from baxter_tutor.robot.joints import Side
 
 
 def load_motion(path: Path | None, arm: str):
@@ -27,10 +28,7 @@ def load_motion(path: Path | None, arm: str):
         script = load_control_script(path)
         traj, _ = run_control_script(script)
         return traj.arm(arm), str(path)
-    try:
-        return read_sdk_csv(path).arm(arm), str(path)
-    except KeyError as err:
-        raise InputFileError(path, f"no {arm} arm joints in the file") from err
+    return read_sdk_csv(path, arm=arm), str(path)
 
 
 @main.command()
@@ -91,7 +89,7 @@ def play(
     from baxter_tutor.robot.sim import PyBulletArm, save_strip
 
     console = Console(stderr=True)
-    robot = PyBulletArm(arm)
+    robot = PyBulletArm(cast(Side, arm))
     picks: list = []
     try:
         n_total = int(np.ceil(traj.duration / (speed * robot.control_dt) - 1e-9)) + 1
@@ -124,7 +122,7 @@ def play(
             f" ({sim / max(wall, 1e-9):.0f}x real time)"
             + (f"; frames -> {strip.path}{strip.note}" if strip is not None and picks else "")
         )
-        if stopped:
+        if stopped and last is not None:
             raise CollisionError(f"playback stopped at t = {last.traj_time:.2f} s: {stopped}")
     finally:
         robot.close()

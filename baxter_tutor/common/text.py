@@ -14,43 +14,62 @@ read (:func:`control_characters` says which); this module only makes output safe
 
 from __future__ import annotations
 
-import re
 import unicodedata
 
 __all__ = ["control_characters", "json_safe", "safe_block", "safe_line"]
 
-# C0 and C1 controls, DEL, lone surrogates (undecodable bytes carried through), and the
-# format characters that reorder or hide text: bidi embeddings/overrides/isolates, marks,
-# zero-width characters, the line and paragraph separators and the BOM.
-_BIDI_AND_FORMAT = (
-    "\u061c\u200b-\u200f\u2028\u2029\u202a-\u202e\u2060-\u2064\u2066-\u2069\ufeff\ufff9-\ufffb"
-)
-_UNSAFE_LINE = re.compile(f"[\x00-\x1f\x7f-\x9f\ud800-\udfff{_BIDI_AND_FORMAT}]")
-_UNSAFE_BLOCK = re.compile(f"[\x00-\x08\x0b-\x1f\x7f-\x9f\ud800-\udfff{_BIDI_AND_FORMAT}]")
-_UNSAFE_JSON = re.compile(f"[\x7f-\x9f\ud800-\udfff{_BIDI_AND_FORMAT}]")
+#: Unicode categories a terminal may obey or hide: controls (C0, DEL, C1: ESC, CSI, ...),
+#: format characters (bidi embeddings, overrides and isolates, zero-width characters, the
+#: soft hyphen, the BOM), lone surrogates (undecodable bytes carried through) and the line
+#: and paragraph separators.
+_UNSAFE_CATEGORIES = frozenset({"Cc", "Cf", "Cs", "Zl", "Zp"})
 
 
-def _escape(m: re.Match[str]) -> str:
-    code = ord(m.group(0))
-    return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}"
+def _escape(ch: str) -> str:
+    code = ord(ch)
+    if code < 0x100:
+        return f"\\x{code:02x}"
+    return f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}"
+
+
+def _sanitise(text: str, keep: str) -> str:
+    if text.isprintable():  # the usual case: nothing to do
+        return text
+    return "".join(
+        _escape(ch) if ch not in keep and unicodedata.category(ch) in _UNSAFE_CATEGORIES else ch
+        for ch in text
+    )
 
 
 def safe_line(text: str) -> str:
     """``text`` with every control, direction or invisible format character escaped
     (newlines too): safe to print as part of one line."""
-    return _UNSAFE_LINE.sub(_escape, text)
+    return _sanitise(text, "")
 
 
 def safe_block(text: str) -> str:
     """Like :func:`safe_line`, but newlines and tabs are kept (a message with a hint line)."""
-    return _UNSAFE_BLOCK.sub(_escape, text)
+    return _sanitise(text, "\n\t")
 
 
 def json_safe(text: str) -> str:
     """A JSON document (from ``json.dumps(..., ensure_ascii=False)``) with the characters that
     JSON leaves raw but a terminal obeys written as ``\\uXXXX`` escapes: the same value when
     parsed, harmless when shown."""
-    return _UNSAFE_JSON.sub(lambda m: f"\\u{ord(m.group(0)):04x}", text)
+    if text.isprintable():
+        return text
+    out = []
+    for ch in text:
+        if ch not in "\n\t" and unicodedata.category(ch) in _UNSAFE_CATEGORIES:
+            code = ord(ch)
+            if code < 0x10000:
+                out.append(f"\\u{code:04x}")
+            else:  # a surrogate pair, as JSON writes it
+                code -= 0x10000
+                out.append(f"\\u{0xD800 + (code >> 10):04x}\\u{0xDC00 + (code & 0x3FF):04x}")
+        else:
+            out.append(ch)
+    return "".join(out)
 
 
 def control_characters(text: str) -> list[str]:
@@ -58,8 +77,8 @@ def control_characters(text: str) -> list[str]:
     categories Cc, Cf, Cs, Zl, Zp), each once, as escapes for a message (``['\\x1b']``)."""
     seen: list[str] = []
     for ch in text:
-        if unicodedata.category(ch) in ("Cc", "Cf", "Cs", "Zl", "Zp"):
-            shown = safe_line(ch) if _UNSAFE_LINE.match(ch) else f"\\u{ord(ch):04x}"
+        if unicodedata.category(ch) in _UNSAFE_CATEGORIES:
+            shown = _escape(ch)
             if shown not in seen:
                 seen.append(shown)
     return seen

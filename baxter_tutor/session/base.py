@@ -27,14 +27,13 @@ from typing import Any, ClassVar
 from baxter_tutor.common.errors import BaxterTutorError, SessionError, SessionFileError
 from baxter_tutor.dialogue.effects import Effect, Note
 from baxter_tutor.dialogue.machine import check_recording
-from baxter_tutor.robot.sdk_csv import read_sdk_csv_text, sdk_csv_text
+from baxter_tutor.robot.sdk_csv import TIME_LIMITS, read_sdk_csv_text, sdk_csv_text
 from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.session.folder import SessionFolder
 from baxter_tutor.session.journal import Journal
 from baxter_tutor.session.lock import SessionLock
 
 __all__ = [
-    "MAX_RECORDING_SAMPLES",
     "MAX_RECORDING_SECONDS",
     "STATE_ASKING",
     "STATE_DEMONSTRATION",
@@ -45,11 +44,9 @@ __all__ = [
     "state_of",
 ]
 
-#: Longest recording a session takes, in seconds. The taught task lasts seconds; an hour is
-#: far beyond any demonstration or attempt, and a session can still hold it at 100 Hz.
-MAX_RECORDING_SECONDS = 3600.0
-#: Most samples a recording a session takes may hold (an hour at 500 Hz).
-MAX_RECORDING_SAMPLES = 1_800_000
+#: Longest recording a session takes, in seconds: the recording reader's limit
+#: (:data:`baxter_tutor.robot.sdk_csv.TIME_LIMITS`), so what a session journals reads back.
+MAX_RECORDING_SECONDS = TIME_LIMITS.max_duration
 
 #: meta.json ``state`` values (both kinds).
 STATE_ASKING = "asking"
@@ -80,9 +77,10 @@ def check_replayable(traj: Trajectory, noun: str) -> str | None:
 
     Why: an input is journalled before the machine sees it, and the journal is replayed
     every time the session is opened. A recording whose clock runs for days (``time = i x
-    1e5 s``) or to 1e308 passes a CSV reader, but resampling it at the control rate needs
-    gigabytes or overflows: journalled, it would stop every later open. So such a recording
-    is refused *before* it is journalled, and one journalled by an older version is skipped
+    1e5 s``) or to 1e308 (given in memory, e.g. by the app; the CSV reader refuses such a
+    file too) makes resampling at the control rate need gigabytes or overflow: journalled, it
+    would stop every later open. So such a recording is refused *before* it is journalled,
+    and one journalled by an older version is skipped
     on replay (:meth:`SessionBase._replay`).
     """
     start, end = float(traj.times[0]), float(traj.times[-1])
@@ -93,10 +91,6 @@ def check_replayable(traj: Trajectory, noun: str) -> str | None:
         return (
             f"lasts {duration:.6g} s (time {start:.6g} s to {end:.6g} s), longer than the "
             f"{MAX_RECORDING_SECONDS:g} s a {noun} may last"
-        )
-    if traj.n_steps > MAX_RECORDING_SAMPLES:
-        return (
-            f"has {traj.n_steps} samples, more than the {MAX_RECORDING_SAMPLES} a {noun} may have"
         )
     return None
 
@@ -321,9 +315,10 @@ class SessionBase:
         except SessionFileError as exc:
             raise self._unreadable_recording(rel, line, OSError(exc.problem)) from None
         try:
-            traj = read_sdk_csv_text(raw, full).arm(self.side)  # type: ignore[arg-type]
+            traj = read_sdk_csv_text(raw, full).arm(self.side)
         except (BaxterTutorError, KeyError) as exc:
-            return None, f"is unusable ({exc})"
+            problem = exc.message if isinstance(exc, BaxterTutorError) else str(exc)
+            return None, f"is unusable ({problem})"
         why = check_replayable(traj, self.NOUN)
         return (None, why) if why is not None else (traj, "")
 
@@ -425,7 +420,7 @@ class SessionBase:
                 "writes a row every 10 ms",
             )
         text = sdk_csv_text(traj)
-        stored = read_sdk_csv_text(text).arm(self.side)  # type: ignore[arg-type]
+        stored = read_sdk_csv_text(text).arm(self.side)
         rel = self.folder.save_recording(text)
         self._append(
             {

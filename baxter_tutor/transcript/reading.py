@@ -78,7 +78,7 @@ def iter_lines(stream: IO[bytes] | Iterable[bytes | str]) -> Iterator[bytes | st
     """
     readline = getattr(stream, "readline", None)
     if readline is None:
-        for item in stream:  # type: ignore[union-attr]
+        for item in stream:
             yield from _split_item(item)
         return
     carry = b""
