@@ -55,9 +55,7 @@ class _ClosedStream:
 
 def _guard_streams() -> None:
     if sys.stdin is None:
-        sys.stdin = _ClosedStream(
-            "input", "give the answers with --script FILE, or pipe them in"
-        )
+        sys.stdin = _ClosedStream("input", "give the answers with --script FILE, or pipe them in")
     if sys.stdout is None:
         sys.stdout = _ClosedStream(
             "output", "run the command with its output going somewhere (a file: > out.txt)"

@@ -344,9 +344,11 @@ def tree(session: str, png: Path | None, force: bool, sessions_dir: Path | None)
     """Show the semantic hierarchy of a session as a tree."""
     from rich.console import Console
 
+    from baxter_tutor.dialogue.hierarchy_views import rich_tree
+
     target = None if png is None else output(png, force=force, sessions_dir=sessions_dir)
     hier, _ = _saved_hierarchy(session, sessions_dir)
-    Console().print(hier.rich_tree())
+    Console().print(rich_tree(hier))
     if target is not None:
         _draw_png(hier, target.path)
         click.echo(f"tree drawn in {target.path}{target.note}", err=True)
@@ -357,10 +359,11 @@ def _draw_png(hier: Any, path: Path) -> None:
     import tempfile
 
     from baxter_tutor.common.files import atomic_write_bytes
+    from baxter_tutor.dialogue.hierarchy_views import draw_png
 
     with tempfile.TemporaryDirectory() as tmp:
         drawn = Path(tmp) / "tree.png"
-        hier.draw_png(drawn)
+        draw_png(hier, drawn)
         atomic_write_bytes(path, drawn.read_bytes())
 
 
@@ -391,6 +394,7 @@ def export(
     import tempfile
 
     from baxter_tutor.common.files import atomic_write_text
+    from baxter_tutor.dialogue.hierarchy_views import to_dot, to_graphml
 
     target = None if out_path is None else output(out_path, force=force, sessions_dir=sessions_dir)
     hier, folder = _saved_hierarchy(session, sessions_dir)
@@ -404,11 +408,11 @@ def export(
     elif fmt == "json":
         text = json.dumps(hier.to_json(), indent=1) + "\n"
     elif fmt == "dot":
-        text = hier.to_dot()
+        text = to_dot(hier)
     else:
         with tempfile.TemporaryDirectory() as tmp:
             p = Path(tmp) / "h.graphml"
-            hier.to_graphml(p)
+            to_graphml(hier, p)
             text = p.read_text(encoding="utf-8")
     if target is None:
         click.echo(text, nl=not text.endswith("\n"))
