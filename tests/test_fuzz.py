@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import io
 import json
+import re
 import shutil
 from pathlib import Path
 from typing import Any
@@ -116,13 +117,16 @@ _WORDS = st.sampled_from(
 @given(st.lists(st.lists(_WORDS, max_size=3).map(" ".join), max_size=12))
 def test_transcript_reader_on_grammar_like_lines(lines: list[str]) -> None:
     data = "\n".join(lines).encode("utf-8")
+    # a CR (alone or before LF) ends a line too: number the lines as the reader does
+    physical = re.split(r"\r\n|\r|\n", "\n".join(lines))
+    n_lines = len(physical)
     try:
         items = _items(data)
     except TranscriptError as exc:
-        assert exc.line is not None and 1 <= exc.line <= len(lines) + 1
+        assert exc.line is not None and 1 <= exc.line <= n_lines + 1
         return
     # Reading is lazy but complete: each script block is closed by an 'end' line.
-    assert sum(it.kind == "script" for it in items) <= sum(ln.strip() == "end" for ln in lines)
+    assert sum(it.kind == "script" for it in items) <= sum(ln.strip() == "end" for ln in physical)
 
 
 def test_transcript_reader_caps_a_huge_line_without_holding_it() -> None:
