@@ -725,6 +725,9 @@ def test_a_session_folder_holding_a_link_or_a_fifo_is_refused(tmp_path: Path, wh
     with pytest.raises(SessionFileError, match=where):
         SessionFolder(root, "s").open()
     assert (outside / "segment_000.csv").read_text() == "kept"
+    if what == "session link":  # listed with its problem, nothing read through it
+        [info] = list_sessions(root)
+        assert info.kind is None and "is a symbolic link" in (info.problem or "")
 
 
 def test_journal_is_never_written_or_read_through_a_link(tmp_path: Path) -> None:

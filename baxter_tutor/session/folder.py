@@ -206,6 +206,10 @@ def list_sessions(root: str | Path | None = None) -> list[SessionInfo]:
         except SessionError as err:
             infos.append(SessionInfo(name, None, None, None, _problem_text(err), path=entry))
             continue
+        if entry.is_symlink():  # listed, but nothing is read through it
+            problem = f"the session folder is a symbolic link (to {os.readlink(entry)}); not read"
+            infos.append(SessionInfo(name, None, None, None, problem, path=entry))
+            continue
         try:
             meta = SessionFolder(base, name).read_meta()
         except BaxterTutorError as err:
