@@ -48,9 +48,11 @@ def q_same_name(label: str) -> str:
     return f"'{label}' was a different motion before: is this a new motion with the same name?"
 
 
-def q_new_part(part: str, label: str) -> str:
-    """The question when ``Part: label`` names a part the task does not have yet."""
-    return f"There is no part '{part}' yet: start a new part '{part}' with the motion '{label}'?"
+def q_new_part(part: str, label: str | None = None) -> str:
+    """The question when ``Part: label`` (or ``Part:`` alone, ``label`` None) names a part the
+    task does not have yet."""
+    question = f"There is no part '{part}' yet: start a new part '{part}'"
+    return question + ("?" if label is None else f" with the motion '{label}'?")
 
 
 def say_new_part(part: str) -> str:
@@ -79,6 +81,14 @@ def note_skipped(segment_index: int, duration: float) -> str:
 
 def note_discarded(segment_index: int) -> str:
     return f"discarded segment {segment_index} (unimportant)"
+
+
+def note_repeat_continued(segment_index: int, label: str) -> str:
+    """``continue`` extended a repeat: it is no longer the motion it repeated."""
+    return (
+        f"segment {segment_index} was a repeat of '{label}'; continued, it is a new motion "
+        f"named '{label}'"
+    )
 
 
 NOTE_NOTHING_TO_UNDO = "nothing to undo"
@@ -124,6 +134,7 @@ __all__ = [
     "SAY_NEW",
     "bad_characters",
     "note_discarded",
+    "note_repeat_continued",
     "note_skipped",
     "note_undid",
     "q_new_part",
