@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import io
 import json
+import re
 import shutil
 from pathlib import Path
 from typing import Any
@@ -116,13 +117,16 @@ _WORDS = st.sampled_from(
 @given(st.lists(st.lists(_WORDS, max_size=3).map(" ".join), max_size=12))
 def test_transcript_reader_on_grammar_like_lines(lines: list[str]) -> None:
     data = "\n".join(lines).encode("utf-8")
+    # a CR (alone or before LF) ends a line too: number the lines as the reader does
+    physical = re.split(r"\r\n|\r|\n", "\n".join(lines))
+    n_lines = len(physical)
     try:
         items = _items(data)
     except TranscriptError as exc:
-        assert exc.line is not None and 1 <= exc.line <= len(lines) + 1
+        assert exc.line is not None and 1 <= exc.line <= n_lines + 1
         return
     # Reading is lazy but complete: each script block is closed by an 'end' line.
-    assert sum(it.kind == "script" for it in items) <= sum(ln.strip() == "end" for ln in lines)
+    assert sum(it.kind == "script" for it in items) <= sum(ln.strip() == "end" for ln in physical)
 
 
 def test_transcript_reader_caps_a_huge_line_without_holding_it() -> None:
@@ -313,3 +317,36 @@ def test_gamepad_mapping_file_on_fuzz(tmp_path_factory, data: bytes) -> None:
         load_mapping(p)
     except BaxterTutorError:
         pass
+
+
+# ----------------------------------------------------------------- terminal output and line ends
+@settings(max_examples=300, deadline=None)
+@given(st.text(max_size=60))
+def test_sanitised_text_holds_nothing_a_terminal_obeys(text: str) -> None:
+    """What reaches a terminal from people or disk: no control character, no direction or
+    invisible format character survives :func:`safe_line`; :func:`safe_block` keeps only
+    newlines and tabs; both are reversible enough to show what was there."""
+    import unicodedata
+
+    from baxter_tutor.common.text import json_safe, safe_block, safe_line
+
+    for out, allowed in ((safe_line(text), ""), (safe_block(text), "\n\t")):
+        bad = [
+            ch
+            for ch in out
+            if ch not in allowed and unicodedata.category(ch) in ("Cc", "Cf", "Cs", "Zl", "Zp")
+        ]
+        assert bad == [], (text, out)
+    assert safe_line(text) == text or "\\" in safe_line(text)
+    doc = json.dumps({"label": text}, ensure_ascii=False)
+    assert json.loads(json_safe(doc)) == {"label": text}
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.sampled_from(["yes", "no", "wave", "# c", ""]), max_size=8), st.data())
+def test_every_line_end_ends_a_line(answers: list[str], data: Any) -> None:
+    """LF, CR LF and a lone CR all end a line: the same answers whichever a file uses."""
+    ends = [data.draw(st.sampled_from(["\n", "\r\n", "\r"])) for _ in answers]
+    raw = "".join(a + e for a, e in zip(answers, ends, strict=True)).encode()
+    got = [i.text for i in read_items(iter_lines(io.BytesIO(raw)))]
+    assert got == [a for a in answers if a and not a.startswith("#")]

@@ -30,6 +30,7 @@ from baxter_tutor.cli.dialogue import (
     voice_option,
 )
 from baxter_tutor.cli.experiment import experiment
+from baxter_tutor.cli.options import FiniteFloat
 
 
 def _clock(now: str | None) -> Any:
@@ -112,7 +113,7 @@ def _common_options(session_help: str) -> list[Any]:
         click.option(
             "--min-gap-days",
             "min_gap",
-            type=float,
+            type=FiniteFloat(0),
             default=None,
             help="Warn when the retention test comes sooner than this (default 2, or "
             "$BAXTER_TUTOR_MIN_GAP_DAYS).",
@@ -180,6 +181,31 @@ def _novice(**kw: Any) -> None:
         strategies=tuple(kw["strategies"]),
     )
     sys.exit(code)
+
+
+def novice_command(**given: Any) -> None:
+    """Run ``novice`` with these options (the others at their defaults): what ``resume NAME``
+    of a novice session does. Exits."""
+    kw: dict[str, Any] = dict.fromkeys(
+        (
+            "name",
+            "expert",
+            "participant",
+            "condition",
+            "proficiency",
+            "retention",
+            "day1",
+            "min_gap",
+            "script",
+            "sessions_dir",
+            "speed",
+            "now",
+        )
+    )
+    kw.update(jsonl=False, voice=False, no_sim=False, skip_answered=False, verbose=False)
+    kw.update(strict_collisions=False, strategies=())
+    kw.update(given)
+    _novice(**kw)
 
 
 def _novice_command(f: Any) -> Any:
