@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -92,6 +94,10 @@ def test_a_tiny_sweep_over_skill_and_error_rate(tmp_path):
         assert c["tests"]["dtw"]["n"] == 2
     pooled = sweep["pooled"]["dtw"]
     assert pooled["n"] == 4
+    listed = {a["name"]: a["value"] for a in sweep["assumptions"]}
+    assert listed["whole_sequence_errors"].endswith("x0.5, x2")
+    assert "skip 0 + 0.1 (1 - skill)" in listed["whole_sequence_errors"]  # naive experts
+    assert listed["correct_offsets"] is True and listed["oracle_tolerance"] == "0.1 rad"
     want = stats.ttest_rel(
         [e["dba"] for c in cells for e in c["experts"]],
         [e["semantic"] for c in cells for e in c["experts"]],
@@ -117,6 +123,22 @@ def test_json_and_png(small, tmp_path):
     data = json.loads(js.read_text())
     assert data["experiment"] == "learning" and data["n_experts"] == 3
     assert set(data["tests"]) >= set(METRICS)
+    listed = {a["name"]: a for a in data["assumptions"]}
+    assert set(listed) >= {
+        "simulated",
+        "skills",
+        "whole_sequence_errors",
+        "redemonstration_errors",
+        "oracle_tolerance",
+        "correct_offsets",
+    }
+    assert "cannot confirm the paper" in listed["simulated"]["source"]
+    assert listed["skills"]["value"] == ", ".join(f"{e.name} {e.skill:.2f}" for e in small.experts)
+    assert listed["whole_sequence_errors"]["value"].startswith("wrong joint 0.03 + 0.3 (1 - skill)")
+    assert listed["redemonstration_errors"]["value"].startswith("wrong joint 0.015 + 0.15")
+    assert listed["oracle_tolerance"]["value"] == "0.1 rad"
+    assert listed["correct_offsets"]["value"] is True
+    assert "no such correction" in listed["correct_offsets"]["source"]
     e0 = data["experts"][0]
     assert set(e0["rmse"]["dba"]) == set(METRICS) == set(e0["rmse"]["semantic"])
     assert set(e0["rmse"]["dba_projected"]) == set(METRICS)
@@ -130,11 +152,33 @@ def test_json_and_png(small, tmp_path):
     assert head == b"\x89PNG\r\n\x1a\n" and png.stat().st_size < 150_000
 
 
-def test_cli_runs_two_experts(tmp_path):
+def test_cli_prints_the_assumptions_and_can_leave_the_offsets_uncorrected(small, tmp_path):
+    """The command prints what the result follows from; --no-offset-correction reaches the
+    oracle (the re-demonstrating expert's semantic motion changes, DBA alone does not)."""
     out = tmp_path / "res"
-    r = CliRunner().invoke(main, ["experiment", "learning", "--experts", "2", "--out", str(out)])
+    args = ["experiment", "learning", "--experts", "2", "--no-offset-correction"]
+    r = CliRunner(env={"COLUMNS": "200"}).invoke(main, [*args, "--out", str(out)])
     assert r.exit_code == 0, r.output
-    assert "Paired t-tests" in r.output.replace("\n", " ") and "DBA alone" in r.output
+    text = r.output
+    assert "Paired t-tests" in text and "DBA alone" in text
+    assert "Simulated people cannot confirm the paper" in text
+    for shown in ("oracle_tolerance", "0.1 rad", "correct_offsets", "redemonstration_errors"):
+        assert shown in text
+    assert "wrong joint 0.015 + 0.15 (1 - skill)" in text
     data = json.loads((out / "results.json").read_text())
-    assert data["n_experts"] == 2
+    assert data["n_experts"] == 2 and data["settings"]["correct_offsets"] is False
+    listed = {a["name"]: a["value"] for a in data["assumptions"]}
+    assert listed["correct_offsets"] is False
     assert (out / "learning-experiment.png").exists()
+    redone = data["experts"][1]
+    assert small.experts[1].verdicts["redo"] > 0  # E02 re-demonstrates
+    assert redone["rmse"]["dba"]["dtw"] == small.experts[1].dba["dtw"]
+    assert redone["rmse"]["semantic"]["dtw"] != small.experts[1].semantic["dtw"]
+
+
+def test_results_doc_carries_no_run_times():
+    """docs/results.md gives commands and figures, not how long a run took (that goes
+    stale; timings live in benchmarks/)."""
+    doc = (Path(__file__).parents[1] / "docs" / "results.md").read_text()
+    hits = re.findall(r"\d+(?:\.\d+)?\s*(?:s|min|minutes|seconds)\b[^|\n]*(?:machine|load)", doc)
+    assert not hits

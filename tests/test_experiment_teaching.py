@@ -1,10 +1,13 @@
 """``baxter-tutor experiment teaching``: the simulated study through real novice sessions,
-the one-model rule (the condition label alone changes nothing), the power analysis."""
+the one-model rule (the condition label alone changes nothing, in memory and through the
+sessions and report that give the published figures; people are drawn without regard to
+their group), the printed protocol and assumptions, the power analysis."""
 
 from __future__ import annotations
 
 import json
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -15,16 +18,30 @@ from baxter_tutor.cli import main
 from baxter_tutor.session import Journal, list_sessions
 from baxter_tutor.session.novice import load_expert_task
 from baxter_tutor.study import power
+from baxter_tutor.study.novices import POOLED_PROFICIENCY
 from baxter_tutor.study.report import FIGURES
-from baxter_tutor.study.teaching import Person, make_expert_session, simulate_pool
+from baxter_tutor.study.teaching import (
+    Person,
+    draw_people,
+    make_expert_session,
+    run_teaching_experiment,
+    simulate_pool,
+)
 from baxter_tutor.tutoring import machine
+
+FEEDBACK = ("practice-feedback",)
 
 
 @pytest.fixture(scope="module")
-def task(tmp_path_factory):
+def expert_root(tmp_path_factory):
     root = tmp_path_factory.mktemp("teach")
     make_expert_session(root)
-    return load_expert_task("expert-default", root)
+    return root
+
+
+@pytest.fixture(scope="module")
+def task(expert_root):
+    return load_expert_task("expert-default", expert_root)
 
 
 def _strip(rows):
@@ -36,19 +53,73 @@ def _strip(rows):
     ]  # fmt: skip
 
 
-def test_the_condition_label_alone_changes_nothing(task, monkeypatch):
-    """The same presented material under the other condition's label gives the same
-    novice behaviour and scores; other material gives other behaviour."""
-    sem = [Person(0, "semantic", "X01", 3, 3.0)]
-    ctl = [Person(0, "control", "X01", 3, 3.0)]
-    as_semantic = simulate_pool(task, sem, seed=4, practice_rounds=1)
-    as_control = simulate_pool(task, ctl, seed=4, practice_rounds=1)
-    assert as_semantic[0]["watched_s"] != as_control[0]["watched_s"]  # other material
-    # now the control label presents exactly the semantic material
-    monkeypatch.setitem(machine.PRESENTATIONS, "control", machine.PRESENTATIONS["semantic"])
-    relabelled = simulate_pool(task, ctl, seed=4, practice_rounds=1)
-    assert [r["condition"] for r in relabelled] == ["control", "control"]
-    assert _strip(relabelled) == _strip(as_semantic)
+#: Both ways round: (the material shown, the label it is shown under).
+DIRECTIONS = [("semantic", "control"), ("control", "semantic")]
+
+
+def _person(condition):
+    """The swap tests' participant: the protocol's longest gap (5 days), where recall is
+    least certain, so that a change to memory, replays or instructions shows in the scores."""
+    return Person(0, condition, "X01", 3, 5.0)
+
+
+@pytest.mark.parametrize(("shown", "label"), DIRECTIONS)
+def test_the_condition_label_alone_changes_nothing_in_memory(task, monkeypatch, shown, label):
+    """The power pool's path (simulate_pool): the same presented material under the other
+    condition's label gives the same novice behaviour and scores; other material gives
+    other behaviour."""
+    reference = simulate_pool(task, [_person(shown)], seed=4, practice_rounds=1)
+    other = simulate_pool(task, [_person(label)], seed=4, practice_rounds=1)
+    assert reference[0]["watched_s"] != other[0]["watched_s"]  # other material
+    monkeypatch.setitem(machine.PRESENTATIONS, label, machine.PRESENTATIONS[shown])
+    relabelled = simulate_pool(task, [_person(label)], seed=4, practice_rounds=1)
+    assert [r["condition"] for r in relabelled] == [label, label]
+    assert _strip(relabelled) == _strip(reference)
+
+
+def _reported(expert_root, root, person, strategies):
+    """The report rows of a one-person study run the way the published figures are made:
+    run_teaching_experiment (through _run_one, real sessions on disk, build_report)."""
+    shutil.copytree(expert_root / "expert-default", root / "expert-default")
+    run = run_teaching_experiment(
+        root, people=[person], seed=4, practice_rounds=1, strategies=strategies, workers=1
+    )
+    assert run.settings["n_semantic"] + run.settings["n_control"] == 1
+    return run.report.rows
+
+
+@pytest.mark.parametrize("strategies", [(), FEEDBACK], ids=["no-feedback", "feedback"])
+@pytest.mark.parametrize(("shown", "label"), DIRECTIONS)
+def test_the_condition_label_alone_changes_nothing_in_the_reported_study(
+    expert_root, tmp_path, monkeypatch, shown, label, strategies
+):
+    """Either way round, with and without the feedback strategy: a person shown one
+    condition's material under the other condition's label gets the same sessions, scores
+    and report rows. Whatever the study keys on the condition besides the material (the
+    novice's parameters, its draw, the lines it is given) would show here."""
+    reference = _reported(expert_root, tmp_path / "ref", _person(shown), strategies)
+    assert [r["condition"] for r in reference] == [shown, shown]
+    monkeypatch.setitem(machine.PRESENTATIONS, label, machine.PRESENTATIONS[shown])
+    relabelled = _reported(expert_root, tmp_path / "swap", _person(label), strategies)
+    assert [r["condition"] for r in relabelled] == [label, label]
+    assert _strip(relabelled) == _strip(reference)
+
+
+def test_the_draw_of_people_does_not_depend_on_the_condition():
+    """The k-th person's proficiency and retention gap are the same whichever group they
+    are in, and both groups come from the paper's pooled population (2.80)."""
+
+    def traits(people):
+        return [(p.proficiency, p.gap_days) for p in people]
+
+    mixed = draw_people(30, 30, seed=3)
+    assert [p.condition for p in mixed] == ["semantic"] * 30 + ["control"] * 30
+    assert traits(mixed) == traits(draw_people(60, 0, seed=3)) == traits(draw_people(0, 60, 3))
+    many = draw_people(1500, 1500, seed=1)
+    for group in ("semantic", "control"):
+        mean = np.mean([p.proficiency for p in many if p.condition == group])
+        assert mean == pytest.approx(POOLED_PROFICIENCY, abs=0.06)
+    assert all(2.0 <= p.gap_days <= 5.0 for p in many)
 
 
 def test_power_analysis_resamples_welch_and_finds_n():
@@ -92,15 +163,30 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path):
     assert doc["retention_gap_days"]["semantic"]["mean"] >= 2.0
     names = {a["name"] for a in doc["assumptions"]}
     assert {"capacity", "decay", "threshold", "cue_strength"} <= names
+    # the protocol and its standing assumptions beside the model's, everywhere
+    steps = {a["name"]: a for a in doc["protocol"]}
+    assert set(steps) >= {"practice_rounds", "retention_gap", "session_clock", "proficiency"}
+    assert steps["practice_rounds"]["value"] == 3
+    assert steps["retention_gap"]["value"] == "uniform 2 to 5 days"
+    assert steps["session_clock"]["value"] == "30 s per replay, 3 min per attempt"
+    assert "2.80, both groups" in steps["proficiency"]["value"]
+    assert steps["strategies"]["value"] == "none"
+    assert "never reads the feedback" in steps["feedback_use"]["source"]
+    assert "retention labels add no cue" in steps["notes_at_hand"]["source"]
     for name in FIGURES.values():
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
     saved = json.loads((out / "report.json").read_text())
     assert saved["simulated"] is True
     assert saved["simulation"]["assumptions"] == doc["assumptions"]
-    # a later `baxter-tutor report` on the sessions still says they are simulated
+    assert saved["simulation"]["protocol"] == doc["protocol"]
+    marker = json.loads((out / "sessions" / "simulation.json").read_text())
+    assert marker["protocol"] == doc["protocol"]
+    # a later `baxter-tutor report` on the sessions still says they are simulated, and how
     rep = CliRunner().invoke(main, ["report", str(out / "sessions")])
     assert rep.exit_code == 0 and "every novice here is simulated" in rep.stdout
-    assert json.loads((out / "power.json").read_text())["power"]["n"] == [3, 3]
+    assert "notes_at_hand" in rep.stdout and "session_clock" in rep.stdout
+    power_doc = json.loads((out / "power.json").read_text())
+    assert power_doc["power"]["n"] == [3, 3] and power_doc["protocol"] == doc["protocol"]
     # the participants really went through sessions: journals with their replays
     infos = {i.name: i for i in list_sessions(out / "sessions")}
     assert infos["expert-default"].kind == "expert" and infos["expert-default"].state == "finished"
@@ -123,6 +209,13 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path):
     )  # fmt: skip
     assert plain.exit_code == 0, plain.output
     assert "cannot confirm the paper" in plain.stdout and "cue_strength" in plain.stdout
+    assert "Simulated study protocol" in plain.stdout and "notes_at_hand" in plain.stdout
+    # no per-group draw of proficiency: the option is gone
+    mirrored = CliRunner().invoke(
+        main, ["experiment", "teaching", "--semantic", "1", "--control", "1",
+               "--mirror-paper-proficiency"],
+    )  # fmt: skip
+    assert mirrored.exit_code == 2 and "No such option" in mirrored.output
     # the same folder cannot be filled twice
     again = CliRunner().invoke(
         main, ["experiment", "teaching", "--semantic", "1", "--control", "1", "--out", str(out)]

@@ -182,11 +182,32 @@ def test_attempt_is_a_100hz_trajectory_from_the_start_pose_within_limits(played)
     assert np.ptp(blank.positions, axis=0).max() == 0.0
 
 
-def test_proficiency_is_drawn_from_one_population_unless_mirroring_the_paper():
+def test_proficiency_is_drawn_from_one_population_with_no_group_to_give():
+    """Proficiency drives the motor noise, pauses and slips, so it is never drawn per group:
+    the draw takes no group, and its mean is the paper's pooled 2.80."""
+    assert list(inspect.signature(draw_proficiency).parameters) == ["rng"]
     rng = np.random.default_rng(0)
-    pooled = [draw_proficiency(g, rng) for g in ("semantic", "control") for _ in range(400)]
-    assert np.mean(pooled) == pytest.approx(novices.POOLED_PROFICIENCY, abs=0.1)
-    rng = np.random.default_rng(1)
-    sem = np.mean([draw_proficiency("semantic", rng, mirror_paper=True) for _ in range(600)])
-    ctl = np.mean([draw_proficiency("control", rng, mirror_paper=True) for _ in range(600)])
-    assert sem == pytest.approx(2.51, abs=0.1) and ctl == pytest.approx(3.13, abs=0.1)
+    pooled = [draw_proficiency(rng) for _ in range(2000)]
+    assert np.mean(pooled) == pytest.approx(novices.POOLED_PROFICIENCY, abs=0.06)
+    assert set(pooled) <= {1, 2, 3, 4, 5}
+
+
+def test_retention_labels_add_no_cue_beyond_the_notes_at_hand(played):
+    """The printed assumption ``notes_at_hand``: every label shown on day 1 stays in the
+    notes, so a retention line naming it adds nothing (the same attempt as with no line);
+    a line in joint words does change the attempt. If the model ever drops the notes at
+    retention, this fails and the printed assumption and docs/results.md must change."""
+    traj, pieces, spans = played
+
+    def retention(instructions):
+        n = SimulatedNovice("N", 3, 5, start_pose=traj.positions[0])
+        for k, (p, s) in enumerate(zip(pieces, spans, strict=True)):
+            n.watch(p, k, s.label)
+        n.wait_days(3.0)
+        script = n.attempt_script(2, instructions=instructions, gap_days=3.0)
+        assert n.last is not None
+        return script.steps, n.last.recalled
+
+    labels = [f"{k + 1}. {s.label}." for k, s in enumerate(spans)]
+    assert retention(labels) == retention([])
+    assert retention(["1. Move s1 up.", "2. Bend e1."]) != retention([])

@@ -1,6 +1,8 @@
-"""Any task, end to end: the second bundled task "Hello, please listen to me", from an expert
-session (simulated demonstrations, its own gold standard, the simulated expert answering from
-it) to a novice's retention score against that gold. Nothing here is "Hello, please"."""
+"""Any task, end to end: the second bundled task "Hello, please listen to me", from the expert
+session ``experiment teaching --task hello-please-listen-to-me`` makes (``make_bundled_expert``:
+simulated demonstrations, its own gold standard, the simulated expert answering from it),
+through the study's own runner, to both groups' day-1 and retention scores against that gold.
+Nothing here is "Hello, please", and the checks fail if the first task is taught instead."""
 
 from __future__ import annotations
 
@@ -9,33 +11,41 @@ import json
 import pytest
 
 from baxter_tutor.common.errors import BaxterTutorError
-from baxter_tutor.data import load_task_script, task_name, task_script_path
+from baxter_tutor.data import gold_trajectory, load_task_script, task_name
+from baxter_tutor.learning.metrics import dtw_rmse
 from baxter_tutor.robot.control_script import run_control_script
+from baxter_tutor.robot.sdk_csv import read_sdk_csv
 from baxter_tutor.session.expert import ExpertSession
 from baxter_tutor.session.novice import load_expert_task
 from baxter_tutor.study.experts import simulate_expert
-from baxter_tutor.study.novices import SimulatedNovice
 from baxter_tutor.study.oracle import OracleExpert, complete_expert_session, oracle_for_session
-from baxter_tutor.study.teaching import STUDY_START, _Clock, make_expert_session
-from baxter_tutor.study.teaching import simulate_participant as run_participant
+from baxter_tutor.study.teaching import (
+    EXPERT_NAME,
+    Person,
+    make_bundled_expert,
+    run_teaching_experiment,
+)
 
 KEY = "hello-please-listen-to-me"
 
 
 @pytest.fixture(scope="module")
 def world(tmp_path_factory):
+    """The expert session the CLI's ``--task`` makes, and one novice per group taught from
+    it by the study's runner (the path of the published figures)."""
     root = tmp_path_factory.mktemp("listen")
-    script = load_task_script(KEY)
-    demos = [d.trajectory for d in simulate_expert(script, n_demos=2, skill=0.85, seed=3)]
-    make_expert_session(
-        root,
-        "listen-expert",
-        demos=demos,
-        gold=task_script_path(KEY),
-        task=task_name(KEY),
-        parts=script.parts,
-    )
-    return root, script
+    make_bundled_expert(root, KEY)
+    people = [Person(0, "semantic", "L01", 4, 3.0), Person(1, "control", "L02", 4, 3.0)]
+    run = run_teaching_experiment(root, people=people, seed=2, practice_rounds=1, workers=1)
+    return root, load_task_script(KEY), run
+
+
+@pytest.fixture(scope="module")
+def golds():
+    """The second task's gold and the first task's, over the left arm's joints."""
+    listen, _ = run_control_script(load_task_script(KEY))
+    names = [n for n in listen.joint_names if n.startswith("left_")]
+    return listen.select(names), gold_trajectory().select(names)
 
 
 def test_the_gold_has_repeated_subtasks_and_four_parts():
@@ -49,8 +59,8 @@ def test_the_gold_has_repeated_subtasks_and_four_parts():
 
 
 def test_expert_session_keeps_its_gold_and_repeats(world):
-    root, script = world
-    with ExpertSession.open("listen-expert", root=root) as s:
+    root, script, _ = world
+    with ExpertSession.open(EXPERT_NAME, root=root) as s:
         assert s.finished and s.hierarchy.task == "Hello, please listen to me"
         assert s.gold is not None and s.gold.file == "gold.ctl" and s.gold.script == script
         kinds = [m["kind"] for m in s.hierarchy.motions_in_order()]
@@ -59,35 +69,50 @@ def test_expert_session_keeps_its_gold_and_repeats(world):
         assert {"Listen", "Me"} <= parts
 
 
-def test_novice_retention_score_against_the_tasks_gold(world):
-    root, script = world
-    task = load_expert_task("listen-expert", root)
-    assert task.source == "gold.ctl" and len(task.reference_subtasks) == 20
-    assert task.reference.duration == pytest.approx(35.1, abs=0.05)
-    nov = SimulatedNovice("L01", 4, 2, start_pose=task.reference.positions[0])
-    out = run_participant(
-        root,
-        nov,
-        "semantic",
-        _Clock(STUDY_START),
-        expert="listen-expert",
-        practice_rounds=1,
-        gap_days=3.0,
-    )
-    assert out["gap_days"] == pytest.approx(3.0)
-    scores = json.loads((root / "novice-L01-retention" / "scores.json").read_text())
-    perf = scores["performance"]["score"]
-    assert scores["reference"] == "gold.ctl" and scores["phase"] == "retention"
-    assert perf["gold_duration"] == pytest.approx(35.1, abs=0.05)
-    keys = [st["key"] for st in perf["subtasks"]]
+def test_the_second_task_is_what_gets_taught(world, golds):
+    root, _, run = world
+    listen, hello = golds
+    task = load_expert_task(EXPERT_NAME, root)
+    assert task.task == "Hello, please listen to me" and task.source == "gold.ctl"
+    assert task.reference.select(listen.joint_names).allclose(listen)
+    assert run.settings["n_semantic"] == run.settings["n_control"] == 1
+    # what each group was shown is the second task: the semantic novice its subtasks with the
+    # Listen and Me labels, the control novice its whole learned motion
+    sem = json.loads((root / "novice-L01" / "scores.json").read_text())
+    ctl = json.loads((root / "novice-L02" / "scores.json").read_text())
+    assert sem["shown"] == "subtasks" and ctl["shown"] == "whole task"
+    assert {"Listen", "Me"} <= {st["part"] for st in sem["subtasks"]}
+    assert "cup the hand at the ear" in {st["label"] for st in sem["subtasks"]}
+    whole = read_sdk_csv(root / "novice-L02" / "whole.csv").arm("left")
+    assert dtw_rmse(whole, listen) < 0.1 < dtw_rmse(whole, hello)
+
+
+@pytest.mark.parametrize("phase", ["day1", "retention"])
+@pytest.mark.parametrize(("pid", "condition"), [("L01", "semantic"), ("L02", "control")])
+def test_both_groups_are_scored_against_the_second_tasks_gold(world, golds, pid, condition, phase):
+    root, _, run = world
+    listen, hello = golds
+    name = f"novice-{pid}" + ("-retention" if phase == "retention" else "")
+    scores = json.loads((root / name / "scores.json").read_text())
+    assert scores["condition"] == condition and scores["reference"] == "gold.ctl"
+    perf = scores["performance"]
+    assert perf["score"]["gold_duration"] == pytest.approx(35.1, abs=0.05)
+    keys = [st["key"] for st in perf["score"]["subtasks"]]
     assert len(keys) == 20 and "curl the fingers #2" in keys
-    assert 0 < perf["rmse_dtw"] < 2
+    # the reported figure is this attempt against this task's gold ...
+    attempt = read_sdk_csv(root / name / perf["file"]).arm("left")
+    row = next(r for r in run.report.rows if r["participant"] == pid and r["session"] == phase)
+    assert row["condition"] == condition
+    assert row["rmse_dtw"] == pytest.approx(dtw_rmse(attempt, listen), rel=1e-3)
+    # ... and the attempt is a performance of this task: closer to its gold than to the
+    # first task's (time-normalised, which sees the 20 inputs' order and timing)
+    assert attempt.rmse(listen) < 0.9 * attempt.rmse(hello)
 
 
 def test_without_a_gold_novices_are_scored_on_the_semantic_motion_and_the_oracle_says_why(
     world, tmp_path
 ):
-    root, script = world
+    _, script, _ = world
     demos = [d.trajectory for d in simulate_expert(script, n_demos=2, skill=0.9, seed=4)]
     with ExpertSession.create(
         "no-gold", demos, task=task_name(KEY), parts=script.parts, root=tmp_path

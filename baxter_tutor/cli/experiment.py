@@ -19,6 +19,28 @@ def experiment() -> None:
     """Run the paper's experiments end to end on simulated people."""
 
 
+SIMULATED_LEARNING = (
+    "[bold]Simulated study[/]: simulated experts, and a simulated expert answering the "
+    "dialogue. Simulated people cannot confirm the paper; the assumptions are below."
+)
+LEARNING_TITLE = "Simulated experts and oracle: what the result follows from"
+
+
+def assumptions_table(rows: list[dict[str, Any]], title: str) -> Any:
+    """``[{name, value, source}]`` rows (a simulation's assumptions) as a Rich table."""
+    from rich.table import Table
+
+    t = Table(title=title)
+    t.add_column("parameter")
+    t.add_column("value", overflow="fold")
+    t.add_column("source", overflow="fold")
+    for r in rows:
+        v = r["value"]
+        shown = f"{v:g}" if isinstance(v, float) else str(v)
+        t.add_row(str(r["name"]), shown, str(r["source"]), end_section=False)
+    return t
+
+
 def _cohort(seed: int | None, n_experts: int):
     """The bundled cohort, or (with ``seed``) a fresh one simulated with that seed."""
     if seed is None:
@@ -67,6 +89,14 @@ def _cohort(seed: int | None, n_experts: int):
 @click.option(
     "--workers", type=click.IntRange(1, 16), default=1, show_default=True, help="Sweep only."
 )
+@click.option(
+    "--no-offset-correction",
+    "no_offsets",
+    is_flag=True,
+    help="The simulated expert's re-demonstrations repeat the gold's rates from wherever the "
+    "arm is, as the whole-sequence demonstrations do, instead of aiming at the gold's pose "
+    "at the input's end (the default, an assumption in the dialogue's favour).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON on stdout.")
 def learning(
     out_dir: Path | None,
@@ -74,6 +104,7 @@ def learning(
     n_experts: int,
     sweep: bool,
     workers: int,
+    no_offsets: bool,
     as_json: bool,
 ) -> None:
     """DBA alone, DBA + projection and the semantic dialogue for each simulated expert (the
@@ -83,7 +114,9 @@ def learning(
     the action primitives, and the projected motion goes through the query dialogue answered
     by the simulated expert at the expert's own skill (its re-demonstrations go through the
     error model). The three motions are scored against the gold standard with both RMSE
-    definitions and compared by paired t-tests. Simulated experts cannot confirm the paper.
+    definitions and compared by paired t-tests. The assumptions (error rates, the oracle's
+    tolerance and offset correction, skills) are printed beside the result. Simulated experts
+    cannot confirm the paper.
     """
     import json
 
@@ -91,34 +124,46 @@ def learning(
     from rich.progress import Progress
 
     err = Console(stderr=True)
+    oracle_kwargs = {"correct_offsets": False} if no_offsets else None
     if sweep:
-        _sweep(out_dir, seed, n_experts if n_experts != 9 else 6, workers, as_json, err)
+        n = n_experts if n_experts != 9 else 6
+        _sweep(out_dir, seed, n, workers, as_json, err, oracle_kwargs)
         return
     from baxter_tutor.study.learning_experiment import run_learning_experiment, write_results
 
     entries = _cohort(seed, n_experts)
     settings: dict[str, Any] = {"cohort": "bundled" if seed is None else f"simulated, seed {seed}"}
     settings["n_experts"] = len(entries)
+    settings["correct_offsets"] = not no_offsets
     with Progress(console=err, transient=True) as progress:
         task = progress.add_task("experts", total=len(entries))
         result = run_learning_experiment(
             entries,
             progress=lambda i, n: progress.update(task, completed=i),
             settings=settings,
+            oracle_kwargs=oracle_kwargs,
         )
     if as_json:
         click.echo(json.dumps(result.to_json(), indent=2))
     else:
         out = Console()
+        out.print(SIMULATED_LEARNING)
         for table in result_tables(result):
             out.print(table)
+        out.print(assumptions_table(result.assumptions, LEARNING_TITLE))
     if out_dir is not None:
         js, png = write_results(result, out_dir)
         err.print(f"wrote {js} and {png}")
 
 
 def _sweep(
-    out_dir: Path | None, seed: int | None, n_experts: int, workers: int, as_json: bool, err: Any
+    out_dir: Path | None,
+    seed: int | None,
+    n_experts: int,
+    workers: int,
+    as_json: bool,
+    err: Any,
+    oracle_kwargs: dict[str, Any] | None,
 ) -> None:
     import json
 
@@ -134,11 +179,15 @@ def _sweep(
             n_experts=n_experts,
             workers=workers,
             progress=lambda i, n: progress.update(task, completed=i, total=n),
+            oracle_kwargs=oracle_kwargs,
         )
     if as_json:
         click.echo(json.dumps(result, indent=2))
     else:
-        Console().print(sweep_table(result))
+        con = Console()
+        con.print(SIMULATED_LEARNING)
+        con.print(sweep_table(result))
+        con.print(assumptions_table(result["assumptions"], LEARNING_TITLE))
     if out_dir is not None:
         from baxter_tutor.common.files import atomic_write_text
 

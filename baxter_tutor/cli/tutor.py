@@ -29,8 +29,11 @@ from baxter_tutor.cli.dialogue import (
     verbose_option,
     voice_option,
 )
-from baxter_tutor.cli.experiment import experiment
+from baxter_tutor.cli.experiment import assumptions_table, experiment
 from baxter_tutor.cli.options import FiniteFloat
+
+MODEL_TITLE = "Simulated novice model: every parameter (the same for both groups)"
+PROTOCOL_TITLE = "Simulated study protocol: the settings and standing assumptions"
 
 
 def _clock(now: str | None) -> Any:
@@ -300,8 +303,10 @@ def _print_report(root: Path, out_dir: Path | None, as_json: bool) -> Any:
             con.print(f"note: {note}")
         if result.simulation is not None:
             con.print(f"[bold]note:[/] {result.simulation.get('note', 'simulated people')}")
+            if result.simulation.get("protocol"):
+                con.print(assumptions_table(result.simulation["protocol"], PROTOCOL_TITLE))
             if result.simulation.get("assumptions"):
-                con.print(assumptions_table(result.simulation["assumptions"]))
+                con.print(assumptions_table(result.simulation["assumptions"], MODEL_TITLE))
     for key, path in result.files.items():
         err.print(f"wrote {key}: {path}", markup=False)
     return result
@@ -330,12 +335,6 @@ def _print_report(root: Path, out_dir: Path | None, as_json: bool) -> Any:
     multiple=True,
     type=click.Choice(["practice-feedback"]),
     help="A teaching strategy on for both groups (off by default, as in the paper).",
-)
-@click.option(
-    "--mirror-paper-proficiency",
-    is_flag=True,
-    help="Draw each group's proficiency with the paper's group means (2.51 / 3.13) instead "
-    "of one population for both.",
 )
 @click.option(
     "--effect",
@@ -388,7 +387,6 @@ def teaching(
     seed: int,
     task_key: str,
     strategies: tuple[str, ...],
-    mirror_paper_proficiency: bool,
     effect: float,
     power_pool: int,
     power_reps: int,
@@ -402,7 +400,8 @@ def teaching(
     novice sessions, then the same report as `baxter-tutor report`, the model's assumptions
     and a power analysis.
 
-    The simulated novices have one set of parameters for both groups; the groups differ only
+    The simulated novices have one set of parameters for both groups, and both groups' gamepad
+    proficiency is drawn from one population (the paper's pooled mean); the groups differ only
     in what the robot presents. Simulated people cannot confirm the paper.
     """
     import json
@@ -449,7 +448,6 @@ def teaching(
                 out_dir=out_dir,
                 workers=workers,
                 strategies=strategies,
-                mirror_paper=mirror_paper_proficiency,
                 progress=lambda i, n: progress.update(bar, completed=i),
             )
         power = power_for_run(
@@ -460,7 +458,11 @@ def teaching(
         if out_dir is not None:
             from baxter_tutor.common.files import atomic_write_text
 
-            doc = {"power": power.to_json(), "assumptions": run.assumptions}
+            doc = {
+                "power": power.to_json(),
+                "assumptions": run.assumptions,
+                "protocol": run.protocol,
+            }
             path = Path(out_dir) / "power.json"
             atomic_write_text(path, json.dumps(doc, indent=2) + "\n")
             run.report.files["power_json"] = str(path)
@@ -469,6 +471,7 @@ def teaching(
             doc["settings"] = run.settings
             doc["seconds"] = run.seconds
             doc["assumptions"] = run.assumptions
+            doc["protocol"] = run.protocol
             doc["power"] = power.to_json()
             click.echo(json.dumps(doc, indent=2))
         else:
@@ -483,22 +486,10 @@ def teaching(
             for t in rich_tables(run.report.study):
                 con.print(t)
             con.print(rich_power_table(power))
-            con.print(assumptions_table(run.assumptions))
+            con.print(assumptions_table(run.protocol, PROTOCOL_TITLE))
+            con.print(assumptions_table(run.assumptions, MODEL_TITLE))
         for key, path in run.report.files.items():
             err.print(f"wrote {key}: {path}", markup=False)
     finally:
         if tmp is not None:
             tmp.cleanup()
-
-
-def assumptions_table(rows: list[dict[str, Any]]) -> Any:
-    """The simulated novices' parameters, their values and sources, as a Rich table."""
-    from rich.table import Table
-
-    t = Table(title="Simulated novice model: every parameter (the same for both groups)")
-    t.add_column("parameter")
-    t.add_column("value", justify="right")
-    t.add_column("source", overflow="fold")
-    for r in rows:
-        t.add_row(r["name"], f"{r['value']:g}", r["source"])
-    return t

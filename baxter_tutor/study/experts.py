@@ -347,6 +347,19 @@ class ErrorRates:
         base, slope = getattr(self, name)
         return float(base + slope * (1.0 - skill))
 
+    def describe(self) -> str:
+        """The four error probabilities as ``base + slope (1 - skill)`` (printed beside
+        results: ``wrong joint 0.03 + 0.3 (1 - skill), ..., skip 0``)."""
+        out = []
+        for name in ("wrong_joint", "overshoot", "skip", "extra"):
+            base, slope = getattr(self, name)
+            words = name.replace("_", " ")
+            if slope == 0:
+                out.append(f"{words} {base:g}")
+            else:
+                out.append(f"{words} {base:g} + {slope:g} (1 - skill)")
+        return ", ".join(out)
+
     def scaled(self, factor: float) -> ErrorRates:
         """The same model with every error probability (wrong joint, overshoot, skip,
         extra) multiplied by ``factor`` (capped at 1); spreads and hesitation unchanged."""

@@ -16,7 +16,10 @@ n = 9) three motions are scored against the gold standard:
 
 Both RMSE definitions of ``docs/metrics.md`` (:func:`baxter_tutor.learning.pipeline.score`)
 and paired t-tests (``scipy.stats.ttest_rel``) between each pair of motions.
-:func:`run_sweep` repeats this over a grid of skill and error rate.
+:func:`run_sweep` repeats this over a grid of skill and error rate. Every result carries
+:func:`learning_assumptions` (the experts' error rates, the oracle's thresholds and its
+offset correction), which the command prints beside it: simulated experts cannot confirm
+the paper.
 
 Figures and the commands that made them: ``docs/results.md``.
 """
@@ -112,6 +115,7 @@ class LearningExperiment:
     tests: dict[str, dict[str, float]]
     n_gold_inputs: int
     settings: dict[str, Any] = field(default_factory=dict)
+    assumptions: list[dict[str, Any]] = field(default_factory=list)
 
     def values(self, method: str, metric: str) -> np.ndarray:
         """RMSE of ``method`` (``"dba"``, ``"projected"`` or ``"semantic"``) per expert, shape
@@ -126,6 +130,7 @@ class LearningExperiment:
             "n_gold_inputs": self.n_gold_inputs,
             "metrics": {m: METRIC_TITLES[m] for m in METRICS},
             "settings": dict(self.settings),
+            "assumptions": [dict(a) for a in self.assumptions],
             "tests": {m: dict(v) for m, v in self.tests.items()},
             "experts": [e.to_json() for e in self.experts],
         }
@@ -300,15 +305,20 @@ def run_learning_experiment(
     gold_script: ControlScript | None = None,
     gold: Trajectory | None = None,
     arm: Side = "left",
-    oracle_kwargs: dict[str, float] | None = None,
+    oracle_kwargs: dict[str, Any] | None = None,
     progress: Callable[[int, int], None] | None = None,
     settings: dict[str, Any] | None = None,
+    demo_rates: Any = None,
 ) -> LearningExperiment:
     """Run the experiment on ``cohort`` (default: the bundled 9 experts x 4 demonstrations).
 
     Each cohort entry is one expert's demonstrations (see :func:`_demo_trajectories`).
-    ``gold_script``/``gold`` default to the bundled gold standard. ``progress(i, n)`` is
-    called after each expert.
+    ``gold_script``/``gold`` default to the bundled gold standard. ``oracle_kwargs`` go to
+    every :class:`~baxter_tutor.study.oracle.OracleExpert` (``correct_offsets=False``: the
+    re-demonstrations repeat the gold rates from wherever the arm is). ``demo_rates``: the
+    error model the cohort's demonstrations were simulated with (default
+    :data:`~baxter_tutor.study.experts.WHOLE_SEQUENCE`, the bundled cohort's), recorded in
+    the assumptions. ``progress(i, n)`` is called after each expert.
     """
     from baxter_tutor.robot.control_script import run_control_script
 
@@ -342,12 +352,107 @@ def run_learning_experiment(
         if progress is not None:
             progress(i + 1, len(entries))
     tests = _tests(results)
+    from baxter_tutor.study.experts import DEFAULT_SKILL, REDEMONSTRATION, WHOLE_SEQUENCE
+
+    skills = ", ".join(
+        f"{r.name} {DEFAULT_SKILL if r.skill is None else r.skill:.2f}" for r in results
+    )
+    listed = learning_assumptions(
+        skills=skills or "none",
+        whole_rates=(WHOLE_SEQUENCE if demo_rates is None else demo_rates).describe(),
+        whole_source="assumption: practised experts (the paper: 40 minutes of supervised "
+        "practice) leave no input out and add none (docs/experts.md)",
+        redo_rates=REDEMONSTRATION.describe(),
+        n_demos=", ".join(str(n) for n in sorted({r.n_demos for r in results})),
+        oracle_kwargs=oracle_kwargs,
+    )
     return LearningExperiment(
         experts=tuple(results),
         tests=tests,
         n_gold_inputs=len(gold_script.inputs),
         settings=dict(settings or {}),
+        assumptions=listed,
     )
+
+
+def learning_assumptions(
+    *,
+    skills: str,
+    whole_rates: str,
+    whole_source: str,
+    redo_rates: str,
+    n_demos: int | str,
+    oracle_kwargs: dict[str, Any] | None = None,
+) -> list[dict[str, Any]]:
+    """``[{name, value, source}]``: what the learning experiment's outcome follows from,
+    printed beside it and written into ``results.json`` / ``sweep.json``.
+
+    The oracle's settings are :class:`~baxter_tutor.study.oracle.OracleExpert`'s defaults
+    with ``oracle_kwargs`` applied; the rates are
+    :meth:`~baxter_tutor.study.experts.ErrorRates.describe` strings.
+    """
+    from baxter_tutor.study.oracle import (
+        DEFAULT_GOOD_COVER,
+        DEFAULT_MERGE_COVER,
+        DEFAULT_MIN_MOVE,
+        DEFAULT_TOLERANCE,
+    )
+
+    o = {
+        "tolerance": DEFAULT_TOLERANCE,
+        "min_move": DEFAULT_MIN_MOVE,
+        "good_cover": DEFAULT_GOOD_COVER,
+        "merge_cover": DEFAULT_MERGE_COVER,
+        "correct_offsets": True,
+        **(oracle_kwargs or {}),
+    }
+    if o["correct_offsets"]:
+        offsets = (
+            "a re-demonstration drives the input's joints to the gold's pose at the input's "
+            "end, from where the dialogue starts it (a careful person stops where the arm "
+            "should be); the whole-sequence demonstrations get no such correction. An "
+            "assumption in the dialogue's favour: docs/results.md gives the sweep with and "
+            "without it (--no-offset-correction)"
+        )
+    else:
+        offsets = (
+            "off (--no-offset-correction): a re-demonstration repeats the gold's rates from "
+            "wherever the arm is, as the whole-sequence demonstrations do"
+        )
+    return [
+        {
+            "name": "simulated",
+            "value": "experts and the expert answering the dialogue",
+            "source": "simulated people cannot confirm the paper: the result follows from "
+            "these assumptions",
+        },
+        {"name": "skills", "value": skills, "source": "assumption (0 clumsy, 1 machine-like)"},
+        {"name": "demonstrations", "value": n_demos, "source": "the paper: at least four"},
+        {"name": "whole_sequence_errors", "value": whole_rates, "source": whole_source},
+        {
+            "name": "redemonstration_errors",
+            "value": redo_rates,
+            "source": "assumption: one input shown again with the attention on it, about half "
+            "the whole-sequence rates, never a skip",
+        },
+        {
+            "name": "oracle_tolerance",
+            "value": f"{o['tolerance']:g} rad",
+            "source": "design value (about 6 degrees, some 10 cm at the hand), not fitted: "
+            "the largest displacement error of a segment the expert accepts",
+        },
+        {
+            "name": "oracle_min_move, good_cover, merge_cover",
+            "value": f"{o['min_move']:g} rad, {o['good_cover']:g}, {o['merge_cover']:g}",
+            "source": "design values (study/oracle.py)",
+        },
+        {"name": "correct_offsets", "value": bool(o["correct_offsets"]), "source": offsets},
+        {
+            "name": "oracle_knows",
+            "value": "the gold's labelled control inputs",
+            "source": "what a careful expert means; never the demonstrations' truth",
+        },
+    ]
 
 
 def _tests(results: Sequence[ExpertResult]) -> dict[str, dict[str, float]]:
@@ -435,7 +540,9 @@ SWEEP_SKILLS: tuple[float, ...] = (0.3, 0.5, 0.7, 0.9)
 SWEEP_SCALES: tuple[float, ...] = (0.5, 1.0, 2.0)
 
 
-def _sweep_cell(job: tuple[int, float, float, int, int, int, Any]) -> dict[str, Any]:
+def _sweep_cell(
+    job: tuple[int, float, float, int, int, int, Any, dict[str, Any] | None],
+) -> dict[str, Any]:
     """One cell of the sweep (a worker's unit): ``n_experts`` fresh experts."""
     from baxter_tutor.robot.control_script import run_control_script
     from baxter_tutor.study.experts import (
@@ -444,7 +551,7 @@ def _sweep_cell(job: tuple[int, float, float, int, int, int, Any]) -> dict[str, 
         simulate_expert,
     )
 
-    index, skill, scale, n_experts, n_demos, seed, script = job
+    index, skill, scale, n_experts, n_demos, seed, script, oracle_kwargs = job
     gold, _ = run_control_script(script)
     whole = NAIVE_WHOLE_SEQUENCE.scaled(scale)
     redo = REDEMONSTRATION.scaled(scale)
@@ -456,7 +563,16 @@ def _sweep_cell(job: tuple[int, float, float, int, int, int, Any]) -> dict[str, 
             for d in simulate_expert(script, n_demos=n_demos, skill=skill, seed=s, rates=whole)
         ]
         results.append(
-            run_expert(demos, script, gold, expert=k + 1, skill=skill, seed=s, redo_rates=redo)
+            run_expert(
+                demos,
+                script,
+                gold,
+                expert=k + 1,
+                skill=skill,
+                seed=s,
+                redo_rates=redo,
+                oracle_kwargs=oracle_kwargs,
+            )
         )
     return _cell_summary(skill, scale, results)
 
@@ -499,6 +615,7 @@ def run_sweep(
     seed: int = 0,
     workers: int = 1,
     progress: Callable[[int, int], None] | None = None,
+    oracle_kwargs: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The learning experiment over a grid of expert skill and error rate.
 
@@ -510,14 +627,25 @@ def run_sweep(
     ``{"settings": ..., "cells": [...], "pooled": ...}`` (each cell: the three motions' mean
     RMSEs, the paired tests, the relative change semantic against DBA alone and against DBA +
     projection, the dialogue's verdict counts, each expert's DTW-aligned RMSEs; ``pooled``:
-    the paired test of DBA alone against semantic over every expert of the grid).
+    the paired test of DBA alone against semantic over every expert of the grid;
+    ``assumptions``: :func:`learning_assumptions`). ``oracle_kwargs`` as for
+    :func:`run_learning_experiment`.
     """
     if gold_script is None:
         from baxter_tutor.data import load_gold_script
 
         gold_script = load_gold_script()
     jobs = [
-        (i * len(scales) + j, float(sk), float(sc), n_experts, n_demos, seed, gold_script)
+        (
+            i * len(scales) + j,
+            float(sk),
+            float(sc),
+            n_experts,
+            n_demos,
+            seed,
+            gold_script,
+            oracle_kwargs,
+        )
         for i, sk in enumerate(skills)
         for j, sc in enumerate(scales)
     ]
@@ -543,8 +671,21 @@ def run_sweep(
             [e["semantic"] for c in cells for e in c["experts"]],
         )
     }
+    from baxter_tutor.study.experts import NAIVE_WHOLE_SEQUENCE, REDEMONSTRATION
+
+    scales_text = ", ".join(f"x{sc:g}" for sc in scales)
+    listed = learning_assumptions(
+        skills=", ".join(f"{sk:g}" for sk in skills) + f" ({n_experts} fresh experts each)",
+        whole_rates=f"({NAIVE_WHOLE_SEQUENCE.describe()}) {scales_text}",
+        whole_source="assumption: experts 'not well acquainted with robotic motions or with "
+        "the control inputs' (the paper) also leave inputs out and add some (docs/experts.md)",
+        redo_rates=f"({REDEMONSTRATION.describe()}) {scales_text}",
+        n_demos=n_demos,
+        oracle_kwargs=oracle_kwargs,
+    )
     return {
         "experiment": "learning sweep",
+        "assumptions": listed,
         "pooled": pooled,
         "unit": "rad",
         "settings": {
@@ -555,6 +696,7 @@ def run_sweep(
             "seed": seed,
             "whole_sequence_rates": "NAIVE_WHOLE_SEQUENCE x scale",
             "redemonstration_rates": "REDEMONSTRATION x scale",
+            "oracle": dict(oracle_kwargs or {}),
         },
         "cells": cells,
     }
@@ -609,6 +751,7 @@ __all__ = [
     "SWEEP_SCALES",
     "SWEEP_SKILLS",
     "learn_both",
+    "learning_assumptions",
     "plot_sweep",
     "run_sweep",
     "chained_motion",

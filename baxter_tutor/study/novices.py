@@ -64,7 +64,8 @@ from baxter_tutor.robot.control_script import ControlInput, ControlScript, Wait,
 from baxter_tutor.robot.joints import LOWER, SHORT_NAMES, TASK_JOINTS, UPPER, VELOCITY, Side
 from baxter_tutor.robot.trajectory import Trajectory
 
-#: The paper's mean self-reported joystick proficiency per group (5-point Likert).
+#: The paper's mean self-reported joystick proficiency per group (5-point Likert): reported,
+#: never drawn from (:func:`draw_proficiency`).
 PAPER_PROFICIENCY: dict[str, float] = {"control": 3.13, "semantic": 2.51}
 #: The mean over its 38 participants, which random assignment draws both groups from.
 POOLED_PROFICIENCY = (20 * PAPER_PROFICIENCY["semantic"] + 18 * PAPER_PROFICIENCY["control"]) / 38
@@ -154,16 +155,18 @@ def assumptions(model: NoviceModel = DEFAULT_MODEL) -> list[dict[str, Any]]:
     ]
 
 
-def draw_proficiency(group: str, rng: np.random.Generator, *, mirror_paper: bool = False) -> int:
-    """Self-reported gamepad proficiency, 1 to 5: ``1 + Binomial(4, (mean - 1) / 4)``.
+def draw_proficiency(rng: np.random.Generator) -> int:
+    """Self-reported gamepad proficiency, 1 to 5: ``1 + Binomial(4, (2.80 - 1) / 4)``.
 
-    By default both groups come from one population (the mean of the paper's 38
-    participants, 2.80): random assignment. With ``mirror_paper`` each group gets the mean
-    the paper's assignment happened to produce (control 3.13, semantic 2.51). This is the
-    study's sampling of people, not the novice model (which never sees the group).
+    One population for everybody, whatever their group: the mean of the paper's 38
+    participants (:data:`POOLED_PROFICIENCY`), as random assignment draws both groups from
+    it. The paper's groups happened to differ (semantic 2.51, control 3.13,
+    :data:`PAPER_PROFICIENCY`); a per-group draw is deliberately not offered, because
+    proficiency drives the motor noise, the pauses and the slips, so drawing it per group
+    would set part of the outcome by condition. This is the study's sampling of people, not
+    the novice model (which never sees the group).
     """
-    mean = PAPER_PROFICIENCY[group] if mirror_paper else POOLED_PROFICIENCY
-    return int(1 + rng.binomial(4, (mean - 1.0) / 4.0))
+    return int(1 + rng.binomial(4, (POOLED_PROFICIENCY - 1.0) / 4.0))
 
 
 def _stable_int(text: str) -> int:

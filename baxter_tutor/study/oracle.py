@@ -13,8 +13,10 @@ How it decides (docs/results.md, "The simulated expert"):
    a few gold samples.
 2. **Which gold input(s) does it carry?** A segment is *relevant* to a gold input when their
    gold intervals overlap and the segment moves at least one of the input's joints
-   (displacement above ``min_move``) in the input's direction. Each gold input is *claimed*
-   by the relevant segment that covers the largest share of it.
+   (displacement above ``min_move``) in the input's direction. Each gold input is *claimed*,
+   in order, by one relevant segment: one that executes it well, else a pair that together
+   does (the second answered ``continue``), else the first substantial fragment
+   (:meth:`OracleExpert._claims`).
 3. **Verdicts**, one per segment:
 
    - claims no input: an artefact (a nudge, a correction, a hold, a tiny or wrong-joint
@@ -26,8 +28,15 @@ How it decides (docs/results.md, "The simulated expert"):
    - otherwise (covers two inputs at least ``merge_cover`` each, moves wrong joints, wrong
      directions, displacement error above ``tolerance``, or covers too little of its input)
      -> ``no``; asked for a demonstration, it re-demonstrates the claimed gold input(s) from
-     the requested start pose with exactly the gold rates and durations (an inline control
-     script), then names it.
+     the requested start pose (an inline control script), then names it. What it *means* is
+     the gold inputs for the gold durations, at the rates that bring the inputs' joints to
+     the gold's pose at each input's end (``correct_offsets``, the default: an offset the
+     earlier pieces left is corrected, which the whole-sequence demonstrations never get, an
+     assumption in the dialogue's favour that docs/results.md measures), or at the gold
+     rates (``correct_offsets=False``). What it *pushes* is that, made through the experts'
+     single-subtask error model at its own ``skill``
+     (:func:`baxter_tutor.study.experts.redemonstration_lines`); ``skill=None`` is an
+     idealised expert who pushes exactly what they mean (tests of the decisions only).
 
 Labels are given either directly at the first question (the protocol's shortcut) or as
 ``yes`` then the label, alternating deterministically so both paths are exercised. When the

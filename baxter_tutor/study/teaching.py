@@ -16,7 +16,8 @@ and the report is :func:`baxter_tutor.study.report.build_report` over that folde
 a power analysis (:mod:`baxter_tutor.study.power`).
 
 It is a simulation, not evidence about people: the model's assumptions
-(:func:`baxter_tutor.study.novices.assumptions`) are printed beside every result.
+(:func:`baxter_tutor.study.novices.assumptions`) and the protocol's settings and standing
+assumptions (:func:`protocol`) are printed beside every result.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ __all__ = [
     "STUDY_START",
     "TeachingRun",
     "draw_people",
+    "protocol",
     "make_bundled_expert",
     "make_expert_session",
     "power_for_run",
@@ -50,6 +52,13 @@ EXPERT_NAME = "expert-default"
 STUDY_START = datetime(2025, 3, 3, 9, 0, tzinfo=UTC)
 #: Practice attempts each simulated novice makes on day 1 (the paper: half an hour).
 PRACTICE_ROUNDS = 3
+#: Days between day 1 and the retention test, drawn uniformly (the paper: at least two).
+GAP_RANGE: tuple[float, float] = (2.0, 5.0)
+#: What the sessions' clock advances per replay a novice asks for, and per practice attempt
+#: or performance. Only the sessions' timestamps (and so the recorded gap, by minutes) depend
+#: on it; the novice's own time uses ``NoviceModel.view_overhead``/``attempt_overhead``.
+REPLAY_SECONDS = 30.0
+ATTEMPT_MINUTES = 3.0
 
 
 class _Clock:
@@ -124,7 +133,7 @@ def _replays(novice: Any, s: Any, clock: _Clock | None) -> None:
     while (unit := novice.next_replay()) is not None:
         novice.replayed()
         if clock is not None:
-            clock.advance(seconds=30)
+            clock.advance(seconds=REPLAY_SECONDS)
         _watch(novice, s.feed_answer(_command(unit)))
 
 
@@ -136,7 +145,7 @@ def _day1(novice: Any, s: Any, clock: _Clock | None, practice_rounds: int) -> di
     _replays(novice, s, clock)
     for _ in range(practice_rounds):
         if clock is not None:
-            clock.advance(minutes=3)
+            clock.advance(minutes=ATTEMPT_MINUTES)
         s.feed_answer("practice")
         s.feed_demonstration(novice.attempt(1))
         offered = s.tutoring.offered_replay
@@ -147,7 +156,7 @@ def _day1(novice: Any, s: Any, clock: _Clock | None, practice_rounds: int) -> di
                 _watch(novice, s.feed_answer("replay"))
         _replays(novice, s, clock)
     if clock is not None:
-        clock.advance(minutes=3)
+        clock.advance(minutes=ATTEMPT_MINUTES)
     s.feed_answer("perform")
     s.feed_demonstration(novice.attempt(1))
     day1 = novice.last
@@ -201,6 +210,79 @@ def simulate_participant(
     return {"participant": pid, "replays": out["replays"], "gap_days": gap, "retention": ret}
 
 
+# ---------------------------------------------------------------------------- the protocol
+def protocol(
+    *,
+    practice_rounds: int = PRACTICE_ROUNDS,
+    gap_range: tuple[float, float] | None = GAP_RANGE,
+    strategies: Sequence[str] = (),
+    seed: int = 0,
+) -> list[dict[str, Any]]:
+    """The simulated study's protocol settings and standing assumptions, ``[{name, value,
+    source}]`` like :func:`~baxter_tutor.study.novices.assumptions`: printed beside every
+    result, written into ``simulation.json`` and ``report.json``.
+
+    Two rows say what the model does *not* do, because a reader would otherwise expect it:
+    the practice feedback reaches the novice only through the replay it offers, and the
+    labels stay in the novice's notes, so they cue every attempt, the retention test's too.
+    ``gap_range`` None: the participants were given, not drawn.
+    """
+    from baxter_tutor.study.novices import POOLED_PROFICIENCY
+
+    if gap_range is None:
+        gaps = "given per participant"
+    else:
+        gaps = f"uniform {gap_range[0]:g} to {gap_range[1]:g} days"
+    p = (POOLED_PROFICIENCY - 1.0) / 4.0
+    return [
+        {
+            "name": "groups",
+            "value": "semantic: the labelled subtasks one by one; control: the whole motion",
+            "source": "the paper's section 5 (tutoring.machine.PRESENTATIONS): the only "
+            "difference between the groups",
+        },
+        {
+            "name": "practice_rounds",
+            "value": practice_rounds,
+            "source": "assumption (the paper: half an hour of practice, replays at will)",
+        },
+        {
+            "name": "retention_gap",
+            "value": gaps,
+            "source": "the paper: at least two days; the upper end is an assumption",
+        },
+        {
+            "name": "session_clock",
+            "value": f"{REPLAY_SECONDS:g} s per replay, {ATTEMPT_MINUTES:g} min per attempt",
+            "source": "assumption; only the sessions' timestamps depend on it",
+        },
+        {
+            "name": "proficiency",
+            "value": f"1 + Binomial(4, {p:.3f}), mean {POOLED_PROFICIENCY:.2f}, both groups",
+            "source": "the paper's 38 participants pooled (random assignment); its groups' "
+            "2.51 / 3.13 are not drawn per group, which would set the motor noise by condition",
+        },
+        {
+            "name": "strategies",
+            "value": ", ".join(strategies) if strategies else "none",
+            "source": "the paper gave no feedback; a strategy applies to both groups",
+        },
+        {
+            "name": "feedback_use",
+            "value": "only as the offered replay",
+            "source": "the model never reads the feedback sentence; it takes an offered "
+            "replay by its usual replay judgement, so the strategy changes little",
+        },
+        {
+            "name": "notes_at_hand",
+            "value": "every label shown on day 1, in every attempt",
+            "source": "the paper: both groups had their notes; so here the semantic group's "
+            "retention labels add no cue beyond its notes, the joint instructions add content",
+        },
+        {"name": "seed", "value": int(seed), "source": "the simulated people's seed"},
+    ]
+
+
 # ---------------------------------------------------------------------------- the cohort
 @dataclass(frozen=True)
 class Person:
@@ -218,12 +300,13 @@ def draw_people(
     n_control: int,
     seed: int,
     *,
-    gap_range: tuple[float, float] = (2.0, 5.0),
-    mirror_paper: bool = False,
+    gap_range: tuple[float, float] = GAP_RANGE,
 ) -> list[Person]:
     """Participants ``S01..`` (semantic) and ``C01..`` (control), with proficiency
-    (:func:`~baxter_tutor.study.novices.draw_proficiency`) and a retention gap uniform in
-    ``gap_range`` days (the paper: at least two days)."""
+    (:func:`~baxter_tutor.study.novices.draw_proficiency`: one population for both groups)
+    and a retention gap uniform in ``gap_range`` days (the paper: at least two days). The
+    condition is only a label here: the k-th person's traits are the same whichever group
+    they are in."""
     from baxter_tutor.study.novices import draw_proficiency
 
     rng = np.random.default_rng([int(seed), 7])
@@ -231,7 +314,7 @@ def draw_people(
     people += [("control", f"C{i + 1:02d}") for i in range(n_control)]
     out = []
     for i, (cond, pid) in enumerate(people):
-        prof = draw_proficiency(cond, rng, mirror_paper=mirror_paper)
+        prof = draw_proficiency(rng)
         gap = float(rng.uniform(*gap_range))
         out.append(Person(i, cond, pid, prof, gap))
     return out
@@ -283,6 +366,7 @@ class TeachingRun:
     seconds: dict[str, float]
     settings: dict[str, Any]
     assumptions: list[dict[str, Any]] = field(default_factory=list)
+    protocol: list[dict[str, Any]] = field(default_factory=list)
 
 
 def run_teaching_experiment(
@@ -293,18 +377,20 @@ def run_teaching_experiment(
     seed: int = 0,
     out_dir: str | Path | None = None,
     practice_rounds: int = PRACTICE_ROUNDS,
-    gap_range: tuple[float, float] = (2.0, 5.0),
-    mirror_paper: bool = False,
+    gap_range: tuple[float, float] = GAP_RANGE,
     strategies: Sequence[str] = (),
     workers: int = 2,
     progress: Callable[[int, int], None] | None = None,
+    people: Sequence[Person] | None = None,
 ) -> TeachingRun:
     """Simulate the whole study into ``sessions_dir`` (which must hold no novice sessions of
     these participants yet) and report on it (figures and tables into ``out_dir``).
 
     The expert session ``expert-default`` is made there if it is missing (the bundled task);
     put another finished expert session of that name there first to teach another task.
-    ``workers`` processes share the participants (each participant's sessions are
+    ``people``: these participants instead of :func:`draw_people` (``n_semantic``,
+    ``n_control`` and ``gap_range`` are then unused; the tests give one person under either
+    label). ``workers`` processes share the participants (each participant's sessions are
     independent and seeded by their id, so the result does not depend on it).
     """
     from baxter_tutor.session.folder import SessionFolder
@@ -318,7 +404,12 @@ def run_teaching_experiment(
     if not SessionFolder(root, EXPERT_NAME).exists():
         make_expert_session(root)
     timings["expert_session"] = time.perf_counter() - t
-    plan = draw_people(n_semantic, n_control, seed, gap_range=gap_range, mirror_paper=mirror_paper)
+    if people is None:
+        plan = draw_people(n_semantic, n_control, seed, gap_range=gap_range)
+    else:
+        plan = list(people)
+        n_semantic = sum(1 for p in plan if p.condition == "semantic")
+        n_control = len(plan) - n_semantic
     t = time.perf_counter()
     strat = list(strategies)
     if workers <= 1 or len(plan) < 4:
@@ -346,6 +437,12 @@ def run_teaching_experiment(
     from baxter_tutor.study.plots import SIM_CAPTION
 
     listed = assumptions(DEFAULT_MODEL)
+    steps = protocol(
+        practice_rounds=practice_rounds,
+        gap_range=gap_range if people is None else None,
+        strategies=strat,
+        seed=seed,
+    )
     caption = (
         f"{SIM_CAPTION} One novice model for both groups: capacity {DEFAULT_MODEL.capacity} "
         f"chunks, ACT-R decay {DEFAULT_MODEL.decay:g}, threshold {DEFAULT_MODEL.threshold:g}, "
@@ -361,6 +458,7 @@ def run_teaching_experiment(
         "assumptions below and cannot confirm the paper",
         "caption": caption,
         "assumptions": listed,
+        "protocol": steps,
     }
     atomic_write_json(root / SIMULATION_MARKER, marker)
     report = build_report(root, out_dir, caption=caption, extra={"simulated": True})
@@ -370,13 +468,13 @@ def run_teaching_experiment(
         "n_control": n_control,
         "seed": seed,
         "practice_rounds": practice_rounds,
-        "gap_range_days": list(gap_range),
-        "proficiency": "per group as in the paper" if mirror_paper else "one population",
+        "gap_range_days": list(gap_range) if people is None else None,
+        "proficiency": "one population",
         "strategies": strat,
         "expert_session": EXPERT_NAME,
         "workers": workers,
     }
-    return TeachingRun(report, root, timings, settings, listed)
+    return TeachingRun(report, root, timings, settings, listed, steps)
 
 
 # ---------------------------------------------------------------------------- in memory
@@ -495,12 +593,7 @@ def power_for_run(
         seed = int(run.settings["seed"])
         people = [
             Person(p.index, p.condition, "pool-" + p.participant, p.proficiency, p.gap_days)
-            for p in draw_people(
-                pool,
-                pool,
-                seed + 1,
-                mirror_paper=run.settings["proficiency"] != "one population",
-            )
+            for p in draw_people(pool, pool, seed + 1)
         ]
         rows += simulate_pool(task, people, seed=seed, strategies=run.settings["strategies"])
     return power_analysis(
