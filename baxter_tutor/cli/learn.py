@@ -48,7 +48,14 @@ def _segment_table(segments, title: str):
 @click.option(
     "--no-projection",
     is_flag=True,
-    help="Write the DBA average itself, not its projection onto ramps and holds.",
+    help="Write the average itself, not its projection onto ramps and holds.",
+)
+@click.option(
+    "--averaging",
+    type=click.Choice(["dba", "tslearn"]),
+    default="dba",
+    show_default=True,
+    help="Our DBA, or tslearn's dtw_barycenter_averaging as a reference (slower).",
 )
 def learn(
     demos: tuple[Path, ...],
@@ -57,9 +64,12 @@ def learn(
     arm: str,
     exclude_outliers: bool,
     no_projection: bool,
+    averaging: str,
 ) -> None:
     """Average demonstrations (DBA) into a learned motion, cut at its change points and
-    projected onto straight ramps and holds (--no-projection: the average itself)."""
+    projected onto straight ramps and holds where they fit the demonstrations
+    (--no-projection: the average itself). The file keeps the demonstrations' grippers and
+    the other arm's mean pose."""
     from rich.console import Console
 
     from baxter_tutor.common.files import atomic_write_json
@@ -78,13 +88,14 @@ def learn(
         names=[p.name for p in demos],
         exclude_outliers=exclude_outliers,
         project=not no_projection,
+        averaging=averaging,
     )
     err = Console(stderr=True)
     for o in learned.outliers:
         err.print(f"[yellow]outlier:[/] {o.message}")
     for name in learned.excluded:
         err.print(f"excluded {name}")
-    write_sdk_csv(output, learned.trajectory)
+    write_sdk_csv(output, learned.robot_trajectory())
     if segments_out is not None:
         atomic_write_json(segments_out, learned.segments_json())
     click.echo(

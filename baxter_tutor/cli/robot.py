@@ -12,30 +12,79 @@ import numpy as np
 from baxter_tutor.cli import main
 from baxter_tutor.common.errors import CollisionError, InputFileError
 from baxter_tutor.robot.joints import Side
+from baxter_tutor.robot.trajectory import Trajectory
+
+#: A joint whose range over a recording is below this (rad) has not moved (the learning's
+#: threshold for "a constant recording").
+MOVE_THRESHOLD = 0.02
 
 
-def load_motion(path: Path | None, arm: str):
-    """A Trajectory of ``arm`` from a Baxter SDK CSV or a control script (None: the gold motion)."""
+def _read_whole(path: Path) -> Trajectory:
+    """Every joint of a Baxter SDK CSV or of a control script's motion."""
     from baxter_tutor.robot.control_script import load_control_script, run_control_script
     from baxter_tutor.robot.sdk_csv import read_sdk_csv
 
+    if path.suffix.lower() in (".ctl", ".txt"):
+        traj, _ = run_control_script(load_control_script(path))
+        return traj
+    return read_sdk_csv(path)
+
+
+def choose_arm(traj: Trajectory, requested: str | None) -> tuple[str, str | None]:
+    """The arm to play and a note for the user (``None`` when there is nothing to say).
+
+    Without ``requested``: the arm that moves (range above :data:`MOVE_THRESHOLD` in some
+    joint); the left one when both or neither move, saying so. With it: that arm, with a note
+    when it is still while the other one moves.
+    """
+    present = [side for side in ("left", "right") if side in traj.sides]
+    moving = [
+        side
+        for side in present
+        if np.any(np.ptp(traj.arm(side).positions, axis=0) > MOVE_THRESHOLD)
+    ]
+    if requested is not None:
+        other = "right" if requested == "left" else "left"
+        if requested in present and requested not in moving and other in moving:
+            return requested, (
+                f"the {requested} arm is still in this recording and the {other} arm moves "
+                f"(use --arm {other} to play it)"
+            )
+        return requested, None
+    if len(present) == 1:
+        return present[0], None
+    if moving == ["right"]:
+        return "right", "the left arm is still and the right arm moves: playing the right arm"
+    if moving == ["left"] or not present:
+        return "left", None
+    if moving:
+        return "left", "both arms move: playing the left arm (use --arm right for the other)"
+    return "left", "neither arm moves: playing the left arm"
+
+
+def load_motion(path: Path | None, arm: str | None) -> tuple[Trajectory, str, str, str | None]:
+    """``(trajectory of the arm, its name, the arm, a note)`` from a Baxter SDK CSV or a
+    control script (``None``: the gold motion); ``arm`` ``None`` picks the arm that moves."""
     if path is None:
         from baxter_tutor.data import gold_trajectory
 
-        return gold_trajectory().arm(arm) if arm == "left" else None, "the gold standard"
-    if path.suffix.lower() in (".ctl", ".txt"):
-        script = load_control_script(path)
-        traj, _ = run_control_script(script)
-        return traj.arm(arm), str(path)
+        return gold_trajectory().arm("left"), "the gold standard", "left", None
+    traj = _read_whole(path)
+    side, note = choose_arm(traj, arm)
     try:
-        return read_sdk_csv(path).arm(arm), str(path)
+        return traj.arm(side), str(path), side, note
     except KeyError as err:
-        raise InputFileError(path, f"no {arm} arm joints in the file") from err
+        raise InputFileError(path, f"no {side} arm joints in the file") from err
 
 
 @main.command()
 @click.argument("file", required=False, type=click.Path(path_type=Path))
-@click.option("--arm", type=click.Choice(["left", "right"]), default="left", show_default=True)
+@click.option(
+    "--arm",
+    type=click.Choice(["left", "right"]),
+    default=None,
+    help="The arm to play (default: the one that moves in FILE).",
+)
 @click.option("--speed", type=float, default=1.0, show_default=True, help="Playback speed factor.")
 @click.option(
     "--frames",
@@ -44,10 +93,13 @@ def load_motion(path: Path | None, arm: str):
     help="Write a strip of rendered frames to this PNG.",
 )
 @click.option("--n-frames", type=int, default=6, show_default=True, help="Frames in the strip.")
-def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_frames: int) -> None:
+def play(
+    file: Path | None, arm: str | None, speed: float, frames_out: Path | None, n_frames: int
+) -> None:
     """Play a Baxter SDK recording (or a control script) on the simulated Baxter, headless.
 
-    With no FILE, plays the bundled gold standard "Hello, please".
+    With no FILE, plays the bundled gold standard "Hello, please". Without --arm, plays the
+    arm that moves in FILE (and says so when the other one is still).
     """
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
@@ -58,10 +110,12 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
         raise click.BadParameter("the gold standard is a left-arm motion", param_hint="--arm")
     # Read (and check) the file before the simulator loads: a bad file fails fast, and
     # pybullet's import banner never precedes the error.
-    traj, name = load_motion(file, arm)
+    traj, name, arm, note = load_motion(file, arm)
     from baxter_tutor.robot.sim import PyBulletArm, save_strip
 
     console = Console(stderr=True)
+    if note is not None:
+        console.print(f"note: {note}")
     robot = PyBulletArm(cast(Side, arm))
     picks: list = []
     try:

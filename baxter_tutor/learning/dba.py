@@ -31,8 +31,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from sklearn.base import BaseEstimator
 
-from baxter_tutor.learning._params import ParamsMixin
 from baxter_tutor.learning.dtw import band_cells, dtw_distance, dtw_path
 
 
@@ -99,7 +99,7 @@ def medoid_index(X: Sequence[np.ndarray], radius: float | None = 0.1) -> int:
     return int(np.argmin(totals))
 
 
-class DBA(ParamsMixin):
+class DBA(BaseEstimator):
     """DTW barycenter averaging estimator (scikit-learn conventions).
 
     Parameters

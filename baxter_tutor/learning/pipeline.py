@@ -20,15 +20,17 @@ from baxter_tutor.common.errors import LearningError
 from baxter_tutor.learning.dba import DBA
 from baxter_tutor.learning.metrics import dtw_rmse
 from baxter_tutor.learning.primitives import ActionPrimitives
-from baxter_tutor.learning.projection import fit_primitives
+from baxter_tutor.learning.projection import SPREAD_FACTOR, fit_primitives
+from baxter_tutor.learning.reference import ReferenceAverage
 from baxter_tutor.learning.segmentation import (
     MIN_DURATION,
     Segment,
     estimate_velocity,
+    merge_pieces,
     segment_trajectory,
     uniform,
 )
-from baxter_tutor.robot.joints import CONTROL_HZ
+from baxter_tutor.robot.joints import ARMS, CONTROL_HZ, joint_names, velocity_for
 from baxter_tutor.robot.trajectory import Trajectory
 
 #: A joint whose range over a recording is below this (rad) has not moved (encoder noise is
@@ -39,6 +41,10 @@ MIN_DEMO_DURATION = 1.0
 #: A demonstration whose DTW distance to L exceeds this multiple of the median of the
 #: others' is reported as an outlier.
 OUTLIER_RATIO = 2.5
+#: With two demonstrations (no "others" to compare with), they are reported as different
+#: motions when their DTW distance exceeds this fraction of the motion's own size (the RMS
+#: of the joint angles about their means, docs/learning.md, "Outliers").
+DIFFERENT_MOTION_RATIO = 0.5
 #: Weight (s) of the joint velocities in the DTW cost of the averaging: the demonstrations are
 #: aligned on ``[q, VELOCITY_WEIGHT * v]`` (docs/learning.md, "Why velocities in the DTW").
 VELOCITY_WEIGHT = 3.0
@@ -91,6 +97,30 @@ class LearnedMotion:
     #: demonstrations' velocities along the same alignment, what the segments' classes come
     #: from (L itself, once projected, moves at each ramp's constant rate).
     velocity: np.ndarray | None = None
+    #: Mean pose (rad) of the joints of the other arm over the demonstrations that have it,
+    #: by full name (empty when they have only the learned arm's joints).
+    other_pose: dict[str, float] = field(default_factory=dict)
+    #: Gripper positions (0-100) per side on L's samples: the medoid demonstration's, on L's
+    #: time base (which is the medoid's); only the sides the demonstrations recorded.
+    grippers: dict[str, np.ndarray] = field(default_factory=dict)
+    #: Per segment and joint of L: whether the ramp or hold was kept (True) or the average
+    #: (False), shape ``(n_segments, n_joints)`` (``projection.fit_primitives``).
+    projected: np.ndarray | None = None
+
+    def robot_trajectory(self) -> Trajectory:
+        """L as the whole robot was recorded: the learned arm's joints, the other arm at the
+        demonstrations' mean pose and the grippers as the demonstrations held them (what
+        ``learn -o`` and a session's learned.csv write)."""
+        L = self.trajectory
+        names = list(L.joint_names)
+        cols = [L.positions[:, k] for k in range(L.n_joints)]
+        for name, value in self.other_pose.items():
+            if name not in names:
+                names.append(name)
+                cols.append(np.full(L.n_steps, value))
+        order = [n for side in ARMS for n in joint_names(side) if n in names]
+        pos = np.column_stack([cols[names.index(n)] for n in order])
+        return Trajectory(L.times, pos, tuple(order), dict(self.grippers))
 
     def segments_json(self) -> list[dict[str, object]]:
         """The list ``learn --segments SEG.json`` writes (docs/cli.md)."""
@@ -211,6 +241,63 @@ def _outliers(
     return reports
 
 
+def _pair_report(prepared: Sequence[Trajectory], names: Sequence[str]) -> list[OutlierReport]:
+    """With exactly two demonstrations: a report when they are different motions.
+
+    There are no "others" to compare either with, so the scale is the motion's own size: the
+    DTW-aligned RMSE between the two (positions, at 25 Hz, 10 % band) against the RMS of
+    their joint angles about their means. Repetitions of one motion stay far below
+    :data:`DIFFERENT_MOTION_RATIO` of it (docs/learning.md, "Outliers"); the second
+    demonstration is named, the first being the reference.
+    """
+    from baxter_tutor.learning.dtw import dtw_path
+
+    a, b = (p.positions[:: max(1, int(CONTROL_HZ // 25))] for p in prepared)
+    path, cost = dtw_path(a, b, 0.1)
+    dist = float(np.sqrt(cost / (path.shape[0] * a.shape[1])))
+    size = float(
+        np.sqrt(
+            np.mean(
+                np.concatenate([(p.positions - p.positions.mean(axis=0)) ** 2 for p in prepared])
+            )
+        )
+    )
+    ratio = dist / size if size > 0 else 0.0
+    if ratio <= DIFFERENT_MOTION_RATIO:
+        return []
+    return [
+        OutlierReport(
+            index=1,
+            name=names[1],
+            distance=dist,
+            ratio=ratio,
+            message=(
+                f"{names[1]} looks like another motion than {names[0]}: their DTW distance "
+                f"is {dist:.3f} rad, {ratio:.1f}x the motion's own size ({size:.3f} rad, "
+                f"same motions stay below {DIFFERENT_MOTION_RATIO:g}x)"
+            ),
+        )
+    ]
+
+
+def _robot_extras(
+    demos: Sequence[Trajectory], used: Sequence[int], arm: str, medoid: int, n: int
+) -> tuple[dict[str, float], dict[str, np.ndarray]]:
+    """The other arm's mean pose over the used demonstrations and the grippers on L's
+    ``n`` samples (the medoid's, resampled onto its 100 Hz grid from t = 0)."""
+    other = "right" if arm == "left" else "left"
+    pose: dict[str, float] = {}
+    for name in joint_names(other):  # type: ignore[arg-type]
+        vals = [demos[i].column(name) for i in used if name in demos[i].joint_names]
+        if vals:
+            pose[name] = float(np.mean(np.concatenate(vals)))
+    med = demos[medoid]
+    t = med.times - med.times[0]
+    grid = np.arange(n) / CONTROL_HZ
+    grippers = {side: np.interp(grid, t, g) for side, g in med.grippers.items()}
+    return pose, grippers
+
+
 def learn_motion(
     demos: Sequence[Trajectory],
     *,
@@ -228,6 +315,7 @@ def learn_motion(
     velocity_weight: float = VELOCITY_WEIGHT,
     weighting: str = "series",
     project: bool = True,
+    averaging: str = "dba",
 ) -> LearnedMotion:
     """Learn L from ``demos`` (two or more recordings of one arm) and segment it.
 
@@ -237,13 +325,18 @@ def learn_motion(
     the rest (at least two must remain). ``radius``, ``downsample_hz``, ``n_iter`` and
     ``refine_iter`` and ``weighting`` go to :class:`DBA`, ``eta`` to :class:`ActionPrimitives`,
     ``min_duration`` to segmentation. ``velocity_weight`` (s) weighs the joint velocities in
-    the DTW cost (0: positions only, L's velocity then estimated from L's positions). With
-    ``project`` (default) L is the DBA average projected onto its own primitives, ramps and
-    holds with fitted corner times (``projection.fit_primitives``); without it, the average
-    itself. Raises :class:`LearningError` for unusable input.
+    the DTW cost (0: positions only, L's velocity then estimated from L's positions). The
+    segments are those the dialogue asks about (``segmentation.merge_pieces``). With
+    ``project`` (default) L is the average projected onto its segments' ramps and holds where
+    they are true to it (``projection.fit_primitives``); without it, the average itself.
+    ``averaging="tslearn"`` averages with tslearn's ``dtw_barycenter_averaging`` instead of
+    our DBA (a reference, docs/learning.md; slower). Raises :class:`LearningError` for
+    unusable input.
     """
     if arm not in ("left", "right"):
         raise LearningError(f"unknown arm {arm!r}", hint="use left or right")
+    if averaging not in ("dba", "tslearn"):
+        raise LearningError(f"unknown averaging {averaging!r}", hint="use dba or tslearn")
     labels = list(names) if names is not None else [f"demo {i + 1}" for i in range(len(demos))]
     if len(labels) != len(demos):
         raise ValueError("names must have one entry per demonstration")
@@ -256,17 +349,25 @@ def learn_motion(
     else:
         series = [p.positions for p in prepared]
 
-    def fit(idx: list[int]) -> DBA:
-        return DBA(
+    def fit(idx: list[int]) -> DBA | ReferenceAverage:
+        model = DBA(
             n_iter=n_iter,
             radius=radius,
             downsample_hz=downsample_hz,
             refine_iter=refine_iter,
             weighting=weighting,
-        ).fit([series[i] for i in idx], sample_hz=CONTROL_HZ, distance_dims=n_j)
+        )
+        if averaging == "tslearn":
+            from baxter_tutor.learning.reference import tslearn_dba
+
+            return tslearn_dba(model, [series[i] for i in idx], n_j)
+        return model.fit([series[i] for i in idx], sample_hz=CONTROL_HZ, distance_dims=n_j)
 
     model = fit(used)
-    outliers = _outliers(model.distances_, labels, used, outlier_ratio)
+    if len(used) == 2:
+        outliers = _pair_report(prepared, labels)
+    else:
+        outliers = _outliers(model.distances_, labels, used, outlier_ratio)
     excluded: list[str] = []
     if exclude_outliers and outliers:
         drop = {o.index for o in outliers}
@@ -281,30 +382,46 @@ def learn_motion(
         model = fit(used)
     jn = prepared[0].joint_names
     bary = model.barycenter_[:, :n_j]
+    spread = model.spread_[:, :n_j]
     times = np.arange(bary.shape[0]) / CONTROL_HZ
-    learned = Trajectory(times, bary, jn)
+    average = Trajectory(times, bary, jn)
     velocity = model.barycenter_[:, n_j:] / c if c > 0 else estimate_velocity(bary, CONTROL_HZ)
     segments = segment_trajectory(
-        learned,
+        average,
         primitives=ActionPrimitives(eta=eta),
         min_duration=min_duration,
         velocities=velocity,
     )
+    segments = merge_pieces(
+        segments, average, min_duration=min_duration, noise=SPREAD_FACTOR * spread
+    )
+    learned, projected = average, None
     if project:
-        q, segments = fit_primitives(bary, segments, hz=CONTROL_HZ, min_duration=min_duration)
+        peak = np.max(
+            [np.abs(estimate_velocity(prepared[i].positions)).max(axis=0) for i in used], axis=0
+        )
+        limit = np.minimum(peak, velocity_for(list(jn)))
+        q, segments, projected = fit_primitives(
+            bary, segments, spread=spread, max_speed=limit, hz=CONTROL_HZ
+        )
         learned = Trajectory(times, q, jn)
+    medoid = used[model.medoid_index_] if model.medoid_index_ >= 0 else used[0]
+    other_pose, grippers = _robot_extras(demos, used, arm, medoid, learned.n_steps)
     return LearnedMotion(
         trajectory=learned,
-        spread=model.spread_[:, :n_j],
+        spread=spread,
         distances=model.distances_,
         names=tuple(labels),
         used=tuple(used),
         outliers=outliers,
         segments=segments,
         excluded=excluded,
-        medoid=used[model.medoid_index_],
+        medoid=medoid,
         n_iter=model.n_iter_,
         velocity=velocity,
+        other_pose=other_pose,
+        grippers=grippers,
+        projected=projected,
     )
 
 

@@ -3,47 +3,49 @@
 This is the paper's rule (section 3.1.1, equations 1 and 2), per joint ``j``:
 
 1. k-means with k = 3 on the joint's sampled velocities;
-2. a Gaussian ``N(mu_ji, sigma_ji^2)`` per cluster (the cluster's sample mean and variance);
+2. a Gaussian ``N(mu_ji, sigma_ji^2)`` per cluster;
 3. the cluster whose mean is nearest zero is *stationary* (class 2); the others are
    *counter-clockwise* (class 1) when their mean is positive and *clockwise* (class 3) when it
    is negative. Positive joint velocity is a counter-clockwise turn about the joint's +z axis
    by the right-hand rule (the URDF axis), hence class 1 = positive velocity;
 4. equation (2): a sample is class 2 when the stationary likelihood of equation (1), the
    density ``p(r_j = 2 | v) = N(v | mu_j2, sigma_j2^2)``, exceeds the noise threshold ``eta``;
-   otherwise class 1 or 3, whichever moving Gaussian is the more likely.
+   otherwise class 1 or 3, whichever moving Gaussian is the more likely (never against the
+   sample's own sign).
 
 ``eta`` is a density (unit: 1 / (rad/s)). A sample is stationary when its velocity is within
-``sigma_j2 * sqrt(-2 ln(eta sigma_j2 sqrt(2 pi)))`` of ``mu_j2``: the stationary cluster's
+``sigma_j2 * sqrt(-2 ln(eta sigma_j2 sqrt(2 pi)))`` of ``mu_j2``: the stationary Gaussian's
 spread sets the band, eta how far into its tails noise may reach. :func:`calibrate_eta`
 computes it from a hand-labelled trajectory (``docs/learning.md``) and :data:`DEFAULT_ETA`
 is its value on the demonstration shipped in ``learning/data/labelled.csv``.
 
-Cases the paper leaves open (``docs/learning.md``):
+What this module adds to the paper, each measured in ``docs/learning.md``:
 
-* k-means splits the noise of a joint that does not move into three clusters too. A cluster
-  is a direction of motion only if it is separated from the stationary one: Ashman's
-  ``D = sqrt(2) |mu_c - mu_s| / sqrt(sigma_c^2 + sigma_s^2)`` at least ``min_separation``
-  (4). Pure Gaussian noise split by 3-means gives D = 2.86 whatever its level; a held stick
-  gives D > 8 on the cohort. A cluster below that joins the stationary one (whose Gaussian
-  is fitted to the union); a joint left without a moving cluster is always 2;
-* a joint that moves in one direction only keeps one moving class;
-* a sample never moves against its own sign: a velocity above the stationary mean is never
-  clockwise, one below it never counter-clockwise (a wide moving Gaussian's tail cannot claim
-  a sample on the other side).
-
-k-means is scikit-learn's ``KMeans`` with its k-means++ starts, best of ``n_init=10`` runs
-from a fixed ``random_state`` (reproducible classes; about 8 ms per joint of a 30 s motion).
-``tests/test_primitives.py`` checks that it finds the optimum on small inputs (every split
-of the sorted values tried) and that another seed gives the same classes and segments on the
-whole cohort. scikit-learn is imported when primitives are first fitted (1.3 s here), not
-when this module is.
+* **The stationary Gaussian is fitted to the core of its cluster**: its mean is the cluster's
+  median and its standard deviation ``1.4826 * MAD`` (median absolute deviation), not the
+  cluster's sample moments. Where a joint rests for a while and moves continuously otherwise
+  (a wave, a hand-guided sweep), 3-means puts the slow parts of the motion into the cluster
+  nearest zero; its sample standard deviation then measures that motion (0.08-0.6 rad/s on
+  the real recordings), the band covers most of the wave and it is called still. The
+  median and MAD are those of the resting samples as long as they are at least half the
+  cluster (0.003-0.01 rad/s on the same recordings).
+* **No joint-level gate here.** Whether a joint moves at all is decided by the segmentation
+  on the *excursion* of its runs (``segmentation.MIN_EXCURSION``); the previous gate,
+  Ashman's separation D >= 4 between clusters, flipped on the third decimal on a real wave
+  (D 3.95-4.01 on jittered copies) because D measures how far apart two clusters are, not
+  whether the joint moved.
+* **k-means is solved exactly** (:func:`kmeans_1d`): optimal 1-D clusters are contiguous runs
+  of the sorted values, and the optimal split points move monotonically (Grønlund et al.
+  2017), so a divide-and-conquer dynamic programme finds the global optimum in
+  ``O(k n log n)`` with no random starts. Above :data:`KMEANS_MAX_SAMPLES` samples it runs
+  on that many evenly spaced order statistics (the clusters' value thresholds then split the
+  full data).
 """
 
 from __future__ import annotations
 
 import numpy as np
-
-from baxter_tutor.learning._params import ParamsMixin
+from sklearn.base import BaseEstimator
 
 #: Noise threshold (density, 1/(rad/s)) computed by :func:`calibrate_file` from the shipped
 #: ``learning/data/labelled.csv``; ``tests/test_primitives.py`` recomputes it.
@@ -51,36 +53,105 @@ DEFAULT_ETA = 0.14814269875733252
 
 CCW, STATIONARY, CW = 1, 2, 3
 
+#: k-means runs on at most this many order statistics of a joint's velocities.
+KMEANS_MAX_SAMPLES = 1024
+#: ``1.4826 * MAD`` estimates a Gaussian's standard deviation.
+MAD_TO_SD = 1.4826
+
 _SQRT_2PI = float(np.sqrt(2.0 * np.pi))
 
 
+def _split_layer(
+    prev: np.ndarray, cost, b_lo: int, b_hi: int, a_lo: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """One layer of the k-means dynamic programme by divide and conquer.
+
+    For every end ``b`` in ``b_lo .. b_hi`` (inclusive): the least ``prev[a] + cost(a, b)``
+    over ``a_lo <= a < b`` and the first ``a`` reaching it, as arrays indexed by ``b``
+    (length ``b_hi + 1``; entries below ``b_lo`` are unused). The best ``a`` does not decrease
+    with ``b``, so each level of the recursion needs one vectorised pass over the candidates.
+    """
+    best_cost = np.full(b_hi + 1, np.inf)
+    best_at = np.zeros(b_hi + 1, dtype=np.int64)
+    lo = np.array([b_lo])
+    hi = np.array([b_hi + 1])  # exclusive
+    olo = np.array([a_lo])
+    ohi = np.array([b_hi - 1])
+    while lo.size:
+        mid = (lo + hi) // 2
+        up = np.minimum(ohi, mid - 1)
+        cnt = up - olo + 1
+        first = np.cumsum(cnt) - cnt
+        grp = np.repeat(np.arange(mid.size), cnt)
+        a = olo[grp] + (np.arange(grp.size) - first[grp])
+        c = prev[a] + cost(a, mid[grp])
+        mn = np.minimum.reduceat(c, first)
+        hit = np.flatnonzero(c <= mn[grp])
+        gh = grp[hit]
+        arg = a[hit[np.concatenate([[True], gh[1:] != gh[:-1]])]]
+        best_cost[mid] = mn
+        best_at[mid] = arg
+        left = lo < mid
+        right = mid + 1 < hi
+        lo, hi, olo, ohi = (
+            np.concatenate([lo[left], mid[right] + 1]),
+            np.concatenate([mid[left], hi[right]]),
+            np.concatenate([olo[left], arg[right]]),
+            np.concatenate([arg[left], ohi[right]]),
+        )
+    return best_cost, best_at
+
+
 def kmeans_1d(
-    v: np.ndarray, n_clusters: int = 3, *, n_init: int = 10, random_state: int | None = 0
+    v: np.ndarray, n_clusters: int = 3, *, max_samples: int | None = KMEANS_MAX_SAMPLES
 ) -> np.ndarray:
-    """Cluster labels shape ``(n,)`` of 1-D ``v`` by ``sklearn.cluster.KMeans`` (k-means++
-    starts, best of ``n_init`` runs seeded by ``random_state``), clusters numbered by
-    increasing mean. Fewer than ``n_clusters + 1`` distinct values: one cluster per value."""
-    from sklearn.cluster import KMeans  # 1.3 s to import: only when primitives are fitted
-    from threadpoolctl import threadpool_limits  # a scikit-learn dependency
+    """Cluster labels shape ``(n,)`` of 1-D ``v``: the k-means optimum (least within-cluster
+    sum of squares), clusters numbered by increasing mean.
 
-    v = np.asarray(v, dtype=float).reshape(-1)
-    uniq = np.unique(v)
+    Exact: clusters are contiguous in the sorted values, so the optimum is a dynamic
+    programme over split points (:func:`_split_layer`). With ``max_samples`` (default
+    :data:`KMEANS_MAX_SAMPLES`) and more samples than that, the programme runs on that many
+    evenly spaced order statistics and the resulting value thresholds split ``v``. Fewer than
+    ``n_clusters + 1`` distinct values: one cluster per value.
+    """
+    x_all = np.asarray(v, dtype=float).reshape(-1)
+    uniq = np.unique(x_all)
     if uniq.size <= n_clusters:
-        return np.searchsorted(uniq, v).astype(np.int64)
-    km = KMeans(n_clusters=n_clusters, n_init=n_init, random_state=random_state)
-    # One OpenMP thread: a few thousand 1-D samples gain nothing from more, and KMeans's
-    # threads spinning against other busy threads (the app's simulation worker, another
-    # process) once made a 10 ms fit take seconds on 2 cores.
-    with threadpool_limits(limits=1, user_api="openmp"):
-        km.fit(v.reshape(-1, 1))
-    order = np.argsort(km.cluster_centers_.ravel())
-    rank = np.empty(n_clusters, dtype=np.int64)
-    rank[order] = np.arange(n_clusters)
-    return rank[km.labels_]
+        return np.searchsorted(uniq, x_all).astype(np.int64)
+    xs = np.sort(x_all)
+    if max_samples is not None and xs.size > max_samples:
+        xs = xs[np.linspace(0, xs.size - 1, max_samples).round().astype(np.int64)]
+    n = xs.size
+    k = n_clusters
+    x = xs - xs.mean()  # centred: the prefix sums keep their precision
+    s1 = np.concatenate([[0.0], np.cumsum(x)])
+    s2 = np.concatenate([[0.0], np.cumsum(x * x)])
+
+    def cost(i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        m = s1[j] - s1[i]
+        return (s2[j] - s2[i]) - m * m / (j - i)
+
+    ends = np.arange(n + 1)
+    layer = np.full(n + 1, np.inf)
+    layer[1:] = cost(np.zeros(n, dtype=np.int64), ends[1:])  # one cluster on x[:b]
+    back = []
+    for c in range(2, k):
+        layer, at = _split_layer(layer, cost, c, n - (k - c), c - 1)
+        back.append(at)
+    a = np.arange(k - 1, n)
+    last = layer[a] + cost(a, np.full(a.size, n))
+    cut = [n, int(a[np.argmin(last)])]
+    for at in reversed(back):
+        cut.append(int(at[cut[-1]]))
+    cut.append(0)
+    cut.reverse()  # 0 = cut[0] < cut[1] < ... < cut[k] = n
+    # value thresholds between consecutive clusters of the sorted (sketched) values
+    thresholds = [0.5 * (xs[b - 1] + xs[b]) for b in cut[1:-1]]
+    return np.searchsorted(np.asarray(thresholds), x_all, side="right").astype(np.int64)
 
 
-class ActionPrimitives(ParamsMixin):
-    """Per-joint direction classes of velocity samples (scikit-learn conventions).
+class ActionPrimitives(BaseEstimator):
+    """Per-joint direction classes of velocity samples (a scikit-learn estimator).
 
     Parameters
     ----------
@@ -89,50 +160,37 @@ class ActionPrimitives(ParamsMixin):
     eta : float or None
         Noise threshold on the stationary density ``N(v | mu_2, sigma_2^2)`` (1/(rad/s));
         ``None`` uses :data:`DEFAULT_ETA`.
-    min_separation : float
-        Ashman's D below which a cluster is noise and joins the stationary one.
     sigma_floor : float
         Smallest standard deviation (rad/s) of a cluster Gaussian, so a joint that is exactly
         still (a simulated recording without noise) has a finite density.
-    n_init : int
-        k-means++ runs of scikit-learn's ``KMeans``; the lowest inertia is kept.
-    random_state : int or None
-        Seed of the k-means++ starts (a fixed seed makes the classes reproducible).
 
     Attributes (J = number of joints)
     ----------
-    means_, stds_ : arrays, shape ``(J, 3)``
+    means_, stds_ : arrays, shape ``(J, n_clusters)``
         Mean and standard deviation (rad/s) of each k-means cluster, clusters sorted by mean
-        (NaN when a joint had fewer than three distinct velocity values).
-    cluster_class_ : int array, shape ``(J, 3)``
-        The class (1, 2, 3) each cluster stands for.
-    separation_ : array, shape ``(J, 3)``
-        Ashman's D of each cluster from the stationary one (0 for the stationary cluster).
+        (NaN when a joint had fewer distinct velocity values than clusters).
+    cluster_class_ : int array, shape ``(J, n_clusters)``
+        The class (1, 2, 3) each cluster stands for: a cluster whose mean lies inside the
+        stationary band is stationary.
     stationary_index_ : int array, shape ``(J,)``
         The cluster nearest zero.
     stationary_mean_, stationary_std_ : arrays, shape ``(J,)``
-        The stationary Gaussian (fitted on every class-2 cluster's samples).
+        The stationary Gaussian: median and ``1.4826 * MAD`` of the stationary cluster.
     moving_ : bool array, shape ``(J,)``
-        Whether the joint has any moving class.
+        Whether some cluster of the joint is a direction of motion (informative only: the
+        segmentation decides whether a joint moves from the excursion of its runs).
     eta_ : float
         The threshold in use.
+    n_features_in_ : int
+        J.
     """
 
     def __init__(
-        self,
-        n_clusters: int = 3,
-        eta: float | None = None,
-        min_separation: float = 4.0,
-        sigma_floor: float = 1e-3,
-        n_init: int = 10,
-        random_state: int | None = 0,
+        self, n_clusters: int = 3, eta: float | None = None, sigma_floor: float = 1e-3
     ) -> None:
         self.n_clusters = n_clusters
         self.eta = eta
-        self.min_separation = min_separation
         self.sigma_floor = sigma_floor
-        self.n_init = n_init
-        self.random_state = random_state
 
     def fit(self, V: np.ndarray, y: None = None) -> ActionPrimitives:
         """Learn the per-joint clusters from velocities ``V`` shape ``(n_samples, J)`` (rad/s)."""
@@ -143,45 +201,45 @@ class ActionPrimitives(ParamsMixin):
             raise ValueError(f"need velocities of shape (n >= 2, J), got {V.shape}")
         if not np.all(np.isfinite(V)):
             raise ValueError("velocities contain NaN or infinity")
+        self.eta_ = float(DEFAULT_ETA if self.eta is None else self.eta)
+        if not self.eta_ > 0:
+            raise ValueError(f"eta must be a positive density, got {self.eta_}")
         k = self.n_clusters
         J = V.shape[1]
         self.means_ = np.full((J, k), np.nan)
         self.stds_ = np.full((J, k), np.nan)
-        self.separation_ = np.zeros((J, k))
         self.cluster_class_ = np.full((J, k), STATIONARY, dtype=np.int64)
         self.stationary_index_ = np.zeros(J, dtype=np.int64)
         self.stationary_mean_ = np.zeros(J)
         self.stationary_std_ = np.zeros(J)
         self.moving_ = np.zeros(J, dtype=bool)
+        self.n_features_in_ = J
         for j in range(J):
             v = V[:, j]
-            labels = kmeans_1d(v, k, n_init=self.n_init, random_state=self.random_state)
+            labels = kmeans_1d(v, k)
             present = [c for c in range(k) if np.any(labels == c)]
             for c in present:
                 vc = v[labels == c]
                 self.means_[j, c] = vc.mean()
                 self.stds_[j, c] = max(vc.std(), self.sigma_floor)
-            mu, sd = self.means_[j], self.stds_[j]
+            mu = self.means_[j]
             s = int(np.nanargmin(np.where(np.isnan(mu), np.inf, np.abs(mu))))
             self.stationary_index_[j] = s
-            still = labels == s
-            for c in present:
-                if c == s:
+            core = v[labels == s]
+            med = float(np.median(core))
+            self.stationary_mean_[j] = med
+            self.stationary_std_[j] = max(
+                MAD_TO_SD * float(np.median(np.abs(core - med))), self.sigma_floor
+            )
+        band = self.stationary_band()
+        for j in range(J):
+            for c in range(k):
+                if c == self.stationary_index_[j] or np.isnan(self.means_[j, c]):
                     continue
-                d = float(np.sqrt(2.0) * abs(mu[c] - mu[s]) / np.hypot(sd[c], sd[s]))
-                self.separation_[j, c] = d
-                if d < self.min_separation:
-                    self.cluster_class_[j, c] = STATIONARY
-                    still |= labels == c
-                else:
-                    self.cluster_class_[j, c] = CCW if mu[c] > mu[s] else CW
+                off = self.means_[j, c] - self.stationary_mean_[j]
+                if abs(off) > band[j]:
+                    self.cluster_class_[j, c] = CCW if off > 0 else CW
                     self.moving_[j] = True
-            self.stationary_mean_[j] = v[still].mean()
-            self.stationary_std_[j] = max(v[still].std(), self.sigma_floor)
-        self.n_features_in_ = J
-        self.eta_ = float(DEFAULT_ETA if self.eta is None else self.eta)
-        if not self.eta_ > 0:
-            raise ValueError(f"eta must be a positive density, got {self.eta_}")
         return self
 
     def log_densities(self, V: np.ndarray) -> np.ndarray:
@@ -247,10 +305,10 @@ class ActionPrimitives(ParamsMixin):
         eta_v = self.eta_ if eta is None else float(eta)
         log_eta = np.log(eta_v) if eta_v > 0 else -np.inf
         cls = np.where(self.log_stationary_density(V2) > log_eta, STATIONARY, self.moving_class(V2))
-        cls[:, ~self.moving_] = STATIONARY
         return cls.astype(np.int8)
 
     def fit_predict(self, V: np.ndarray, y: None = None) -> np.ndarray:
+        """``fit(V).predict(V)``: classes shape ``(n, J)``."""
         return self.fit(V).predict(V)
 
 

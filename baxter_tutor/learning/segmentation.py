@@ -1,20 +1,42 @@
 """Segmentation of a motion into subtasks at the changes of its action-primitive class vector.
 
-Per sample the class vector over the joints (``primitives.py``); neighbouring samples with
-equal vectors form a segment; *chatter* (a segment shorter than ``min_duration``, default
-0.2 s) is merged into a neighbour; the boundaries left are the change points, where the robot
-asks its questions.
+The core is the paper's (section 3.1.1, ``primitives.py``): per joint and sample, a class in
+{1 rising, 2 still, 3 falling} from k-means Gaussians and the noise threshold eta; the
+subtasks are the runs of equal class vectors. Around it, per joint, the rules below turn
+those per-sample classes into *runs* (one per control input) before the joints are combined.
+Each was added for a measured failure (``docs/learning.md``, "Segmentation"):
 
-Chatter rule (docs/learning.md): repeatedly take the shortest segment under ``min_duration``
-(earliest on ties) and merge it into the neighbour whose class vector differs from it in the
-fewest joints; on a tie, into the longer neighbour (the earlier one if equally long). When
-that makes two neighbours equal, they merge too. A segment at either end has one neighbour.
-
-Velocity estimate: recordings are first put on a uniform 100 Hz grid (linear interpolation),
-then differentiated with a Savitzky-Golay first-derivative filter (a least-squares line over
-``velocity_window`` s, 11 samples at 100 Hz; for the first derivative orders 1 and 2 give the
-same filter). It divides the encoder noise in the velocity by about 7 relative to central
-differences while a step in velocity still shows within half a window (0.05 s).
+1. **Velocity with a fixed noise level.** The velocity is the Savitzky-Golay first derivative
+   (a least-squares line) over a window chosen per joint from the recording's own position
+   noise (:func:`velocity_windows`): the shortest window (0.11 s) unless the noise would put
+   more than :data:`VELOCITY_NOISE` rad/s into the velocity, then longer (at most
+   :data:`MAX_VELOCITY_WINDOW`). With a fixed window, sensor noise of 0.002 rad gives 0.019
+   rad/s of velocity noise, the still band grows with it and slow real motion (0.03-0.08
+   rad/s) comes and goes with the noise level.
+2. **Runs that move the joint.** A run of moving samples counts only if it moves the joint by
+   at least :data:`RUN_EXCURSION` (0.025 rad, the hand labels' own rule; measured by
+   :func:`run_excursion` on positions smoothed over 0.11 s), and a joint moves at all only
+   if one of its runs moves it by :data:`MIN_EXCURSION` (0.03 rad); otherwise it is still in
+   every segment. This is the decision "does this joint move", replacing Ashman's D between
+   clusters (docs/learning.md gives the margin measured on the real recordings and their
+   jittered copies).
+3. **Where an input ends.** A lagged or acceleration-limited arm keeps moving after the
+   stick is released, and the velocity reaches the noise only a few time constants later.
+   An input that stops (not one that reverses) ends at the half maximum of its final decline
+   (:data:`END_FRACTION` of the largest speed in its last 0.5 s): a first-order lag is half
+   way down 0.7 time constants after a step release, and an acceleration-limited brake half
+   way through its braking.
+4. **Where an input starts**: from the first moving sample back down the rising flank while
+   the speed keeps falling and is above one standard deviation of the stationary Gaussian
+   (at most 0.3 s): where the velocity leaves the noise, not where it crosses the band.
+5. **Holds and reversals.** A still gap shorter than ``min_duration`` between two runs of
+   the same direction is part of the input (a hesitation); between runs of opposite
+   directions it is a reversal, split where the speed is least. A wave or a circle thus
+   gives one run per half-cycle.
+6. **Joints combined.** Every joint's run edges are collected; edges less than
+   ``min_duration`` apart (greedily from the earliest) become one boundary at their mean,
+   since two joints of one input never start at exactly the same sample. Each segment's
+   class for a joint is the class most of its samples have; equal neighbours merge.
 """
 
 from __future__ import annotations
@@ -25,14 +47,30 @@ from dataclasses import dataclass
 import numpy as np
 
 from baxter_tutor.learning.describe import describe
-from baxter_tutor.learning.primitives import ActionPrimitives
+from baxter_tutor.learning.primitives import STATIONARY, ActionPrimitives
 from baxter_tutor.robot.joints import CONTROL_HZ
 from baxter_tutor.robot.trajectory import Trajectory
 
 #: Default minimum segment duration (s).
 MIN_DURATION = 0.2
-#: Default velocity window (s).
+#: Shortest (and default) velocity window (s).
 VELOCITY_WINDOW = 0.11
+#: Longest velocity window (s) the noise may ask for.
+MAX_VELOCITY_WINDOW = 0.25
+#: Largest standard deviation (rad/s) of the velocity noise the window aims for.
+VELOCITY_NOISE = 0.005
+#: A joint moves only if one of its runs moves it by at least this much (rad).
+MIN_EXCURSION = 0.03
+#: A run of moving samples must move its joint by at least this much (rad).
+RUN_EXCURSION = 0.025
+#: An input that stops ends where its speed has fallen to this fraction of its last peak.
+END_FRACTION = 0.5
+#: How far back (s) an input's start may be moved down its rising flank.
+MAX_START_SHIFT = 0.3
+#: The window (s) over which an input's last peak speed is taken.
+END_PEAK_WINDOW = 0.5
+#: ``1.4826 * MAD`` of second differences / sqrt(6): the sd of white position noise.
+_D2_TO_SD = 1.4826 / np.sqrt(6.0)
 
 
 @dataclass(frozen=True)
@@ -83,16 +121,29 @@ def uniform(traj: Trajectory, hz: float = CONTROL_HZ) -> Trajectory:
 
 
 def estimate_velocity(
-    positions: np.ndarray, hz: float = CONTROL_HZ, window: float = VELOCITY_WINDOW
+    positions: np.ndarray,
+    hz: float = CONTROL_HZ,
+    window: float | Sequence[float] | np.ndarray = VELOCITY_WINDOW,
 ) -> np.ndarray:
     """Savitzky-Golay first derivative of uniformly sampled ``positions`` (n, J), shape (n, J).
 
-    The ends, where the window does not fit, use the window truncated to the available side
-    (still a least-squares slope). ``window`` in seconds; at least 3 samples.
+    ``window`` in seconds, one for all joints or one per joint; at least 3 samples. The ends,
+    where the window does not fit, use the window truncated to the available side (still a
+    least-squares slope).
     """
     x = np.asarray(positions, dtype=float)
     if x.ndim == 1:
         x = x.reshape(-1, 1)
+    n, n_j = x.shape
+    wins = np.broadcast_to(np.asarray(window, dtype=float), (n_j,))
+    out = np.empty_like(x)
+    for w in np.unique(wins):
+        cols = np.flatnonzero(wins == w)
+        out[:, cols] = _sg_slope(x[:, cols], hz, float(w))
+    return out
+
+
+def _sg_slope(x: np.ndarray, hz: float, window: float) -> np.ndarray:
     n = x.shape[0]
     h = max(1, int(window * hz / 2 + 1e-9))
     if n < 2:
@@ -102,10 +153,8 @@ def estimate_velocity(
     k = np.arange(-h, h + 1, dtype=float)
     w = k / (k @ k) * hz
     out = np.empty_like(x)
-    # interior: correlation with the slope kernel
     for j in range(x.shape[1]):
         out[h : n - h, j] = np.correlate(x[:, j], w, mode="valid")
-    # ends: least-squares slope over the truncated window
     for i in list(range(h)) + list(range(n - h, n)):
         lo, hi = max(0, i - h), min(n, i + h + 1)
         t = np.arange(lo, hi, dtype=float)
@@ -114,110 +163,242 @@ def estimate_velocity(
     return out
 
 
-def _runs(classes: np.ndarray) -> tuple[list[int], list[tuple[int, ...]]]:
-    """Start indices and class vectors of maximal runs of equal rows of ``classes`` (n, J)."""
-    change = np.any(classes[1:] != classes[:-1], axis=1)
-    starts = [0, *(np.flatnonzero(change) + 1).tolist()]
-    return starts, [tuple(int(c) for c in classes[s]) for s in starts]
+def position_noise(traj: Trajectory) -> tuple[np.ndarray, float]:
+    """Robust standard deviation (rad) of each joint's sensor noise, shape ``(J,)``, and the
+    sample rate (Hz) it refers to.
 
-
-def merge_chatter(
-    starts: list[int], vectors: list[tuple[int, ...]], n: int, min_len: int
-) -> tuple[list[int], list[tuple[int, ...]]]:
-    """Apply the chatter rule to runs given by ``starts`` (sample indices) over ``n`` samples.
-
-    Returns the new ``starts`` and ``vectors``; no run is shorter than ``min_len`` samples
-    unless it is the only one.
+    From the second differences (white noise of sd s gives 6 s^2; smooth motion next to
+    nothing at these rates), ``1.4826 * MAD / sqrt(6)``. Recordings slower than 90 Hz are
+    read at their own rate (interpolated samples would hide their noise); faster ones on
+    the 100 Hz grid the velocity uses.
     """
-    starts = list(starts)
-    vecs = list(vectors)
+    dt = np.diff(traj.times)
+    rate = 1.0 / float(np.median(dt)) if dt.size else CONTROL_HZ
+    src = traj if rate < 90.0 else uniform(traj)
+    rate = min(rate, CONTROL_HZ)
+    q = src.positions
+    if q.shape[0] < 5:
+        return np.zeros(q.shape[1]), rate
+    d2 = q[2:] - 2.0 * q[1:-1] + q[:-2]
+    mad = np.median(np.abs(d2 - np.median(d2, axis=0)), axis=0)
+    return _D2_TO_SD * mad, rate
 
-    def lengths() -> np.ndarray:
-        return np.diff(np.asarray([*starts, n]))
 
-    while len(starts) > 1:
-        lens = lengths()
-        k = int(np.argmin(lens))
-        if lens[k] >= min_len:
-            break
-        cands = [c for c in (k - 1, k + 1) if 0 <= c < len(starts)]
+def velocity_windows(traj: Trajectory, target: float = VELOCITY_NOISE) -> np.ndarray:
+    """Per joint, the velocity window (s), shape ``(J,)``: :data:`VELOCITY_WINDOW` unless the
+    position noise would put more than ``target`` rad/s of noise into the slope, then the
+    shortest window that does not (at most :data:`MAX_VELOCITY_WINDOW`).
 
-        def key(c: int, k: int = k, lens: np.ndarray = lens) -> tuple[int, int, int]:
-            diff = sum(a != b for a, b in zip(vecs[c], vecs[k], strict=True))
-            return (diff, -int(lens[c]), c)
+    The least-squares slope over ``m`` samples at rate ``r`` of white noise of sd ``s`` has
+    sd ``s r sqrt(12 / (m^3 - m))``.
+    """
+    sd, rate = position_noise(traj)
+    m = np.cbrt(12.0 * (sd * rate / target) ** 2)  # m^3 - m ~ m^3 for these sizes
+    return np.clip(m / rate, VELOCITY_WINDOW, MAX_VELOCITY_WINDOW)
 
-        target = min(cands, key=key)
-        # merge run k into target (target keeps its vector)
-        if target == k - 1:
-            del starts[k], vecs[k]
-            k = target
+
+def _runs_1d(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Starts, ends (exclusive) and values of the runs of equal entries of 1-D ``c``."""
+    change = np.flatnonzero(c[1:] != c[:-1]) + 1
+    starts = np.concatenate([[0], change])
+    ends = np.concatenate([change, [c.size]])
+    return starts, ends, c[starts]
+
+
+def run_excursion(
+    q_smooth: np.ndarray, v: np.ndarray, start: int, stop: int, sign: float, reach: int
+) -> float:
+    """How far (rad) a run of samples ``start .. stop - 1`` moving in direction ``sign``
+    moves its joint: the net change of the smoothed positions ``q_smooth`` over the run
+    widened, on each side, for as long as the velocity ``v`` keeps the run's sign (at most
+    ``reach`` samples). Measured this way it does not depend on where the still band cuts
+    the run's flanks, which sensor noise moves."""
+    n = q_smooth.size
+    lo = start
+    while lo > 0 and start - lo < reach and sign * v[lo - 1] > 0:
+        lo -= 1
+    hi = min(stop, n - 1)
+    while hi < n - 1 and hi - stop < reach and sign * v[hi + 1] > 0:
+        hi += 1
+    return float(abs(q_smooth[hi] - q_smooth[lo]))
+
+
+def _drop_small(
+    c: np.ndarray, q_smooth: np.ndarray, v: np.ndarray, min_excursion: float, reach: int
+) -> None:
+    """Runs of moving samples that move their joint less than ``min_excursion``
+    (:func:`run_excursion`) become still (in place)."""
+    for s, e, k in zip(*_runs_1d(c), strict=True):
+        if k == STATIONARY:
+            continue
+        if run_excursion(q_smooth, v, s, e, 1.0 if k == 1 else -1.0, reach) < min_excursion:
+            c[s:e] = STATIONARY
+
+
+def _bridge(c: np.ndarray, v: np.ndarray, min_len: int) -> bool:
+    """Still gaps shorter than ``min_len`` between two moving runs (in place): filled when
+    both runs go the same way, split where the speed is least when they reverse. Returns
+    whether anything changed."""
+    starts, ends, vals = _runs_1d(c)
+    changed = False
+    for i in range(1, len(starts) - 1):
+        s, e = starts[i], ends[i]
+        if vals[i] != STATIONARY or e - s >= min_len:
+            continue
+        left, right = vals[i - 1], vals[i + 1]
+        if left == STATIONARY or right == STATIONARY:
+            continue
+        if left == right:
+            c[s:e] = left
         else:
-            starts[target] = starts[k]
-            del starts[k], vecs[k]
-            k = target - 1
-        # neighbours that became equal merge as well
-        if k + 1 < len(starts) and vecs[k + 1] == vecs[k]:
-            del starts[k + 1], vecs[k + 1]
-        if k - 1 >= 0 and vecs[k - 1] == vecs[k]:
-            del starts[k], vecs[k]
-    return starts, vecs
+            k = s + int(np.argmin(np.abs(v[s:e])))
+            c[s:k] = left
+            c[k:e] = right
+        changed = True
+    return changed
 
 
-def reclassify(
-    starts: list[int],
-    vectors: list[tuple[int, ...]],
+def _refine_edges(
+    c: np.ndarray, v: np.ndarray, noise: float, end_fraction: float, hz: float
+) -> None:
+    """Ends of runs that stop moved back to the half maximum of their final decline, starts
+    of runs that begin from rest moved back down their rising flank (in place; rules 3 and 4
+    of the module docstring)."""
+    peak_len = max(1, int(round(END_PEAK_WINDOW * hz)))
+    back = max(0, int(round(MAX_START_SHIFT * hz)))
+    n = c.size
+    for s, e, k in zip(*_runs_1d(c.copy()), strict=True):
+        if k == STATIONARY:
+            continue
+        sign = 1.0 if k == 1 else -1.0
+        if e < n and c[e] == STATIONARY:
+            speed = sign * v[s:e]
+            level = speed[max(0, speed.size - peak_len) :].max()
+            above = np.flatnonzero(speed >= end_fraction * level)
+            if above.size:
+                c[s + above[-1] + 1 : e] = STATIONARY
+        if s > 0 and c[s - 1] == STATIONARY:
+            i = s
+            while (
+                i > 0
+                and i > s - back
+                and c[i - 1] == STATIONARY
+                and noise < sign * v[i - 1] < sign * v[i]
+            ):
+                i -= 1
+            c[i:s] = k
+
+
+def smooth_positions(q: np.ndarray, k: int = 11) -> np.ndarray:
+    """``q`` (n,) averaged over ``k`` samples (the ends repeated), shape ``(n,)``."""
+    return np.convolve(np.pad(q, (k // 2, k - 1 - k // 2), mode="edge"), np.ones(k) / k, "valid")
+
+
+def joint_runs(
     classes: np.ndarray,
+    velocity: np.ndarray,
     positions: np.ndarray,
-    primitives: ActionPrimitives,
+    *,
+    noise: float,
+    min_len: int,
+    min_excursion: float = MIN_EXCURSION,
+    joint_excursion: float = 0.0,
+    end_fraction: float = END_FRACTION,
     hz: float = CONTROL_HZ,
-) -> tuple[list[int], list[tuple[int, ...]]]:
-    """Class vectors of segments from their own samples and displacement; then equal
-    neighbours merge (repeated until nothing changes).
+) -> np.ndarray:
+    """One joint's per-sample classes (n,) turned into its input runs, shape ``(n,)``.
 
-    Per joint, a segment's class is the class most of its samples have (ties keep the current
-    one: a merge never overturns a tie). Then a joint called stationary whose mean velocity
-    over the segment (net displacement / duration, from ``positions`` (n, J)) is outside the
-    stationary band (:meth:`ActionPrimitives.stationary_band`: the eta rule applied to that
-    mean) takes the class of its sign, even for a joint without a moving cluster: no segment
-    is "still" in a joint that moved. ``classes`` (n, J) per sample.
+    ``velocity`` (n,) relative to the stationary mean, ``positions`` (n,), ``noise`` the
+    stationary standard deviation (rad/s), ``min_len`` the minimum duration in samples.
+    Rules 2-5 of the module docstring: runs that do not move the joint become still, edges
+    are placed, then short gaps are bridged (repeated until nothing changes).
     """
-    starts = list(starts)
-    vecs = list(vectors)
-    n = classes.shape[0]
-    mu, band = primitives.stationary_mean_, primitives.stationary_band()
-    for _ in range(len(starts) + 1):
-        ends = [*starts[1:], n]
-        new = []
-        for s, e, v in zip(starts, ends, vecs, strict=True):
-            block = classes[s:e]
-            counts = np.stack([(block == c).sum(axis=0) for c in (1, 2, 3)])  # (3, J)
-            cur = np.asarray(v) - 1
-            best = counts.argmax(axis=0)
-            keep_cur = counts[cur, np.arange(len(v))] == counts.max(axis=0)
-            out = np.where(keep_cur, cur, best) + 1
-            last = min(e, n - 1)
-            mean_v = (positions[last] - positions[s]) / max(last - s, 1) * hz
-            off = mean_v - mu
-            mean_cls = np.where(off > band, 1, np.where(off < -band, 3, 2))
-            out = np.where((out == 2) & (mean_cls != 2), mean_cls, out)
-            new.append(tuple(int(c) for c in out))
-        merged_s, merged_v = [starts[0]], [new[0]]
-        for s, v in zip(starts[1:], new[1:], strict=True):
-            if v == merged_v[-1]:
-                continue
-            merged_s.append(s)
-            merged_v.append(v)
-        if merged_s == starts and merged_v == vecs:
+    c = np.asarray(classes, dtype=np.int8).copy()
+    k = min(11, positions.size)
+    q_smooth = smooth_positions(positions, k)
+    reach = int(round(MAX_START_SHIFT * hz))
+    _drop_small(c, q_smooth, velocity, min_excursion, reach)
+    _refine_edges(c, velocity, noise, end_fraction, hz)
+    for _ in range(c.size):
+        changed = _bridge(c, velocity, min_len)
+        before = c.copy()
+        _drop_small(c, q_smooth, velocity, min_excursion, reach)
+        if not changed and np.array_equal(before, c):
             break
-        starts, vecs = merged_s, merged_v
-    return starts, vecs
+    if joint_excursion > min_excursion:
+        big = [
+            run_excursion(q_smooth, velocity, a, b, 1.0 if k == 1 else -1.0, reach)
+            for a, b, k in zip(*_runs_1d(c), strict=True)
+            if k != STATIONARY
+        ]
+        if not big or max(big) < joint_excursion:
+            c[:] = STATIONARY
+    return c
+
+
+def combine_joints(runs: np.ndarray, min_len: int) -> tuple[list[int], list[tuple[int, ...]]]:
+    """Segment starts (sample indices) and class vectors from per-joint runs ``(n, J)``.
+
+    Rule 6: the edges of all joints, grouped greedily from the earliest so that a group spans
+    less than ``min_len`` samples, give one boundary each at their mean; a group that holds
+    a whole input of one joint (both edges of a moving run shorter than ``min_len``) gives
+    two, ``min_len`` apart around it, so that a short input stays a segment of the minimum
+    duration. A segment's class for a joint is the class most of its samples have; equal
+    neighbours merge.
+    """
+    n, n_j = runs.shape
+    pos: list[int] = []
+    left: list[int] = []  # the run ending at the edge (global id)
+    right: list[int] = []  # the run starting there
+    moving_run: list[bool] = []
+    for j in range(n_j):
+        starts_j, _, vals_j = _runs_1d(runs[:, j])
+        base = len(moving_run)
+        moving_run.extend(bool(v != STATIONARY) for v in vals_j)
+        for r in range(1, starts_j.size):
+            pos.append(int(starts_j[r]))
+            left.append(base + r - 1)
+            right.append(base + r)
+    order = np.argsort(np.asarray(pos, dtype=np.int64), kind="stable")
+    edges = np.asarray(pos, dtype=np.int64)[order]
+    lefts = np.asarray(left, dtype=np.int64)[order]
+    rights = np.asarray(right, dtype=np.int64)[order]
+    bounds: list[int] = []
+    i = 0
+    while i < edges.size:
+        k = i
+        while k + 1 < edges.size and edges[k + 1] - edges[i] < min_len:
+            k += 1
+        centre = float(edges[i : k + 1].mean())
+        whole = set(rights[i : k + 1].tolist()) & set(lefts[i : k + 1].tolist())
+        if any(moving_run[r] for r in whole):
+            cands = [int(round(centre - min_len / 2)), int(round(centre + min_len / 2))]
+        else:
+            cands = [int(round(centre))]
+        for b in cands:
+            if 0 < b < n and (not bounds or b > bounds[-1]):
+                bounds.append(b)
+        i = k + 1
+    starts = [0, *bounds]
+    stops = [*bounds, n]
+    vecs = []
+    for a, b in zip(starts, stops, strict=True):
+        block = runs[a:b]
+        counts = np.stack([(block == c).sum(axis=0) for c in (1, 2, 3)])
+        vecs.append(tuple(int(x) + 1 for x in counts.argmax(axis=0)))
+    out_s, out_v = [starts[0]], [vecs[0]]
+    for st, v in zip(starts[1:], vecs[1:], strict=True):
+        if v != out_v[-1]:
+            out_s.append(st)
+            out_v.append(v)
+    return out_s, out_v
 
 
 def classify(
     traj: Trajectory,
     *,
     primitives: ActionPrimitives | None = None,
-    velocity_window: float = VELOCITY_WINDOW,
+    velocity_window: float | Sequence[float] | np.ndarray | None = None,
     velocities: np.ndarray | None = None,
 ) -> tuple[Trajectory, np.ndarray, ActionPrimitives, np.ndarray]:
     """Per-sample classes of ``traj`` (all its joints) on a uniform 100 Hz grid.
@@ -225,11 +406,13 @@ def classify(
     Returns ``(uniform trajectory, classes (n, J), fitted primitives, velocities (n, J))``.
     ``primitives`` is fitted on this motion's velocities unless it is already fitted.
     ``velocities`` (n, J) on the uniform grid replace the Savitzky-Golay estimate (the
-    learned motion carries its own, see ``pipeline.py``).
+    learned motion carries its own, see ``pipeline.py``); ``velocity_window`` (s, one or per
+    joint) replaces the noise-adaptive windows of :func:`velocity_windows`.
     """
     u = uniform(traj)
     if velocities is None:
-        V = estimate_velocity(u.positions, CONTROL_HZ, velocity_window)
+        win = velocity_windows(traj) if velocity_window is None else velocity_window
+        V = estimate_velocity(u.positions, CONTROL_HZ, win)
     else:
         V = np.asarray(velocities, dtype=float)
         if V.shape != u.positions.shape:
@@ -246,15 +429,20 @@ def segment_trajectory(
     primitives: ActionPrimitives | None = None,
     min_duration: float = MIN_DURATION,
     joints: Sequence[str] | None = None,
-    velocity_window: float = VELOCITY_WINDOW,
+    velocity_window: float | Sequence[float] | np.ndarray | None = None,
     velocities: np.ndarray | None = None,
+    min_excursion: float = MIN_EXCURSION,
+    min_run_excursion: float = RUN_EXCURSION,
+    end_fraction: float = END_FRACTION,
 ) -> list[Segment]:
     """Segments of ``traj`` over ``joints`` (default: all of its joints), in time order.
 
     ``primitives``: an :class:`ActionPrimitives` (fitted or not) to use instead of one fitted
     on this motion. ``velocities``: shape ``(n_steps, J)`` for ``traj`` on its uniform 100 Hz
     grid (all of ``traj``'s joints; ``joints`` selects from them), instead of the
-    Savitzky-Golay estimate. Times are ``traj``'s own; the last segment ends at ``traj.end``.
+    Savitzky-Golay estimate. ``min_excursion``: a joint moves only if one of its runs moves
+    it this far (rad); ``min_run_excursion``: a run counts only if it moves its joint this far;
+    ``end_fraction``: rule 3. Times are ``traj``'s own; the last segment ends at ``traj.end``.
     """
     sel = traj.select(list(joints)) if joints is not None else traj
     if sel.n_steps < 2:
@@ -267,22 +455,39 @@ def segment_trajectory(
     u, classes, prim, V = classify(
         sel, primitives=primitives, velocity_window=velocity_window, velocities=vel
     )
-    n = u.n_steps
-    starts, vecs = _runs(classes)
     min_len = max(1, int(round(min_duration * CONTROL_HZ)))
-    starts, vecs = merge_chatter(starts, vecs, n, min_len)
-    starts, vecs = reclassify(starts, vecs, classes, u.positions, prim)
+    runs = np.empty_like(classes)
+    for j in range(classes.shape[1]):
+        runs[:, j] = joint_runs(
+            classes[:, j],
+            V[:, j] - prim.stationary_mean_[j],
+            u.positions[:, j],
+            noise=float(prim.stationary_std_[j]),
+            min_len=min_len,
+            min_excursion=min_run_excursion,
+            joint_excursion=min_excursion,
+            end_fraction=end_fraction,
+        )
+    starts, vecs = combine_joints(runs, min_len)
+    return make_segments(u, starts, vecs, sel.end)
+
+
+def make_segments(
+    u: Trajectory, starts: Sequence[int], vecs: Sequence[tuple[int, ...]], end: float
+) -> list[Segment]:
+    """:class:`Segment` objects for runs starting at sample ``starts`` of the uniform ``u``
+    with class vectors ``vecs``; the last ends at time ``end``."""
     segs = []
-    ends = [*starts[1:], n - 1]
-    for idx, (s, e, v) in enumerate(zip(starts, ends, vecs, strict=True)):
+    stops = [*starts[1:], u.n_steps - 1]
+    for idx, (s, e, v) in enumerate(zip(starts, stops, vecs, strict=True)):
         disp = u.positions[e] - u.positions[s]
-        t_end = float(u.times[e]) if idx < len(starts) - 1 else sel.end
+        t_end = float(u.times[e]) if idx < len(starts) - 1 else end
         segs.append(
             Segment(
                 index=idx,
                 start=float(u.times[s]),
                 end=t_end,
-                classes=v,
+                classes=tuple(int(c) for c in v),
                 joint_names=u.joint_names,
                 displacement=tuple(float(d) for d in disp),
                 description=describe(v, u.joint_names),
@@ -302,3 +507,68 @@ def unique_classes(segments: Sequence[Segment]) -> list[tuple[int, ...]]:
     for s in segments:
         seen.setdefault(s.classes, None)
     return list(seen)
+
+
+def merge_pieces(
+    segments: Sequence[Segment],
+    u: Trajectory,
+    *,
+    min_duration: float = MIN_DURATION,
+    noise: np.ndarray | None = None,
+) -> list[Segment]:
+    """The segments a dialogue asks about: pieces shorter than ``min_duration``, or whose
+    moving joints each move less than the noise, merged into a neighbour.
+
+    ``u`` is the segmented motion on its uniform 100 Hz grid (positions ``(n, J)``), ``noise``
+    ``(n, J)`` the per-sample noise level in rad (for a learned motion, twice the
+    demonstrations' spread; default 0) below which a joint's move over a piece is not
+    motion, never below :data:`MIN_EXCURSION`. A piece merges into the neighbour whose class
+    vector differs from it in the fewest joints (on a tie the longer one); that neighbour
+    keeps its classes; equal neighbours merge. The shortest offending piece goes first.
+    """
+    if len(segments) < 2:
+        return list(segments)
+    n = u.n_steps
+    t0 = float(u.times[0])
+    starts = [int(round((s.start - t0) * CONTROL_HZ)) for s in segments]
+    vecs = [tuple(s.classes) for s in segments]
+    floor = np.zeros(u.positions.shape) if noise is None else np.asarray(noise, dtype=float)
+    min_len = max(1, int(round(min_duration * CONTROL_HZ)))
+
+    def offending(k: int) -> bool:
+        a = starts[k]
+        b = starts[k + 1] if k + 1 < len(starts) else n - 1
+        if b - a < min_len:
+            return True
+        moving = [j for j, c in enumerate(vecs[k]) if c != STATIONARY]
+        if not moving:
+            return False
+        move = np.abs(u.positions[b] - u.positions[a])
+        level = np.maximum(floor[a : b + 1].max(axis=0), MIN_EXCURSION)
+        return bool(np.all(move[moving] < level[moving]))
+
+    while len(starts) > 1:
+        lens = np.diff([*starts, n])
+        bad = [k for k in range(len(starts)) if offending(k)]
+        if not bad:
+            break
+        k = min(bad, key=lambda i: (lens[i], i))
+        cands = [c for c in (k - 1, k + 1) if 0 <= c < len(starts)]
+
+        def key(c: int, k: int = k, lens: np.ndarray = lens) -> tuple[int, int, int]:
+            diff = sum(a != b for a, b in zip(vecs[c], vecs[k], strict=True))
+            return (diff, -int(lens[c]), c)
+
+        target = min(cands, key=key)
+        if target == k - 1:
+            del starts[k], vecs[k]
+            k = target
+        else:
+            starts[target] = starts[k]
+            del starts[k], vecs[k]
+            k = target - 1
+        if k + 1 < len(starts) and vecs[k + 1] == vecs[k]:
+            del starts[k + 1], vecs[k + 1]
+        if k - 1 >= 0 and vecs[k - 1] == vecs[k]:
+            del starts[k], vecs[k]
+    return make_segments(u, starts, vecs, segments[-1].end)

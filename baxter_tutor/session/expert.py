@@ -263,7 +263,7 @@ class ExpertSession(SessionBase):
         }
         session = cls.create_from_learned(
             name,
-            learned.trajectory,
+            learned.robot_trajectory(),
             learned.segments,
             demos=demos,
             task=task,
@@ -299,7 +299,9 @@ class ExpertSession(SessionBase):
         ``learned``; ``demos`` are saved under demos/.
         """
         folder = new_session_folder(root, name, f"baxter-tutor resume {name}")
-        learned_text = sdk_csv_text(learned.arm(arm))
+        # the whole robot as given (a learned motion keeps the demonstrations' grippers and
+        # the other arm's pose); the dialogue reads the learned arm
+        learned_text = sdk_csv_text(learned)
         stored = [StoredSegment.from_segment(s) for s in segments]
         seg_doc = _segments_doc(stored, arm)
         # Build the dialogue from the stored forms, exactly as open() will, so a session run
