@@ -10,6 +10,7 @@ import pytest
 from baxter_tutor.common.errors import LearningError
 from baxter_tutor.learning.metrics import dtw_rmse
 from baxter_tutor.learning.pipeline import learn_motion, score
+from baxter_tutor.learning.projection import SPREAD_FACTOR
 from baxter_tutor.learning.synthetic import random_script, simulate
 from baxter_tutor.robot.trajectory import Trajectory
 
@@ -158,10 +159,28 @@ def test_segments_of_the_learned_motion_are_the_gold_inputs(expert):
     from baxter_tutor.learning.primitives import ActionPrimitives
 
     # the classification itself (before the projection makes still joints exactly still):
-    # no segment is called still in a joint that the average moves there
+    # no segment is called still in a joint that the average moves there by more than the
+    # noise (a piece that moves less than the demonstrations' spread is merged away)
     raw = learn_motion(list(rec.trajectories), project=False)
     band = ActionPrimitives().fit(raw.velocity).stationary_band()
     for s in raw.segments:
+        a, b = round(s.start * 100), round(s.end * 100)
+        noise = np.maximum(SPREAD_FACTOR * raw.spread[a : b + 1].max(axis=0), 0.03)
         for j, (c, d) in enumerate(zip(s.classes, s.displacement, strict=True)):
             if c == 2:
-                assert abs(d) <= band[j] * s.duration + 0.01
+                assert abs(d) <= band[j] * s.duration + noise[j]
+
+
+@pytest.mark.slow  # tslearn's numba compilation, paid once per process
+def test_tslearn_averaging_is_a_reference_through_the_same_pipeline(demos):
+    """``averaging="tslearn"``: tslearn's DBA of the same series; segments, projection and
+    spread computed as for ours, and the two learned motions close to each other."""
+    ours = learn_motion(demos[:3])
+    ref = learn_motion(demos[:3], averaging="tslearn")
+    assert ref.medoid in (0, 1, 2) and ref.spread.shape == ref.trajectory.positions.shape
+    assert [s.moving for s in ref.segments if s.moving] == [
+        s.moving for s in ours.segments if s.moving
+    ]
+    assert dtw_rmse(ref.trajectory, ours.trajectory) < 0.02
+    with pytest.raises(LearningError, match="unknown averaging"):
+        learn_motion(demos, averaging="mean")

@@ -1,4 +1,5 @@
-"""Action primitives: k-means directions, the paper's eta rule, the labelled file and its eta."""
+"""Action primitives: exact k-means, directions, the paper's eta rule, the robust stationary
+Gaussian, the labelled files (simulated and real) and their eta."""
 
 from __future__ import annotations
 
@@ -15,23 +16,10 @@ from baxter_tutor.learning.calibration import (
 )
 from baxter_tutor.learning.primitives import (
     DEFAULT_ETA,
+    ETA_RECORDING,
     ActionPrimitives,
     kmeans_1d,
 )
-
-
-@pytest.fixture(scope="module")
-def cohort_velocities():
-    """Velocities (n, 7) of the 36 cohort demonstrations and of the 9 learned motions."""
-    from baxter_tutor.learning.pipeline import learn_motion
-    from baxter_tutor.learning.segmentation import estimate_velocity, uniform
-    from baxter_tutor.study.experts import cohort
-
-    out = []
-    for rec in cohort():
-        out += [estimate_velocity(uniform(d.trajectory).positions) for d in rec.demos]
-        out.append(learn_motion(list(rec.trajectories)).velocity)
-    return out
 
 
 def _joystick_velocities(rng, n=3000):
@@ -66,38 +54,30 @@ def _optimal_inertia(v):
 
 def test_kmeans_finds_the_optimum_on_small_inputs():
     rng = np.random.default_rng(0)
-    for _ in range(20):
+    for k in range(30):
         parts = [rng.normal(0, 0.02, 80), rng.normal(0.4, 0.05, 30)]
         parts.append(rng.normal(-0.3, 0.05, int(rng.integers(1, 40))))
         v = rng.permutation(np.concatenate(parts))
+        if k % 3 == 0:
+            v = rng.normal(0, 1, 150)
+        if k % 5 == 0:
+            v = np.round(v, 1)  # ties
         labels = kmeans_1d(v)
         assert _inertia(v, labels) == pytest.approx(_optimal_inertia(v), rel=1e-9)
         means = [v[labels == c].mean() for c in range(3)]
         assert means == sorted(means)  # clusters numbered by increasing mean
-    v = _joystick_velocities(rng)
-    np.testing.assert_array_equal(kmeans_1d(v), kmeans_1d(v, random_state=7))
+    assert np.unique(kmeans_1d(rng.normal(0, 1, 50), 4)).tolist() == [0, 1, 2, 3]
+    np.testing.assert_array_equal(kmeans_1d(np.array([0.0, 1.0, 1.0, 0.0])), [0, 1, 1, 0])
 
 
-def test_kmeans_seed_moves_no_boundary_by_more_than_a_few_samples(cohort_velocities):
-    """scikit-learn's k-means++ runs can end in different local optima of a joint's
-    velocities (a few samples near a cluster edge change sides). On the 36 cohort
-    demonstrations and 9 learned motions another seed gives the same segments with the same
-    class vectors, every boundary within 0.05 s (a quarter of the F1 tolerance)."""
-    from baxter_tutor.learning.segmentation import segment_trajectory
-    from baxter_tutor.robot.trajectory import Trajectory
-
-    names = tuple(f"left_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2"))
-    moved = []
-    for V in cohort_velocities:
-        traj = Trajectory(np.arange(V.shape[0]) / 100, np.cumsum(V, axis=0) / 100, names)
-        a, b = (
-            segment_trajectory(traj, primitives=ActionPrimitives(random_state=r), velocities=V)
-            for r in (0, 11)
-        )
-        assert [s.classes for s in a] == [s.classes for s in b]
-        moved += [abs(x.start - y.start) for x, y in zip(a, b, strict=True)]
-    assert max(moved) <= 0.05
-    assert np.mean(np.asarray(moved) == 0) > 0.9
+def test_kmeans_on_order_statistics_of_long_recordings():
+    """Above KMEANS_MAX_SAMPLES the programme runs on evenly spaced order statistics: the
+    clusters of 3000 held-stick samples are those of the exact optimum but for a few samples
+    at a cluster edge."""
+    v = _joystick_velocities(np.random.default_rng(8))
+    sketch, exact = kmeans_1d(v), kmeans_1d(v, max_samples=None)
+    assert np.mean(sketch == exact) > 0.998
+    assert _inertia(v, sketch) <= 1.001 * _inertia(v, exact)
 
 
 def test_directions_follow_the_sign_of_the_cluster_mean():
@@ -116,7 +96,7 @@ def test_rule_is_the_papers_equation_two_with_the_density():
     rng = np.random.default_rng(2)
     V = _joystick_velocities(rng).reshape(-1, 1)
     prim = ActionPrimitives(eta=0.5).fit(V)
-    v = np.linspace(-0.6, 0.6, 241).reshape(-1, 1)
+    v = np.linspace(-0.6, 0.6, 2401).reshape(-1, 1)
     lp = prim.log_densities(v)[:, 0, :]
     # p(r = 2 | v) is the stationary Gaussian's density N(v | mu_2, sigma_2^2)
     mu, sd = prim.stationary_mean_[0], prim.stationary_std_[0]
@@ -154,16 +134,22 @@ def test_slow_motion_inside_the_stationary_cluster_is_still_motion():
     assert np.mean(cls[2000:2400] == 3) > 0.99 and np.mean(cls[:2000] == 2) > 0.99
 
 
-def test_joint_that_never_moves_is_always_stationary():
+def test_stationary_gaussian_is_the_rest_not_the_slow_motion():
+    """A joint that rests half the time and sweeps otherwise (a wave): 3-means puts the slow
+    parts of the sweep into the cluster nearest zero. Its sample standard deviation measures
+    that motion; the median and MAD measure the rest, so the band stays a noise band and the
+    sweep is motion."""
     rng = np.random.default_rng(3)
-    V = np.column_stack([_joystick_velocities(rng), rng.normal(0, 0.01, 3000), np.zeros(3000)])
-    prim = ActionPrimitives(eta=1e3).fit(V)  # even when nothing may be stationary
-    assert list(prim.moving_) == [True, False, False]
-    # 3-means splits pure noise into clusters 2.86 standard deviations apart (Ashman's D)
-    assert prim.separation_[1].max() == pytest.approx(2.86, abs=0.15)
-    assert prim.separation_[0].min(where=prim.separation_[0] > 0, initial=99) > 8
-    assert np.all(prim.predict(V)[:, 1:] == 2)
-    assert set(np.unique(ActionPrimitives().fit(V).predict(V)[:, 0])) == {1, 2, 3}
+    t = np.arange(4000) / 100
+    v = np.where(t > 20, 0.8 * np.sin(2 * np.pi * t / 3), 0.0) + rng.normal(0, 0.004, t.size)
+    prim = ActionPrimitives().fit(v.reshape(-1, 1))
+    s = prim.stationary_index_[0]
+    assert prim.stds_[0, s] > 0.05  # the cluster itself is wide
+    assert prim.stationary_std_[0] == pytest.approx(0.004, rel=0.5)  # ten times narrower
+    assert prim.stationary_band()[0] < 0.03
+    cls = prim.predict(v.reshape(-1, 1))[:, 0]
+    assert np.mean(cls[t > 20] != 2) > 0.9 and np.mean(cls[t < 20] == 2) > 0.99
+    assert prim.moving_[0] and sorted(prim.cluster_class_[0].tolist()) == [1, 2, 3]
 
 
 def test_joint_moving_one_way_only_has_one_moving_class():
@@ -177,31 +163,56 @@ def test_joint_moving_one_way_only_has_one_moving_class():
     assert np.mean(cls == 3) < 0.005  # only far noise tails below zero, never a run
 
 
-def test_default_eta_is_the_one_computed_from_the_shipped_labelled_file():
-    result = calibrate_file(LABELLED_FILE)
-    assert result.eta == pytest.approx(DEFAULT_ETA, rel=1e-9)
-    lo, hi = result.eta_range
-    assert lo < result.eta < hi and hi / lo > 3  # a real interval, eta at its middle
-    assert result.accuracy_away_from_edges == 1.0 and result.accuracy > 0.99
+def test_default_eta_is_the_one_computed_from_the_real_labelled_recording():
+    """eta is calibrated, as the paper did, on a hand-labelled trajectory: a real recording."""
+    import real_recordings as real
+
+    from baxter_tutor.learning.calibration import calibrate_trajectory, span_labels
+
+    real.require()
+    traj = real.moving_arm(ETA_RECORDING)
+    fit = calibrate_trajectory(
+        traj, span_labels(traj.times, traj.joint_names, real.labels(ETA_RECORDING)["joints"])
+    )
+    assert fit.eta == pytest.approx(DEFAULT_ETA, rel=1e-9)
+    assert fit.eta_low < fit.eta < fit.eta_high
+    assert fit.accuracy_away_from_edges > 0.97 and fit.accuracy > 0.95
     assert ActionPrimitives().fit(np.zeros((5, 1)) + np.arange(5)[:, None]).eta_ == DEFAULT_ETA
 
 
-def test_eta_decides_on_the_labelled_file():
-    """eta is not a formality: a hundred times larger or smaller, fewer labels are right."""
-    from baxter_tutor.learning.segmentation import estimate_velocity, uniform
+def test_the_simulated_labelled_file_leaves_eta_open():
+    """The shipped simulated file separates its labels at any density between 1e-138 and
+    3e-8 (its inputs are fast and its noise small), so its midpoint says little; the default
+    comes from a real recording (docs/learning.md)."""
+    result = calibrate_file(LABELLED_FILE)
+    lo, hi = result.eta_range
+    assert lo < result.eta < hi and hi / lo > 1e100
+    assert result.accuracy_away_from_edges == 1.0 and result.accuracy > 0.99
+    assert result.eta < DEFAULT_ETA / 1e60
 
-    lt = read_labelled(LABELLED_FILE)
-    u = uniform(lt.trajectory)
-    labels = lt.labels[: u.n_steps]
-    V = estimate_velocity(u.positions)
-    fit = calibrate_eta(V, labels)
-    keep = ~edge_mask(labels, 6) & fit.used
+
+def test_eta_decides_on_the_real_labelled_recording():
+    """eta is not a formality: a hundred times larger or smaller, fewer labels are right."""
+    import real_recordings as real
+
+    from baxter_tutor.learning.calibration import calibrate_trajectory, span_labels
+    from baxter_tutor.learning.segmentation import estimate_velocity, uniform, velocity_windows
+
+    real.require()
+    traj = real.moving_arm(ETA_RECORDING)
+    u = uniform(traj)
+    labels = span_labels(u.times, u.joint_names, real.labels(ETA_RECORDING)["joints"])
+    V = estimate_velocity(u.positions, 100, velocity_windows(traj))
+    fit = calibrate_trajectory(
+        traj, span_labels(traj.times, traj.joint_names, real.labels(ETA_RECORDING)["joints"])
+    )
+    keep = ~edge_mask(labels, 13) & fit.used
 
     def agreement(eta):
         return np.mean(fit.primitives.predict(V, eta=eta)[keep] == labels[keep])
 
-    assert agreement(fit.eta) == 1.0
-    assert agreement(fit.eta * 100) < 0.9 and agreement(fit.eta / 100) < 1.0
+    assert agreement(fit.eta) > agreement(fit.eta * 100) + 0.01
+    assert agreement(fit.eta) > agreement(fit.eta / 100)
 
 
 def test_shipped_file_is_a_simulated_expert_labelled_from_its_motion():

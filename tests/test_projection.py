@@ -1,23 +1,15 @@
-"""Projection of a motion onto its primitives: exact on ramps and holds, least squares,
-boundary times fitted; and on the learned motion of the bundled demonstrations."""
+"""Projection of the average onto its primitives, only where that is true to it: exact on
+ramps and holds, the least-squares spline, the spread, the end poses, the speed bound, and
+on real recordings (oscillations not flattened, start pose kept, no invented turns)."""
 
 from __future__ import annotations
-
-import dataclasses
 
 import numpy as np
 import pytest
 from scipy.interpolate import make_lsq_spline
 
-from baxter_tutor.learning.metrics import dtw_rmse
-from baxter_tutor.learning.pipeline import learn_motion
-from baxter_tutor.learning.projection import (
-    fit_primitives,
-    project_onto_primitives,
-    segment_bounds,
-)
+from baxter_tutor.learning.projection import fit_primitives, segment_bounds
 from baxter_tutor.learning.segmentation import Segment
-from baxter_tutor.robot.joints import velocity_for
 
 HZ = 100.0
 NAMES = ("j0", "j1", "j2")
@@ -55,227 +47,144 @@ def test_a_motion_of_ramps_and_holds_is_its_own_projection():
     q, bounds, classes = _ramps_and_holds()
     segs = _segments(bounds, classes)
     assert list(segment_bounds(segs, len(q), HZ)) == bounds
-    np.testing.assert_allclose(project_onto_primitives(q, segs, HZ), q, atol=1e-12)
-    out, fitted = fit_primitives(q, segs, hz=HZ)
+    out, fitted, kept = fit_primitives(q, segs, hz=HZ)
     np.testing.assert_allclose(out, q, atol=1e-12)
+    assert kept.all()
     assert [s.start for s in fitted] == [s.start for s in segs]
-    # displacements are those of the result; a still joint's is exactly 0
     assert fitted[1].displacement == pytest.approx((0.0, 0.4, 0.0), abs=1e-12)
-    assert fitted[1].displacement[0] == 0.0
+    assert fitted[1].displacement[0] == 0.0  # a held joint is exactly still
 
 
-def test_projection_is_the_least_squares_linear_spline():
-    """Where every joint moves in every segment, the way the unconstrained fit goes, the
-    projection is the least-squares linear spline with knots at the boundaries (scipy's
-    make_lsq_spline, an independent solver)."""
+def test_where_everything_fits_it_is_the_least_squares_linear_spline():
+    """With a tolerance that lets every ramp through, L is the least-squares linear spline
+    with knots at the boundaries, its two end knots pinned to the signal: checked against a
+    dense least squares over the hat basis (numpy's lstsq), and without the pins against
+    scipy's make_lsq_spline."""
     rng = np.random.default_rng(4)
     n = 400
     bounds = [0, 50, 170, 260, n - 1]
     t = np.arange(n, dtype=float)
     q = np.column_stack([np.sin(t / 40 + j) + rng.normal(scale=0.05, size=n) for j in range(3)])
-    knots = np.r_[bounds[0], bounds, bounds[-1]].astype(float)
-    ref = np.column_stack([make_lsq_spline(t, q[:, j], knots, k=1)(t) for j in range(3)])
-    steps = np.diff(ref[bounds], axis=0)  # (segments, joints)
-    classes = [tuple(1 if d > 0 else 3 for d in row) for row in steps]
-    ours = project_onto_primitives(q, _segments(bounds, classes), HZ)
-    np.testing.assert_allclose(ours, ref, atol=1e-9)
-    # and it is closer to the signal than any nearby function of the same family
-    best = np.sum((ours - q) ** 2)
-    for _ in range(20):
-        knot_vals = ours[bounds] + rng.normal(scale=0.01, size=(len(bounds), 3))
-        other = np.column_stack([np.interp(t, bounds, knot_vals[:, j]) for j in range(3)])
-        assert np.sum((other - q) ** 2) > best
-
-
-def test_a_ramp_that_would_go_against_its_class_is_held():
-    """A joint called rising (class 1) over a segment where it falls a little (what a
-    disagreement between demonstrations leaves in the average) is held there, not lowered."""
-    t = np.arange(301, dtype=float)
-    y = np.interp(t, [0, 100, 200, 300], [0.0, 0.5, 0.48, 0.9])
-    q = np.column_stack([y, np.zeros_like(y), np.zeros_like(y)])
-    segs = _segments([0, 100, 200, 300], [(1, 2, 2), (1, 2, 2), (1, 2, 2)])
-    out = project_onto_primitives(q, segs, HZ)
-    assert np.all(np.diff(out[:, 0]) >= 0)
-    assert np.ptp(out[100:201, 0]) == 0.0
-    # the other two ramps are then the least-squares fit with that segment held
-    assert out[100, 0] == pytest.approx(0.49, abs=0.02)
-
-
-def test_ramps_against_their_classes_are_the_exact_bounded_least_squares():
-    """Three ramps that all come out the wrong way unconstrained: the result is the best of
-    every choice of ramps to hold that keeps the others the right way (brute force over the
-    choices), not simply all of them held."""
-    from itertools import product
-
-    t = np.arange(301, dtype=float)
-    y = np.interp(t, [0, 100, 200, 300], [-0.8, 0.8, 0.3, 0.9])
-    classes = [(3,), (1,), (3,)]
-    segs = [
-        Segment(k, b0 / HZ, b1 / HZ, c, ("j0",), (0.0,), "")
-        for k, (b0, b1, c) in enumerate(zip([0, 100, 200], [100, 200, 300], classes, strict=True))
-    ]
-    out = project_onto_primitives(y[:, None], segs, HZ)[:, 0]
-    steps = np.diff(out[[0, 100, 200, 300]])
-    assert steps[0] <= 0 and steps[1] >= 0 and steps[2] <= 0
-    best = np.inf
-    for held in product([False, True], repeat=3):
-        # knots joined by held segments share a value; least squares; keep if signs hold
-        group = [0, 1, 2, 3]
-        for k in range(3):
-            if held[k]:
-                group = [group[k] if g == group[k + 1] else g for g in group]
-        names = sorted(set(group))
-        basis = np.column_stack(
-            [np.interp(t, [0, 100, 200, 300], [1.0 * (g == n) for g in group]) for n in names]
+    eye = np.eye(len(bounds))
+    basis = np.column_stack([np.interp(t, bounds, eye[k]) for k in range(len(bounds))])
+    ref = np.empty_like(q)
+    for j in range(3):
+        inner, *_ = np.linalg.lstsq(
+            basis[:, 1:-1], q[:, j] - basis[:, 0] * q[0, j] - basis[:, -1] * q[-1, j], rcond=None
         )
-        fit = basis @ np.linalg.lstsq(basis, y, rcond=None)[0]
-        d = np.diff(fit[[0, 100, 200, 300]])
-        if d[0] <= 1e-12 and d[1] >= -1e-12 and d[2] <= 1e-12:
-            best = min(best, float(np.sum((fit - y) ** 2)))
-    assert np.sum((out - y) ** 2) == pytest.approx(best, rel=1e-9)
-    assert np.sum((out - y) ** 2) < 0.9 * np.sum((y - y.mean()) ** 2)  # not all held
+        ref[:, j] = basis @ np.r_[q[0, j], inner, q[-1, j]]
+    classes = [tuple(1 if d > 0 else 3 for d in row) for row in np.diff(ref[bounds], axis=0)]
+    out, _, kept = fit_primitives(q, _segments(bounds, classes), tolerance=10.0)
+    assert kept.all()
+    np.testing.assert_allclose(out, ref, atol=1e-9)
+    knots = np.r_[bounds[0], bounds, bounds[-1]].astype(float)
+    free = np.column_stack([make_lsq_spline(t, q[:, j], knots, k=1)(t) for j in range(3)])
+    assert np.sum((free - q) ** 2) <= np.sum((out - q) ** 2)  # pins cost a little fit
 
 
-def test_a_still_joint_is_held_exactly_and_a_nudge_is_taken_out():
-    clean, bounds, classes = _ramps_and_holds()
-    q = clean.copy()
-    q[70:100, 0] += 0.05 * np.sin(np.linspace(0, np.pi, 30))  # joint 0 nudged where still
-    q += np.random.default_rng(1).normal(scale=1e-3, size=q.shape)
-    segs = _segments(bounds, classes)
-    out = project_onto_primitives(q, segs, HZ)
-    a, b = bounds[1], bounds[2]
-    assert np.ptp(out[a : b + 1, 0]) == 0.0  # held over the whole segment
-    assert np.ptp(out[bounds[3] :], axis=0).max() == 0.0  # the final hold: every joint
-    assert np.abs(out - clean).max() < 0.25 * np.abs(q - clean).max()
-    assert np.sqrt(np.mean((out - clean) ** 2)) < 0.5 * np.sqrt(np.mean((q - clean) ** 2))
+def test_ramps_are_kept_only_within_the_demonstrations_spread():
+    """A rounded corner within twice the spread: ramps and holds. A half sine (an
+    oscillation) whose demonstrations agree closely: the average is kept, not a ramp."""
+    t = np.arange(301, dtype=float)
+    corner = np.interp(t, [0, 100, 200, 300], [0.0, 0.0, 0.5, 0.5])
+    rounded = np.convolve(np.pad(corner, 10, mode="edge"), np.ones(21) / 21, "valid")
+    wave = 0.3 * np.sin(np.pi * np.clip(t - 100, 0, 100) / 100)  # one half-cycle, up and down
+    q = np.column_stack([rounded, wave, np.full_like(t, 0.2)])
+    segs = _segments([0, 100, 150, 200, 300], [(2, 2, 2), (1, 1, 2), (1, 3, 2), (2, 2, 2)])
+    spread = np.full(q.shape, 0.01)
+    out, _, kept = fit_primitives(q, segs, spread=spread)
+    assert kept[:, 0].all() and kept[:, 2].all()
+    assert np.ptp(out[:100, 0]) == 0.0 and np.ptp(out[200:, 0]) == 0.0
+    assert not kept[1:3, 1].any()  # the half sine is no pair of ramps within 0.02 rad
+    np.testing.assert_allclose(out[:, 1], wave, atol=0.021)
+    assert np.abs(out[:, 1] - wave).max() <= 0.02 + 1e-12
+    # with a wide spread (demonstrations that disagree) the ramps are taken
+    _, _, loose = fit_primitives(q, segs, spread=np.full(q.shape, 0.05))
+    assert loose.all()
 
 
-@pytest.mark.parametrize("offset", [-4, -2, 3, 5])
-def test_a_boundary_placed_off_the_corner_moves_back_to_it(offset):
+def test_the_first_and_last_pose_are_the_averages():
     q, bounds, classes = _ramps_and_holds()
-    moved = list(bounds)
-    moved[2] += offset  # the corner at sample 140, as a late or early classification finds it
-    out, fitted = fit_primitives(q, _segments(moved, classes), hz=HZ)
-    assert round(fitted[2].start * HZ) == bounds[2]
-    assert fitted[1].end == fitted[2].start
-    np.testing.assert_allclose(out, q, atol=1e-9)
+    q = q + np.random.default_rng(2).normal(0, 0.003, q.shape)
+    out, _, _ = fit_primitives(q, _segments(bounds, classes), spread=np.full(q.shape, 0.01))
+    np.testing.assert_array_equal(out[0], q[0])
+    np.testing.assert_array_equal(out[-1], q[-1])
+    assert np.abs(np.diff(out, axis=0)).max() < 0.02  # continuous: no jump anywhere
 
 
-def test_a_boundary_moves_at_most_max_shift_and_keeps_the_minimum_duration():
-    q, bounds, classes = _ramps_and_holds()
-    moved = list(bounds)
-    moved[2] += 15  # further off than the 5 samples a boundary may move in all
-    out, fitted = fit_primitives(q, _segments(moved, classes), hz=HZ, max_shift=0.05)
-    assert round(fitted[2].start * HZ) == moved[2] - 5  # as far towards the corner as allowed
-    # the 0.5 s segment 2 cannot shrink below 0.45 s, whatever fits best
-    out, fitted = fit_primitives(q, _segments(bounds, classes), hz=HZ, min_duration=0.45)
-    assert all(s.duration >= 0.45 - 1e-9 for s in fitted[:-1])
-
-
-def test_the_learned_motion_moves_only_the_joints_its_segments_name():
-    """On the bundled demonstrations: a joint called still in a segment does not move in L
-    there, L keeps within the joint speed limits, and the projection brings L closer to the
-    gold standard than the DBA average it comes from."""
-    from baxter_tutor.data import default_demos, gold_trajectory
-
-    demos = default_demos()
-    lm = learn_motion(demos)
-    raw = learn_motion(demos, project=False)
-    q = lm.trajectory.positions
-    assert [s.classes for s in lm.segments] == [s.classes for s in raw.segments]
-    for s in lm.segments:
-        a, b = round(s.start * HZ), round(s.end * HZ)
-        for j, c in enumerate(s.classes):
-            if c == 2:
-                assert np.ptp(q[a : b + 1, j]) == 0.0, (s.index, j)
-                assert s.displacement[j] == 0.0
-    speed = np.abs(np.diff(q, axis=0)).max(axis=0) * HZ
-    assert np.all(speed <= velocity_for(lm.trajectory.joint_names))
-    gold = gold_trajectory().arm("left")
-    assert dtw_rmse(lm.trajectory, gold) < dtw_rmse(raw.trajectory, gold)
-    assert lm.trajectory.rmse(gold) <= raw.trajectory.rmse(gold)
-
-
-def _rounded_corners(seed: int) -> tuple[np.ndarray, list[Segment], np.ndarray]:
-    """A noisy motion whose corners are rounded (a sum of time-shifted copies, as an average
-    of demonstrations is), the segments a classification would give (boundaries a few samples
-    off the corners), and the clean motion."""
-    clean, bounds, classes = _ramps_and_holds()
-    rng = np.random.default_rng(seed)
-    a, b = (int(v) for v in rng.integers(1, 7, size=2))
-    shifted = []
-    for shift in (-a, -b, b, a):  # demonstrations early and late by as much: centred
-        x = np.roll(clean, shift, axis=0)
-        if shift > 0:
-            x[:shift] = clean[0]
-        else:
-            x[shift:] = clean[-1]
-        shifted.append(x)
-    q = np.mean(shifted, axis=0) + rng.normal(scale=2e-3, size=clean.shape)
-    off = [bounds[0]] + [b + int(rng.integers(-4, 5)) for b in bounds[1:-1]] + [bounds[-1]]
-    return q, _segments(off, classes), clean
-
-
-@pytest.mark.parametrize("seed", range(6))
-def test_fitting_the_corner_times_lowers_the_error_and_keeps_the_segments_sound(seed):
-    q, segs, clean = _rounded_corners(seed)
-    plain = project_onto_primitives(q, segs, HZ)
-    out, fitted = fit_primitives(q, segs, hz=HZ)
-    assert np.sum((out - q) ** 2) <= np.sum((plain - q) ** 2)
-    assert np.sqrt(np.mean((out - clean) ** 2)) < np.sqrt(np.mean((q - clean) ** 2))
-    # the corners end up nearer the true ones (samples 60, 140, 190) than the classification's
-    true = np.array([60, 140, 190])
-    given = np.array([round(s.start * HZ) for s in segs[1:]])
-    found = np.array([round(s.start * HZ) for s in fitted[1:]])
-    assert np.abs(found - true).sum() <= np.abs(given - true).sum()
-    # ordered, contiguous, none shorter than the minimum it had, the first and last kept
-    assert fitted[0].start == segs[0].start and fitted[-1].end == segs[-1].end
-    assert all(a.end == b.start for a, b in zip(fitted, fitted[1:], strict=False))
-    assert all(s.duration >= min(0.2, o.duration) - 1e-9 for s, o in zip(fitted, segs, strict=True))
-    for s, o in zip(fitted, segs, strict=True):
-        assert abs(s.start - o.start) <= 0.2 + 1e-9 and s.classes == o.classes
-        a, b = round(s.start * HZ), round(s.end * HZ)
-        np.testing.assert_allclose(s.displacement, out[b] - out[a], atol=1e-12)
-        for j, c in enumerate(s.classes):
-            d = s.displacement[j]
-            assert (c == 2 and d == 0.0) or (c == 1 and d >= 0) or (c == 3 and d <= 0)
-
-
-def test_segments_on_a_clock_that_does_not_start_at_zero():
-    q, bounds, classes = _ramps_and_holds()
-    late = [
-        Segment(s.index, s.start + 5.0, s.end + 5.0, s.classes, s.joint_names, s.displacement, "")
-        for s in _segments(bounds, classes)
-    ]
-    moved = list(late)
-    moved[2] = dataclasses.replace(late[2], start=late[2].start + 0.03, end=late[2].end)
-    moved[1] = dataclasses.replace(late[1], start=late[1].start, end=late[1].end + 0.03)
-    np.testing.assert_allclose(project_onto_primitives(q, late, HZ), q, atol=1e-12)
-    out, fitted = fit_primitives(q, moved, hz=HZ)
-    assert fitted[2].start == pytest.approx(5.0 + bounds[2] / HZ)
-    assert fitted[0].start == 5.0 and fitted[-1].end == late[-1].end
-    np.testing.assert_allclose(out, q, atol=1e-9)
+def test_no_ramp_is_faster_than_the_demonstrations_or_against_its_class():
+    t = np.arange(301, dtype=float)
+    y = np.interp(t, [0, 100, 120, 300], [0.0, 0.0, 0.3, 0.3])  # 1.5 rad/s over 0.2 s
+    falling = np.interp(t, [0, 100, 200, 300], [0.0, 0.5, 0.48, 0.9])  # class 1, falls a bit
+    q = np.column_stack([y, falling, np.zeros_like(t)])
+    segs = _segments([0, 100, 120, 200, 300], [(2, 1, 2), (1, 1, 2), (2, 1, 2), (2, 1, 2)])
+    _, _, fast = fit_primitives(q, segs, max_speed=np.array([1.0, 9.0, 9.0]), tolerance=1.0)
+    assert not fast[1, 0]  # 1.5 rad/s against a 1.0 rad/s peak
+    out, _, ok = fit_primitives(q, segs, max_speed=np.array([2.0, 9.0, 9.0]), tolerance=1.0)
+    assert ok[1, 0]
+    assert not ok[2, 1] or np.all(np.diff(out[120:201, 1]) >= -1e-12)
 
 
 def test_degenerate_inputs():
-    q, bounds, classes = _ramps_and_holds()
-    one = _segments([0, len(q) - 1], [(1, 3, 1)])
-    out, fitted = fit_primitives(q, one, hz=HZ)  # one segment: a straight line per joint
-    assert np.allclose(np.diff(out, n=2, axis=0), 0.0, atol=1e-12)
-    assert fitted[0].start == one[0].start and fitted[0].end == one[0].end
-    single = q[:, :1]  # one joint
-    segs1 = [
-        Segment(s.index, s.start, s.end, s.classes[:1], ("j0",), (0.0,), "")
-        for s in _segments(bounds, classes)
-    ]
-    np.testing.assert_allclose(project_onto_primitives(single, segs1, HZ), single, atol=1e-12)
-    np.testing.assert_array_equal(fit_primitives(q[:1], one, hz=HZ)[0], q[:1])  # n < 2
-    # a segment shorter than a sample keeps its exact times
-    tiny = _segments([0, 60, 140, 190, 300], classes)
-    tiny.insert(2, Segment(2, 1.4, 1.403, (2, 2, 2), NAMES, (0.0,) * 3, ""))
-    tiny[1] = dataclasses.replace(tiny[1], start=0.6, end=1.4)
-    tiny[3] = dataclasses.replace(tiny[3], start=1.403, end=1.9)
-    out, fitted = fit_primitives(q, tiny, hz=HZ)
-    assert (fitted[2].start, fitted[2].end) == (1.4, 1.403)
-    with pytest.raises(ValueError, match="out of order"):
-        project_onto_primitives(q, list(reversed(_segments(bounds, classes))), HZ)
+    q = np.zeros((5, 3))
+    out, segs, kept = fit_primitives(q, [])
+    assert segs == [] and kept.shape == (0, 3)
+    with pytest.raises(ValueError, match="shape"):
+        fit_primitives(np.zeros(5), _segments([0, 4], [(2, 2, 2)]))
+    with pytest.raises(ValueError, match="spread"):
+        fit_primitives(np.zeros((5, 3)), _segments([0, 4], [(2, 2, 2)]), spread=np.zeros((4, 3)))
+
+
+@pytest.fixture(scope="module")
+def real_learned():
+    """L learned from four jittered copies of the real oscillation (the s0 sweeps), and the
+    copies."""
+    import real_recordings as real
+
+    from baxter_tutor.learning.pipeline import learn_motion
+    from baxter_tutor.learning.synthetic import perturb
+
+    traj = real.load(real.WAVE).slice(*real.WAVE_SPAN)
+    demos = [perturb(traj, seed)[0] for seed in range(4)]
+    return learn_motion(demos, arm="left"), demos
+
+
+def test_on_a_real_oscillation_the_sweeps_are_not_flattened(real_learned):
+    """No segment of s0 is a ramp where the real sweep is a half sine, the learned motion
+    follows the sweeps, starts where every copy starts and turns nowhere they do not."""
+    import real_recordings as real
+
+    from baxter_tutor.learning.metrics import dtw_rmse
+
+    lm, demos = real_learned
+    L = lm.trajectory
+    s0 = L.joint_names.index("left_s0")
+    ref = real.load(real.WAVE).slice(*real.WAVE_SPAN).arm("left").relative()
+    assert dtw_rmse(L, ref) < 0.02
+    assert np.ptp(L.positions[:, s0]) == pytest.approx(np.ptp(ref.positions[:, s0]), abs=0.03)
+    starts = np.array([d.arm("left").positions[0] for d in demos])
+    assert np.all(np.abs(L.positions[0] - starts.mean(axis=0)) < 0.01)
+    # turns: s0 reverses where the recording does, and only there
+    from baxter_tutor.learning.segmentation import estimate_velocity, uniform
+
+    def turns(q: np.ndarray) -> np.ndarray:
+        v = estimate_velocity(q, 100, 0.25)[:, 0]
+        fast = np.flatnonzero(np.abs(v) > 0.1)
+        flips = np.flatnonzero(np.diff(np.sign(v[fast])) != 0)
+        return fast[flips] / 100
+
+    ours, theirs = turns(L.positions[:, [s0]]), turns(uniform(ref).positions[:, [s0]])
+    assert len(ours) == len(theirs) >= 2
+    assert np.allclose(ours, theirs, atol=0.3)
+    # every ramp kept is no faster than the fastest copy (Savitzky-Golay peak speed)
+
+    peak = np.max(
+        [np.abs(estimate_velocity(d.arm("left").positions)).max(axis=0) for d in demos], axis=0
+    )
+    bounds = segment_bounds(lm.segments, L.n_steps)
+    slope = (
+        np.abs(np.diff(L.positions[bounds], axis=0)) / np.maximum(np.diff(bounds), 1)[:, None] * 100
+    )
+    assert np.all(
+        slope[lm.projected] <= peak[None, :].repeat(len(lm.segments), 0)[lm.projected] + 1e-9
+    )

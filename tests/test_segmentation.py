@@ -1,4 +1,5 @@
-"""Segmentation on motions with known boundaries; the chatter rule; words; F1."""
+"""Segmentation: motions with known boundaries, the per-joint run rules, the joints combined,
+pieces merged for the dialogue, noise-adaptive velocity, words, F1."""
 
 from __future__ import annotations
 
@@ -9,10 +10,15 @@ from baxter_tutor.learning.describe import describe, joint_word
 from baxter_tutor.learning.evaluation import change_point_f1, interior, match_boundaries
 from baxter_tutor.learning.segmentation import (
     change_points,
+    combine_joints,
     estimate_velocity,
-    merge_chatter,
+    joint_runs,
+    merge_pieces,
+    position_noise,
     segment_trajectory,
+    uniform,
     unique_classes,
+    velocity_windows,
 )
 from baxter_tutor.learning.synthetic import random_script, simulate, true_boundaries
 from baxter_tutor.robot.trajectory import Trajectory
@@ -47,23 +53,6 @@ def test_random_joystick_motions_score_high(seed):
     segs = segment_trajectory(traj)
     truth = interior(true_boundaries(inputs), traj.start, traj.end)
     assert change_point_f1(change_points(segs), truth).f1 >= 0.95
-
-
-def test_chatter_merges_into_the_most_similar_neighbour_then_the_longer():
-    A, B, C = (1, 2, 2), (1, 1, 2), (3, 3, 3)
-    # B (3 samples) differs from A in one joint, from C in two: joins A
-    starts, vecs = merge_chatter([0, 50, 53], [A, B, C], 100, 20)
-    assert (starts, vecs) == ([0, 53], [A, C])
-    # equally similar neighbours: the longer wins
-    D = (1, 1, 1)
-    starts, vecs = merge_chatter([0, 30, 33], [A, D, B], 100, 20)  # D differs by 2 from A, 1 from B
-    assert (starts, vecs) == ([0, 30], [A, B])
-    R = (1, 1, 3)
-    starts, vecs = merge_chatter([0, 30, 33], [A, (1, 1, 2), R], 100, 20)
-    assert (starts, vecs) == ([0, 30], [A, R])  # tie (1 each): the longer, right, neighbour
-    # a short run between two equal runs disappears and they merge into one
-    starts, vecs = merge_chatter([0, 40, 45], [A, B, A], 100, 20)
-    assert (starts, vecs) == ([0], [A])
 
 
 def test_unique_classes_keeps_first_appearance_order():
@@ -116,33 +105,6 @@ def test_non_uniform_recording_is_resampled():
     assert len(segs) == 3 and segs[1].moving == ("left_s1",)
 
 
-def test_reclassify_keeps_class_vectors_true_to_the_samples_and_the_displacement():
-    from baxter_tutor.learning.primitives import ActionPrimitives
-    from baxter_tutor.learning.segmentation import reclassify
-
-    rng = np.random.default_rng(7)
-    n = 300
-    V = rng.normal(0, 0.004, (n, 2))
-    V[100:200, 0] = 0.4  # joint 0 moves in the middle third
-    prim = ActionPrimitives().fit(V)
-    classes = prim.predict(V)
-    pos = np.cumsum(V, axis=0) / 100
-    # a merge left samples 100..300 as one segment called still in joint 0: most of its samples
-    # move, so it moves
-    starts, vecs = reclassify([0, 100], [(2, 2), (2, 2)], classes, pos, prim)
-    assert vecs[-1][0] == 1
-    # a segment whose samples all look still but whose joint travelled 0.3 rad is not still
-    pos2 = pos.copy()
-    pos2[150:, 1] += 0.3
-    starts, vecs = reclassify([0, 100, 200], [(2, 2), (1, 2), (2, 2)], classes, pos2, prim)
-    assert vecs[1] == (1, 1)
-    # an uncontradicted segmentation is left as it is
-    assert reclassify([0, 100, 200], [(2, 2), (1, 2), (2, 2)], classes, pos, prim) == (
-        [0, 100, 200],
-        [(2, 2), (1, 2), (2, 2)],
-    )
-
-
 @pytest.mark.parametrize("expert", ["E03", "E06"])
 def test_single_demonstrations_of_the_cohort_find_the_true_boundaries(expert):
     """The issue's measure on the real simulated experts (the least and the most skilled)."""
@@ -156,3 +118,114 @@ def test_single_demonstrations_of_the_cohort_find_the_true_boundaries(expert):
         truth = interior(expert_boundaries(d), tr.start, tr.end)
         scores.append(change_point_f1(change_points(segment_trajectory(tr)), truth, 0.2).f1)
     assert np.mean(scores) >= 0.95 and min(scores) >= 0.9
+
+
+def _line_motion(rates_and_durations, hz=100, noise=0.0, seed=0):
+    """One joint driven by piecewise-constant velocities ``[(rate, duration), ...]``:
+    positions (n,) and the exact velocity (n,)."""
+    v = np.concatenate([np.full(int(round(d * hz)), r) for r, d in rates_and_durations])
+    q = np.cumsum(v) / hz + np.random.default_rng(seed).normal(0, noise, v.size)
+    return q, v
+
+
+def test_a_wave_gives_one_run_per_half_cycle():
+    """Opposite runs joined at a reversal (no hold between them) are split where the speed is
+    least: one run per half-cycle, the boundary at the turning point."""
+    t = np.arange(600) / 100
+    v = np.where((t > 1) & (t < 5), 0.8 * np.sin(2 * np.pi * (t - 1) / 2), 0.0)
+    q = np.cumsum(v) / 100
+    c = np.where(v > 0.05, 1, np.where(v < -0.05, 3, 2)).astype(np.int8)
+    runs = joint_runs(c, v, q, noise=0.01, min_len=20)
+    kinds = [int(k) for k in np.asarray(runs)[np.r_[True, runs[1:] != runs[:-1]]]]
+    assert kinds == [2, 1, 3, 1, 3, 2]
+    turns = np.flatnonzero((runs[1:] != runs[:-1]) & (runs[1:] != 2) & (runs[:-1] != 2)) + 1
+    np.testing.assert_allclose(turns / 100, [2.0, 3.0, 4.0], atol=0.03)
+
+
+def test_small_runs_are_still_and_short_holds_bridged():
+    # a push, a 0.1 s hesitation, the push again; later a 0.01 rad twitch
+    q, v = _line_motion(
+        [(0, 0.5), (0.5, 0.6), (0, 0.1), (0.5, 0.6), (0, 1.0), (0.2, 0.05), (0, 0.5)]
+    )
+    c = np.where(v > 0.02, 1, 2).astype(np.int8)
+    runs = joint_runs(c, v, q, noise=0.005, min_len=20)
+    moving = np.flatnonzero(runs != 2)
+    assert moving.min() < 55 and 160 < moving.max() < 180  # one input 0.5-1.8 s, bridged
+    assert np.all(runs[185:] == 2)  # the 0.01 rad twitch is no input
+    # the joint-level rule: a joint whose only run moves it 0.028 rad is still
+    q2, v2 = _line_motion([(0, 0.5), (0.14, 0.2), (0, 0.5)])
+    c2 = np.where(v2 > 0.02, 1, 2).astype(np.int8)
+    assert np.any(joint_runs(c2, v2, q2, noise=0.005, min_len=20, min_excursion=0.025) != 2)
+    assert np.all(
+        joint_runs(c2, v2, q2, noise=0.005, min_len=20, min_excursion=0.025, joint_excursion=0.03)
+        == 2
+    )
+
+
+def test_an_input_that_stops_ends_where_its_speed_has_halved():
+    """A lagged arm (first-order lag, 0.15 s) keeps moving after the stick is released: the
+    end is placed at the half maximum of the decline, 0.7 time constants after the release,
+    not where the speed reaches the noise (several time constants later)."""
+    hz, tau = 100, 0.15
+    cmd = np.r_[np.zeros(50), np.full(100, 0.6), np.zeros(150)]
+    v = np.zeros_like(cmd)
+    for i in range(1, cmd.size):
+        v[i] = v[i - 1] + (cmd[i] - v[i - 1]) / (tau * hz + 1)
+    q = np.cumsum(v) / hz
+    c = np.where(v > 0.01, 1, 2).astype(np.int8)
+    runs = joint_runs(c, v, q, noise=0.003, min_len=20)
+    end = np.flatnonzero(runs != 2).max() + 1
+    assert abs(end / hz - (1.5 + tau * np.log(2))) < 0.03  # 1.5 s is the release
+    assert np.flatnonzero(c != 2).max() / hz > 1.5 + 3 * tau  # the band crossing is far later
+    start = np.flatnonzero(runs != 2).min()
+    assert abs(start / hz - 0.5) < 0.03
+
+
+def test_joints_combine_edges_closer_than_the_minimum_into_one_boundary():
+    n = 400
+    runs = np.full((n, 3), 2, dtype=np.int8)
+    runs[100:300, 0] = 1
+    runs[108:290, 1] = 3  # starts 0.08 s after joint 0, ends 0.1 s before it
+    runs[350:365, 2] = 1  # a 0.15 s input alone: kept as a segment of the minimum duration
+    starts, vecs = combine_joints(runs, 20)
+    assert starts == [0, 104, 295, 348, 368]  # 0.2 s around the short input (3.5-3.65 s)
+    assert vecs == [(2, 2, 2), (1, 3, 2), (2, 2, 2), (2, 2, 1), (2, 2, 2)]
+
+
+def test_pieces_too_short_or_too_small_merge_into_the_most_similar_neighbour():
+    hz = 100
+    t = np.arange(500) / hz
+    q = np.zeros((500, 2))
+    q[:, 0] = np.clip(t - 1, 0, 2) * 0.5  # joint 0 rises 1-3 s by 1 rad
+    q[:, 1] = np.where((t > 3.0) & (t < 3.5), (t - 3.0) * 0.02, 0.0).cumsum() / hz  # tiny
+    u = Trajectory(t, q, ("left_s0", "left_s1"))
+    from baxter_tutor.learning.segmentation import make_segments
+
+    segs = make_segments(u, [0, 100, 300, 350, 400], [(2, 2), (1, 2), (2, 1), (2, 2), (2, 2)], 4.99)
+    merged = merge_pieces(segs, u)
+    assert [s.classes for s in merged] == [(2, 2), (1, 2), (2, 2)]
+    assert [round(s.start, 2) for s in merged] == [0.0, 1.0, 3.0]
+    # with noise above the first joint's move, its piece goes too
+    big = np.full(q.shape, 2.0)
+    assert [s.classes for s in merge_pieces(segs, u, noise=big)] == [(2, 2)]
+
+
+def test_velocity_window_follows_the_noise():
+    """Quiet recordings keep the shortest window; noisy ones get a longer one, so that the
+    noise in the velocity stays near 0.005 rad/s (capped at 0.25 s)."""
+    rng = np.random.default_rng(1)
+    t = np.arange(2000) / 100
+    for sd in (0.0002, 0.001, 0.002):
+        tr = Trajectory(t, rng.normal(0, sd, (2000, 1)), ("left_s0",))
+        est, rate = position_noise(tr)
+        assert rate == 100 and est[0] == pytest.approx(sd, rel=0.1)
+        w = velocity_windows(tr)[0]
+        V = estimate_velocity(uniform(tr).positions, 100, w)
+        if sd == 0.0002:
+            assert w == pytest.approx(0.11)
+        else:
+            assert w > 0.11 and (V.std() < 0.0065 or w == pytest.approx(0.25))
+    # a 32 Hz recording is read at its own rate (interpolation would hide its noise)
+    slow = Trajectory(np.arange(400) / 32, rng.normal(0, 0.002, (400, 1)), ("left_s0",))
+    est, rate = position_noise(slow)
+    assert rate == pytest.approx(32) and est[0] == pytest.approx(0.002, rel=0.15)

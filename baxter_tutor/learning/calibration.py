@@ -20,6 +20,7 @@ log-density, between the densest moving sample and the least dense stationary on
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -250,26 +251,54 @@ def _is_float(c: str) -> bool:
     return True
 
 
-def calibrate_file(path: str | Path = LABELLED_FILE) -> CalibrationResult:
-    """eta from a labelled file, for ``baxter-tutor calibrate LABELLED.csv``."""
-    from baxter_tutor.learning.segmentation import VELOCITY_WINDOW, estimate_velocity, uniform
+def span_labels(
+    times: np.ndarray, joint_names: Sequence[str], spans: dict[str, Sequence[dict[str, float]]]
+) -> np.ndarray:
+    """Per-sample labels shape ``(len(times), len(joint_names))`` from per-joint spans
+    ``{joint: [{"start", "end", "class"}, ...]}`` (class 1 or 3; 2 outside every span), the
+    form of the hand labels of the real recordings (``tests/data/real_labels``)."""
+    t = np.asarray(times, dtype=float)
+    out = np.full((t.size, len(joint_names)), STATIONARY, dtype=np.int8)
+    for j, name in enumerate(joint_names):
+        for span in spans.get(name, ()):
+            inside = (t >= float(span["start"])) & (t < float(span["end"]))
+            out[inside, j] = int(span["class"])
+    return out
 
-    lt = read_labelled(path)
-    u = uniform(lt.trajectory)
-    # labels follow the samples onto the uniform grid (nearest recorded sample)
-    t = lt.trajectory.times
+
+def calibrate_trajectory(traj: Trajectory, labels: np.ndarray) -> EtaFit:
+    """eta from a recording ``traj`` and its per-sample ``labels`` ``(n_steps, n_joints)``,
+    with the velocities the segmentation computes (on the uniform 100 Hz grid, windows from
+    the recording's noise); the guard is half the longest window plus one sample."""
+    from baxter_tutor.learning.segmentation import estimate_velocity, uniform, velocity_windows
+
+    u = uniform(traj)
+    t = traj.times
     nxt = np.clip(np.searchsorted(t, u.times), 0, t.size - 1)
     prv = np.clip(nxt - 1, 0, t.size - 1)
     src = np.where(np.abs(t[prv] - u.times) <= np.abs(t[nxt] - u.times), prv, nxt)
-    labels = lt.labels[src]
-    V = estimate_velocity(u.positions, CONTROL_HZ)
-    guard = int(VELOCITY_WINDOW * CONTROL_HZ / 2) + 1
+    windows = velocity_windows(traj)
+    V = estimate_velocity(u.positions, CONTROL_HZ, windows)
+    guard = int(float(np.max(windows)) * CONTROL_HZ / 2) + 1
+    return calibrate_eta(V, np.asarray(labels)[src], guard=guard)
+
+
+def calibrate_file(path: str | Path = LABELLED_FILE) -> CalibrationResult:
+    """eta from a labelled file, for ``baxter-tutor calibrate LABELLED.csv``."""
+    lt = read_labelled(path)
     try:
-        fit = calibrate_eta(V, labels, guard=guard)
+        fit = calibrate_trajectory(lt.trajectory, lt.labels)
     except ValueError as exc:
         raise InputFileError(
             path, str(exc), hint="label at least one joint that moves (1 or 3 on some rows)"
         ) from None
+    from baxter_tutor.learning.segmentation import estimate_velocity, uniform, velocity_windows
+
+    u = uniform(lt.trajectory)
+    V = estimate_velocity(u.positions, CONTROL_HZ, velocity_windows(lt.trajectory))
+    labels = lt.labels[
+        np.clip(np.searchsorted(lt.trajectory.times, u.times), 0, len(lt.labels) - 1)
+    ]
     pred = fit.primitives.predict(V, eta=fit.eta)
     per = {name: float((pred[:, j] == labels[:, j]).mean()) for j, name in enumerate(u.joint_names)}
     return CalibrationResult(

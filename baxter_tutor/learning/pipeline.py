@@ -44,7 +44,7 @@ OUTLIER_RATIO = 2.5
 #: With two demonstrations (no "others" to compare with), they are reported as different
 #: motions when their DTW distance exceeds this fraction of the motion's own size (the RMS
 #: of the joint angles about their means, docs/learning.md, "Outliers").
-DIFFERENT_MOTION_RATIO = 0.5
+DIFFERENT_MOTION_RATIO = 1.25
 #: Weight (s) of the joint velocities in the DTW cost of the averaging: the demonstrations are
 #: aligned on ``[q, VELOCITY_WEIGHT * v]`` (docs/learning.md, "Why velocities in the DTW").
 VELOCITY_WEIGHT = 3.0

@@ -17,7 +17,7 @@ This is the paper's rule (section 3.1.1, equations 1 and 2), per joint ``j``:
 ``sigma_j2 * sqrt(-2 ln(eta sigma_j2 sqrt(2 pi)))`` of ``mu_j2``: the stationary Gaussian's
 spread sets the band, eta how far into its tails noise may reach. :func:`calibrate_eta`
 computes it from a hand-labelled trajectory (``docs/learning.md``) and :data:`DEFAULT_ETA`
-is its value on the demonstration shipped in ``learning/data/labelled.csv``.
+is its value on a hand-labelled real recording.
 
 What this module adds to the paper, each measured in ``docs/learning.md``:
 
@@ -38,8 +38,8 @@ What this module adds to the paper, each measured in ``docs/learning.md``:
   of the sorted values, and the optimal split points move monotonically (Grønlund et al.
   2017), so a divide-and-conquer dynamic programme finds the global optimum in
   ``O(k n log n)`` with no random starts. Above :data:`KMEANS_MAX_SAMPLES` samples it runs
-  on that many evenly spaced order statistics (the clusters' value thresholds then split the
-  full data).
+  on that many evenly spaced order statistics, and Lloyd's iterations on all the samples
+  polish the thresholds from there.
 """
 
 from __future__ import annotations
@@ -47,14 +47,18 @@ from __future__ import annotations
 import numpy as np
 from sklearn.base import BaseEstimator
 
-#: Noise threshold (density, 1/(rad/s)) computed by :func:`calibrate_file` from the shipped
-#: ``learning/data/labelled.csv``; ``tests/test_primitives.py`` recomputes it.
-DEFAULT_ETA = 0.14814269875733252
+#: Noise threshold (density, 1/(rad/s)) computed by
+#: :func:`~baxter_tutor.learning.calibration.calibrate_trajectory` from the hand labels of the
+#: real recording ``birlrobotics_open_drawer_s1_go_to_start_right`` (docs/learning.md, "eta");
+#: ``tests/test_primitives.py`` recomputes it.
+DEFAULT_ETA = 0.031246951924321833
+#: The real recording :data:`DEFAULT_ETA` is calibrated on (in ``../shared/data/real-baxter``).
+ETA_RECORDING = "birlrobotics_open_drawer_s1_go_to_start_right.csv"
 
 CCW, STATIONARY, CW = 1, 2, 3
 
 #: k-means runs on at most this many order statistics of a joint's velocities.
-KMEANS_MAX_SAMPLES = 1024
+KMEANS_MAX_SAMPLES = 256
 #: ``1.4826 * MAD`` estimates a Gaussian's standard deviation.
 MAD_TO_SD = 1.4826
 
@@ -111,8 +115,9 @@ def kmeans_1d(
     Exact: clusters are contiguous in the sorted values, so the optimum is a dynamic
     programme over split points (:func:`_split_layer`). With ``max_samples`` (default
     :data:`KMEANS_MAX_SAMPLES`) and more samples than that, the programme runs on that many
-    evenly spaced order statistics and the resulting value thresholds split ``v``. Fewer than
-    ``n_clusters + 1`` distinct values: one cluster per value.
+    evenly spaced order statistics and Lloyd's iterations on all of ``v`` polish its value
+    thresholds (:func:`_polish`). Fewer than ``n_clusters + 1`` distinct values: one
+    cluster per value.
     """
     x_all = np.asarray(v, dtype=float).reshape(-1)
     uniq = np.unique(x_all)
@@ -146,8 +151,31 @@ def kmeans_1d(
     cut.append(0)
     cut.reverse()  # 0 = cut[0] < cut[1] < ... < cut[k] = n
     # value thresholds between consecutive clusters of the sorted (sketched) values
-    thresholds = [0.5 * (xs[b - 1] + xs[b]) for b in cut[1:-1]]
-    return np.searchsorted(np.asarray(thresholds), x_all, side="right").astype(np.int64)
+    thresholds = np.asarray([0.5 * (xs[b - 1] + xs[b]) for b in cut[1:-1]])
+    if xs.size < x_all.size:
+        thresholds = _polish(np.sort(x_all), thresholds)
+    return np.searchsorted(thresholds, x_all, side="right").astype(np.int64)
+
+
+def _polish(x: np.ndarray, thresholds: np.ndarray, max_iter: int = 50) -> np.ndarray:
+    """Lloyd's iterations on the full sorted values ``x`` from the sketch's thresholds: each
+    threshold moves to the midpoint of the means on either side (running sums: a few
+    operations per cluster), until none moves. From the sketch's optimum this reaches the
+    full data's optimum or a neighbour of it (``tests/test_primitives.py`` compares)."""
+    s1 = np.concatenate([[0.0], np.cumsum(x - x.mean())])
+    cuts = np.searchsorted(x, thresholds, side="right")
+    for _ in range(max_iter):
+        edges = np.concatenate([[0], cuts, [x.size]])
+        if np.any(np.diff(edges) < 1):
+            break
+        means = (s1[edges[1:]] - s1[edges[:-1]]) / np.diff(edges) + x.mean()
+        new_t = 0.5 * (means[1:] + means[:-1])
+        new = np.searchsorted(x, new_t, side="right")
+        thresholds = new_t
+        if np.array_equal(new, cuts):
+            break
+        cuts = new
+    return thresholds
 
 
 class ActionPrimitives(BaseEstimator):

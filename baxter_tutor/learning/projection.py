@@ -91,10 +91,9 @@ def _solve(
     """Knot values, shape ``(K + 1,)``, of the least-squares fit over the kept segments
     (``keep``, bool ``(K,)``), with both knots of a kept hold tied and the ``pins`` fixed.
     ``None`` when a tied group holds two different pins."""
-    n_k = sums.shape[0] + 1
-    group = np.arange(n_k)
-    for k in np.flatnonzero(keep & hold):
-        group[group == group[k + 1]] = group[k]
+    # a kept hold ties its end knot to its start knot: runs of tied knots share one label
+    tie = np.r_[False, keep & hold]
+    group = np.cumsum(~tie) - 1
     fixed: dict[int, float] = {}
     for knot, val in pins.items():
         g = int(group[knot])
@@ -105,15 +104,15 @@ def _solve(
     n_v = gids.size
     G = np.zeros((n_v, n_v))
     r = np.zeros(n_v)
-    for k in np.flatnonzero(keep):
-        i, j = var[k], var[k + 1]
-        aa, ab, bb, ya, yb = sums[k]
-        G[i, i] += aa
-        G[j, j] += bb
-        G[i, j] += ab
-        G[j, i] += ab
-        r[i] += ya
-        r[j] += yb
+    ks = np.flatnonzero(keep)
+    i, j = var[ks], var[ks + 1]
+    aa, ab, bb, ya, yb = sums[ks].T
+    np.add.at(G, (i, i), aa)
+    np.add.at(G, (j, j), bb)
+    np.add.at(G, (i, j), ab)
+    np.add.at(G, (j, i), ab)
+    np.add.at(r, i, ya)
+    np.add.at(r, j, yb)
     x = np.zeros(n_v)
     is_fixed = np.zeros(n_v, dtype=bool)
     for g, val in fixed.items():

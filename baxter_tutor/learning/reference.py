@@ -51,8 +51,12 @@ def tslearn_dba(
 ) -> ReferenceAverage:
     """tslearn's DBA of ``series`` (arrays ``(T_k, d)`` at 100 Hz) with the band, tolerance
     and iteration count of ``model`` (a :class:`~baxter_tutor.learning.dba.DBA`)."""
-    from tslearn.barycenters import dtw_barycenter_averaging
-    from tslearn.utils import to_time_series_dataset
+    import warnings
+
+    with warnings.catch_warnings():  # tslearn warns on import that h5py is missing
+        warnings.simplefilter("ignore", UserWarning)
+        from tslearn.barycenters import dtw_barycenter_averaging
+        from tslearn.utils import to_time_series_dataset
 
     radius = getattr(model, "radius", 0.1)
     n_iter = int(getattr(model, "n_iter", 30))

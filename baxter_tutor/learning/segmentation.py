@@ -23,9 +23,9 @@ Each was added for a measured failure (``docs/learning.md``, "Segmentation"):
 3. **Where an input ends.** A lagged or acceleration-limited arm keeps moving after the
    stick is released, and the velocity reaches the noise only a few time constants later.
    An input that stops (not one that reverses) ends at the half maximum of its final decline
-   (:data:`END_FRACTION` of the largest speed in its last 0.5 s): a first-order lag is half
-   way down 0.7 time constants after a step release, and an acceleration-limited brake half
-   way through its braking.
+   (:data:`END_FRACTION` of the largest speed in its last 0.8 s): a
+   first-order lag is half way down 0.7 time constants after a step release, and an
+   acceleration-limited brake half way through its braking.
 4. **Where an input starts**: from the first moving sample back down the rising flank while
    the speed keeps falling and is above one standard deviation of the stationary Gaussian
    (at most 0.3 s): where the velocity leaves the noise, not where it crosses the band.
@@ -68,7 +68,7 @@ END_FRACTION = 0.5
 #: How far back (s) an input's start may be moved down its rising flank.
 MAX_START_SHIFT = 0.3
 #: The window (s) over which an input's last peak speed is taken.
-END_PEAK_WINDOW = 0.5
+END_PEAK_WINDOW = 0.8
 #: ``1.4826 * MAD`` of second differences / sqrt(6): the sd of white position noise.
 _D2_TO_SD = 1.4826 / np.sqrt(6.0)
 
@@ -206,18 +206,25 @@ def _runs_1d(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def run_excursion(
-    q_smooth: np.ndarray, v: np.ndarray, start: int, stop: int, sign: float, reach: int
+    q_smooth: np.ndarray,
+    v: np.ndarray,
+    start: int,
+    stop: int,
+    sign: float,
+    reach: int,
+    half: int = 5,
 ) -> float:
     """How far (rad) a run of samples ``start .. stop - 1`` moving in direction ``sign``
-    moves its joint: the net change of the smoothed positions ``q_smooth`` over the run
-    widened, on each side, for as long as the velocity ``v`` keeps the run's sign (at most
+    moves its joint: the net change of the smoothed positions ``q_smooth`` (a moving average
+    over ``2 half + 1`` samples) over the run widened by ``half`` samples on each side (the
+    average's own blur), then for as long as the velocity ``v`` keeps the run's sign (at most
     ``reach`` samples). Measured this way it does not depend on where the still band cuts
     the run's flanks, which sensor noise moves."""
     n = q_smooth.size
-    lo = start
+    lo = max(0, start - half)
     while lo > 0 and start - lo < reach and sign * v[lo - 1] > 0:
         lo -= 1
-    hi = min(stop, n - 1)
+    hi = min(stop - 1 + half, n - 1)
     while hi < n - 1 and hi - stop < reach and sign * v[hi + 1] > 0:
         hi += 1
     return float(abs(q_smooth[hi] - q_smooth[lo]))

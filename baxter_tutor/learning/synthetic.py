@@ -1,4 +1,5 @@
-"""Seeded joystick-like demonstrations with known control inputs, for unit tests.
+"""Seeded joystick-like demonstrations with known control inputs, and perturbed copies of a
+recording (noise, time warp, the other arm) for tests and the stability benchmark.
 
 A small stand-in for the simulated experts (``baxter_tutor.study.experts``, which the benchmarks and
 the cohort tests use) when a unit test needs a short motion whose every change point is known
@@ -9,12 +10,21 @@ long) separated by pauses; the arm follows each commanded velocity through a fir
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from baxter_tutor.robot.joints import CONTROL_HZ, LOWER, POSES, UPPER, Side, joint_names
+from baxter_tutor.robot.joints import (
+    CONTROL_HZ,
+    LOWER,
+    MIRROR,
+    POSES,
+    SHORT_NAMES,
+    UPPER,
+    Side,
+    joint_names,
+)
 from baxter_tutor.robot.trajectory import Trajectory
 
 
@@ -94,3 +104,51 @@ def true_boundaries(inputs: Sequence[SynthInput]) -> np.ndarray:
     """Times where the true class vector changes (every input's start and end), sorted."""
     pts = sorted({round(p, 9) for inp in inputs for p in (inp.start, inp.end)})
     return np.asarray(pts)
+
+
+def perturb(
+    traj: Trajectory, seed: int, *, noise: float = 0.002, warp: float = 0.05
+) -> tuple[Trajectory, Callable[[np.ndarray], np.ndarray]]:
+    """A jittered copy of ``traj`` and the map from its times to the copy's.
+
+    White noise of sd ``noise`` (rad) on every angle, and a smooth time warp whose local rate
+    stays within ``1 +- warp``: the rate is ``1 + warp * s(t)`` with ``s`` two sines (periods
+    2-8 s, random phases and weights) scaled into [-1, 1]. The stability measure of
+    docs/learning.md makes ten of these per real recording. Same seed, same copy.
+    """
+    rng = np.random.default_rng(seed)
+    t0 = float(traj.times[0])
+    rel = traj.times - t0
+    span = float(rel[-1]) if rel.size else 0.0
+    periods = rng.uniform(2.0, 8.0, 2)
+    phases = rng.uniform(0.0, 2 * np.pi, 2)
+    weights = rng.uniform(0.3, 1.0, 2)
+    grid = np.linspace(0.0, max(span, 1e-9), 2001)
+    s = sum(
+        w * np.sin(2 * np.pi * grid / p + f)
+        for w, p, f in zip(weights, periods, phases, strict=True)
+    )
+    rate = 1.0 + warp * s / weights.sum()
+    warped = np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(grid))])
+    pos = traj.positions + rng.normal(0.0, noise, traj.positions.shape)
+    out = Trajectory(np.interp(rel, grid, warped) + t0, pos, traj.joint_names, traj.grippers)
+
+    def forward(t: np.ndarray) -> np.ndarray:
+        return np.interp(np.asarray(t, dtype=float) - t0, grid, warped) + t0
+
+    return out, forward
+
+
+def mirrored(traj: Trajectory) -> Trajectory:
+    """``traj`` with its arms swapped: each joint moved to the other arm, the joints that
+    turn about a vertical or forearm axis (s0, e0, w0, w2) negated, grippers swapped, so a
+    right-arm recording becomes the same motion of the left arm."""
+    names = []
+    cols = []
+    for k, name in enumerate(traj.joint_names):
+        side, short = name.split("_", 1)
+        other = "left" if side == "right" else "right"
+        names.append(f"{other}_{short}")
+        cols.append(MIRROR[SHORT_NAMES.index(short)] * traj.positions[:, k])
+    grippers = {("left" if s == "right" else "right"): g for s, g in traj.grippers.items()}
+    return Trajectory(traj.times, np.column_stack(cols), tuple(names), grippers)
