@@ -3,9 +3,8 @@
 The recordings are not in the repository; a test that needs them calls :func:`require`,
 which skips with the reason when the shared folder is absent (CI always has it).
 
-:func:`load` is a small reader of the three layouts the real files use (17 columns, 15
-without grippers, one arm's 9 columns) until ``robot/sdk_csv.py`` reads them itself; it
-does no validation beyond what numpy's parser does, so it is for these known files only.
+:func:`load` reads them with ``robot.sdk_csv.read_sdk_csv``, which knows their three
+layouts (17 columns, 15 without grippers, one arm's 9 columns).
 """
 
 from __future__ import annotations
@@ -14,7 +13,6 @@ import json
 import os
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from baxter_tutor.robot.trajectory import Trajectory
@@ -48,17 +46,9 @@ def labels(name: str) -> dict:
 
 def load(name: str) -> Trajectory:
     """Recording ``name`` as a Trajectory of the joints (and grippers) it has."""
-    path = require() / name
-    lines = path.read_text().splitlines()
-    header = [h.strip() for h in lines[0].split(",")]
-    data = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
-    joints = [h for h in header[1:] if not h.endswith("_gripper")]
-    grippers = {
-        h.split("_", 1)[0]: data[:, header.index(h)] for h in header if h.endswith("_gripper")
-    }
-    return Trajectory(
-        data[:, 0], data[:, [header.index(j) for j in joints]], tuple(joints), grippers
-    )
+    from baxter_tutor.robot.sdk_csv import read_sdk_csv
+
+    return read_sdk_csv(require() / name)
 
 
 def moving_arm(name: str) -> Trajectory:

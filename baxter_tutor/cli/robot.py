@@ -71,6 +71,10 @@ def load_motion(path: Path | None, arm: str | None) -> tuple[Trajectory, str, st
         return gold_trajectory().arm("left"), "the gold standard", "left", None
     traj = _read_whole(path)
     side, note = choose_arm(traj, arm)
+    if side not in traj.sides and path.suffix.lower() not in (".ctl", ".txt"):
+        from baxter_tutor.robot.sdk_csv import read_sdk_csv
+
+        read_sdk_csv(path, arm=side)  # raises the reader's message for the missing arm
     try:
         return traj.arm(side), str(path), side, note
     except KeyError as err:
