@@ -16,8 +16,7 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-import real_recordings as real
-from learning_sets import TOL, cohort_cases, gen2_cases, real_cases
+from learning_sets import TOL, cohort_cases, gen2_cases, real, real_cases
 
 
 def per_joint_runs(traj, **kw):

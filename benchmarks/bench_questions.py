@@ -29,8 +29,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-import real_recordings as real
-from learning_sets import REPO, replace_block, table
+from learning_sets import REPO, real, replace_block, table
 
 Q_CORRECT = "Is the motion correct?"
 

@@ -63,6 +63,9 @@ VELOCITY_NOISE = 0.005
 MIN_EXCURSION = 0.03
 #: A run of moving samples must move its joint by at least this much (rad).
 RUN_EXCURSION = 0.025
+#: In the pieces a dialogue asks about, a joint that moves less than this fraction of the
+#: largest move of the two pieces around a boundary does not make that boundary.
+DOMINANCE = 0.2
 #: An input that stops ends where its speed has fallen to this fraction of its last peak.
 END_FRACTION = 0.5
 #: How far back (s) an input's start may be moved down its rising flank.
@@ -522,6 +525,7 @@ def merge_pieces(
     *,
     min_duration: float = MIN_DURATION,
     noise: np.ndarray | None = None,
+    dominance: float = DOMINANCE,
 ) -> list[Segment]:
     """The segments a dialogue asks about: pieces shorter than ``min_duration``, or whose
     moving joints each move less than the noise, merged into a neighbour.
@@ -532,6 +536,10 @@ def merge_pieces(
     motion, never below :data:`MIN_EXCURSION`. A piece merges into the neighbour whose class
     vector differs from it in the fewest joints (on a tie the longer one); that neighbour
     keeps its classes; equal neighbours merge. The shortest offending piece goes first.
+    Then two neighbours merge when the joints that tell them apart move less than the noise
+    over both, the noise of a joint being at least ``dominance`` times the largest move of
+    any joint there (a hand that sweeps one joint through 0.5 rad moves the others by a
+    tenth of it without meaning to; docs/learning.md).
     """
     if len(segments) < 2:
         return list(segments)
@@ -578,4 +586,49 @@ def merge_pieces(
             del starts[k + 1], vecs[k + 1]
         if k - 1 >= 0 and vecs[k - 1] == vecs[k]:
             del starts[k], vecs[k]
+    _merge_minor_boundaries(starts, vecs, u.positions, floor, dominance)
     return make_segments(u, starts, vecs, segments[-1].end)
+
+
+def _merge_minor_boundaries(
+    starts: list[int],
+    vecs: list[tuple[int, ...]],
+    q: np.ndarray,
+    floor: np.ndarray,
+    dominance: float,
+) -> None:
+    """Merge neighbours whose boundary only changes joints that move less than the noise
+    over both of them (in place): the noise of a joint is the larger of ``floor`` there,
+    :data:`MIN_EXCURSION`, and ``dominance`` times the largest move of any joint over the
+    two pieces. The weakest such boundary goes first; the merged piece calls each joint
+    still or moving by its net move over both."""
+    n = q.shape[0]
+    while len(starts) > 1:
+        best, best_k = np.inf, -1
+        for k in range(len(starts) - 1):
+            a, m = starts[k], starts[k + 1]
+            b = starts[k + 2] if k + 2 < len(starts) else n - 1
+            diff = [j for j, (x, y) in enumerate(zip(vecs[k], vecs[k + 1], strict=True)) if x != y]
+            move = np.maximum(np.abs(q[m] - q[a]), np.abs(q[b] - q[m]))
+            level = np.maximum(
+                np.maximum(floor[a : b + 1].max(axis=0), MIN_EXCURSION), dominance * move.max()
+            )
+            strength = float(np.max(move[diff] / level[diff]))
+            if strength < 1.0 and strength < best:
+                best, best_k = strength, k
+        if best_k < 0:
+            return
+        k = best_k
+        a = starts[k]
+        b = starts[k + 2] if k + 2 < len(starts) else n - 1
+        net = q[b] - q[a]
+        level = np.maximum(floor[a : b + 1].max(axis=0), MIN_EXCURSION)
+        merged = tuple(
+            x if x == y else (2 if abs(net[j]) < level[j] else (1 if net[j] > 0 else 3))
+            for j, (x, y) in enumerate(zip(vecs[k], vecs[k + 1], strict=True))
+        )
+        del starts[k + 1], vecs[k + 1]
+        vecs[k] = merged
+        for i in (k + 1, k):  # equal neighbours merge
+            if 0 < i < len(starts) and vecs[i] == vecs[i - 1]:
+                del starts[i], vecs[i]
