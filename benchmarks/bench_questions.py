@@ -36,7 +36,7 @@ Q_CORRECT = "Is the motion correct?"
 
 def answer_yes(demos, arm: str, root: Path, name: str) -> tuple[int, int, int]:
     """(segments, "Is the motion correct?" asked, questions in all) answering yes + a name."""
-    from baxter_tutor.dialogue.machine import Q_NAME
+    from baxter_tutor.dialogue.phrases import Q_NAME
     from baxter_tutor.session.expert import ExpertSession
 
     session = ExpertSession.create(name, demos, arm=arm, root=root)

@@ -157,3 +157,26 @@ def test_the_second_generator_over_three_seeds():
                 truth = interior(jg.truth_boundaries(d.spans), traj.start, traj.end)
                 scores.append(change_point_f1(change_points(segment_trajectory(traj)), truth).f1)
     assert len(scores) == 81 and np.mean(scores) >= 0.95
+
+
+def test_a_session_on_the_real_oscillation_asks_at_most_eight_times(wave, tmp_path):
+    """A real expert session on four jittered copies of the real oscillation, answered "yes"
+    and a name each time: at most 8 "Is the motion correct?" (the pieces that move less than
+    the noise are merged before the dialogue asks)."""
+    from baxter_tutor.dialogue.phrases import Q_CORRECT, Q_NAME
+    from baxter_tutor.session.expert import ExpertSession
+
+    demos = [perturb(wave, seed)[0] for seed in range(4)]
+    asked = names = 0
+    with ExpertSession.create("wave", demos, root=tmp_path) as session:
+        session.start()
+        while not session.finished:
+            question = session.pending.question
+            if question == Q_CORRECT:
+                asked += 1
+                session.feed_answer("yes")
+            else:
+                assert question == Q_NAME
+                names += 1
+                session.feed_answer(f"stroke {names}")
+    assert 4 <= asked <= 8
