@@ -68,19 +68,24 @@ _SQRT_2PI = float(np.sqrt(2.0 * np.pi))
 def _split_layer(
     prev: np.ndarray, cost, b_lo: int, b_hi: int, a_lo: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """One layer of the k-means dynamic programme by divide and conquer.
+    """One layer of the k-means dynamic programme by divide and conquer, for J joints at once.
 
-    For every end ``b`` in ``b_lo .. b_hi`` (inclusive): the least ``prev[a] + cost(a, b)``
-    over ``a_lo <= a < b`` and the first ``a`` reaching it, as arrays indexed by ``b``
-    (length ``b_hi + 1``; entries below ``b_lo`` are unused). The best ``a`` does not decrease
-    with ``b``, so each level of the recursion needs one vectorised pass over the candidates.
+    ``prev`` shape ``(J, m + 1)``; ``cost(j, i, b)`` the sum of squares of joint ``j``'s
+    sorted values ``i .. b - 1``. For every end ``b`` in ``b_lo .. b_hi`` (inclusive): the
+    least ``prev[j, a] + cost(j, a, b)`` over ``a_lo <= a < b`` and the first ``a`` reaching
+    it, arrays shape ``(J, m + 1)`` (entries outside ``b_lo .. b_hi`` unused). The best ``a``
+    does not decrease with ``b``, so each level of the recursion is one vectorised pass over
+    the candidates of every interval of every joint.
     """
-    best_cost = np.full(b_hi + 1, np.inf)
-    best_at = np.zeros(b_hi + 1, dtype=np.int64)
-    lo = np.array([b_lo])
-    hi = np.array([b_hi + 1])  # exclusive
-    olo = np.array([a_lo])
-    ohi = np.array([b_hi - 1])
+    n_j, width = prev.shape
+    best_cost = np.full((n_j, width), np.inf)
+    best_at = np.zeros((n_j, width), dtype=np.int64)
+    jid = np.arange(n_j)
+    lo = np.full(n_j, b_lo)
+    hi = np.full(n_j, b_hi + 1)  # exclusive
+    olo = np.full(n_j, a_lo)
+    ohi = np.full(n_j, b_hi - 1)
+    flat_prev = prev.ravel()
     while lo.size:
         mid = (lo + hi) // 2
         up = np.minimum(ohi, mid - 1)
@@ -88,15 +93,17 @@ def _split_layer(
         first = np.cumsum(cnt) - cnt
         grp = np.repeat(np.arange(mid.size), cnt)
         a = olo[grp] + (np.arange(grp.size) - first[grp])
-        c = prev[a] + cost(a, mid[grp])
+        j = jid[grp]
+        c = flat_prev[j * width + a] + cost(j, a, mid[grp])
         mn = np.minimum.reduceat(c, first)
         hit = np.flatnonzero(c <= mn[grp])
         gh = grp[hit]
         arg = a[hit[np.concatenate([[True], gh[1:] != gh[:-1]])]]
-        best_cost[mid] = mn
-        best_at[mid] = arg
+        best_cost[jid, mid] = mn
+        best_at[jid, mid] = arg
         left = lo < mid
         right = mid + 1 < hi
+        jid = np.concatenate([jid[left], jid[right]])
         lo, hi, olo, ohi = (
             np.concatenate([lo[left], mid[right] + 1]),
             np.concatenate([mid[left], hi[right]]),
@@ -106,71 +113,103 @@ def _split_layer(
     return best_cost, best_at
 
 
+def kmeans_thresholds(
+    V: np.ndarray, n_clusters: int = 3, *, max_samples: int | None = KMEANS_MAX_SAMPLES
+) -> np.ndarray:
+    """The k-means optimum of every column of ``V`` (n, J) as value thresholds between
+    consecutive clusters, shape ``(J, n_clusters - 1)`` (a sample ``v`` is in cluster
+    ``searchsorted(thresholds, v, side="right")``, clusters by increasing mean).
+
+    Exact: clusters are contiguous in the sorted values, so the optimum is a dynamic
+    programme over split points (:func:`_split_layer`), all joints at once. With
+    ``max_samples`` (default :data:`KMEANS_MAX_SAMPLES`) and more samples than that, the
+    programme runs on that many evenly spaced order statistics and Lloyd's iterations on all
+    the samples polish the thresholds (:func:`_polish`). Every column needs more than
+    ``n_clusters`` distinct values (:func:`kmeans_1d` handles fewer).
+    """
+    X = np.sort(np.asarray(V, dtype=float), axis=0).T  # (J, n), rows sorted
+    n_j, n_all = X.shape
+    xs = X
+    if max_samples is not None and n_all > max_samples:
+        xs = X[:, np.linspace(0, n_all - 1, max_samples).round().astype(np.int64)]
+    m = xs.shape[1]
+    k = n_clusters
+    width = m + 1
+    x = xs - xs.mean(axis=1, keepdims=True)  # centred: the prefix sums keep their precision
+    zero = np.zeros((n_j, 1))
+    s1 = np.concatenate([zero, np.cumsum(x, axis=1)], axis=1).ravel()
+    s2 = np.concatenate([zero, np.cumsum(x * x, axis=1)], axis=1).ravel()
+
+    def cost(j: np.ndarray, i: np.ndarray, b: np.ndarray) -> np.ndarray:
+        lo, hi = j * width + i, j * width + b
+        t = s1[hi] - s1[lo]
+        return (s2[hi] - s2[lo]) - t * t / (b - i)
+
+    rows = np.arange(n_j)[:, None]
+    ends = np.arange(width)[None, :]
+    layer = np.full((n_j, width), np.inf)
+    layer[:, 1:] = cost(rows, np.zeros_like(ends[:, 1:]), ends[:, 1:])  # one cluster on x[:b]
+    back = []
+    for c in range(2, k):
+        layer, at = _split_layer(layer, cost, c, m - (k - c), c - 1)
+        back.append(at)
+    a = np.arange(k - 1, m)[None, :]
+    last = layer[:, k - 1 : m] + cost(rows, a, np.full_like(a, m))
+    cut = np.empty((n_j, k + 1), dtype=np.int64)
+    cut[:, k] = m
+    cut[:, k - 1] = k - 1 + np.argmin(last, axis=1)
+    for c, at in zip(range(k - 2, 0, -1), reversed(back), strict=True):
+        cut[:, c] = at[np.arange(n_j), cut[:, c + 1]]
+    cut[:, 0] = 0
+    inner = cut[:, 1:-1]
+    r = np.arange(n_j)[:, None]
+    thresholds = 0.5 * (xs[r, inner - 1] + xs[r, inner])
+    if m < n_all:
+        thresholds = _polish(X, thresholds)
+    return thresholds
+
+
 def kmeans_1d(
     v: np.ndarray, n_clusters: int = 3, *, max_samples: int | None = KMEANS_MAX_SAMPLES
 ) -> np.ndarray:
-    """Cluster labels shape ``(n,)`` of 1-D ``v``: the k-means optimum (least within-cluster
-    sum of squares), clusters numbered by increasing mean.
-
-    Exact: clusters are contiguous in the sorted values, so the optimum is a dynamic
-    programme over split points (:func:`_split_layer`). With ``max_samples`` (default
-    :data:`KMEANS_MAX_SAMPLES`) and more samples than that, the programme runs on that many
-    evenly spaced order statistics and Lloyd's iterations on all of ``v`` polish its value
-    thresholds (:func:`_polish`). Fewer than ``n_clusters + 1`` distinct values: one
-    cluster per value.
-    """
-    x_all = np.asarray(v, dtype=float).reshape(-1)
-    uniq = np.unique(x_all)
+    """Cluster labels shape ``(n,)`` of 1-D ``v``: the k-means optimum
+    (:func:`kmeans_thresholds`), clusters numbered by increasing mean. Fewer than
+    ``n_clusters + 1`` distinct values: one cluster per value."""
+    x = np.asarray(v, dtype=float).reshape(-1)
+    uniq = np.unique(x)
     if uniq.size <= n_clusters:
-        return np.searchsorted(uniq, x_all).astype(np.int64)
-    xs = np.sort(x_all)
-    if max_samples is not None and xs.size > max_samples:
-        xs = xs[np.linspace(0, xs.size - 1, max_samples).round().astype(np.int64)]
-    n = xs.size
-    k = n_clusters
-    x = xs - xs.mean()  # centred: the prefix sums keep their precision
-    s1 = np.concatenate([[0.0], np.cumsum(x)])
-    s2 = np.concatenate([[0.0], np.cumsum(x * x)])
-
-    def cost(i: np.ndarray, j: np.ndarray) -> np.ndarray:
-        m = s1[j] - s1[i]
-        return (s2[j] - s2[i]) - m * m / (j - i)
-
-    ends = np.arange(n + 1)
-    layer = np.full(n + 1, np.inf)
-    layer[1:] = cost(np.zeros(n, dtype=np.int64), ends[1:])  # one cluster on x[:b]
-    back = []
-    for c in range(2, k):
-        layer, at = _split_layer(layer, cost, c, n - (k - c), c - 1)
-        back.append(at)
-    a = np.arange(k - 1, n)
-    last = layer[a] + cost(a, np.full(a.size, n))
-    cut = [n, int(a[np.argmin(last)])]
-    for at in reversed(back):
-        cut.append(int(at[cut[-1]]))
-    cut.append(0)
-    cut.reverse()  # 0 = cut[0] < cut[1] < ... < cut[k] = n
-    # value thresholds between consecutive clusters of the sorted (sketched) values
-    thresholds = np.asarray([0.5 * (xs[b - 1] + xs[b]) for b in cut[1:-1]])
-    if xs.size < x_all.size:
-        thresholds = _polish(np.sort(x_all), thresholds)
-    return np.searchsorted(thresholds, x_all, side="right").astype(np.int64)
+        return np.searchsorted(uniq, x).astype(np.int64)
+    t = kmeans_thresholds(x.reshape(-1, 1), n_clusters, max_samples=max_samples)[0]
+    return np.searchsorted(t, x, side="right").astype(np.int64)
 
 
-def _polish(x: np.ndarray, thresholds: np.ndarray, max_iter: int = 50) -> np.ndarray:
-    """Lloyd's iterations on the full sorted values ``x`` from the sketch's thresholds: each
-    threshold moves to the midpoint of the means on either side (running sums: a few
-    operations per cluster), until none moves. From the sketch's optimum this reaches the
-    full data's optimum or a neighbour of it (``tests/test_primitives.py`` compares)."""
-    s1 = np.concatenate([[0.0], np.cumsum(x - x.mean())])
-    cuts = np.searchsorted(x, thresholds, side="right")
+def _polish(X: np.ndarray, thresholds: np.ndarray, max_iter: int = 50) -> np.ndarray:
+    """Lloyd's iterations on every row of the sorted values ``X`` (J, n) from the sketch's
+    ``thresholds`` (J, k - 1): each threshold moves to the midpoint of the cluster means on
+    either side (running sums), until none moves. From the sketch's optimum this reaches
+    the full data's optimum or a neighbour of it (``tests/test_primitives.py`` compares)."""
+    n_j, n = X.shape
+    centre = X.mean(axis=1, keepdims=True)
+    s1 = np.concatenate([np.zeros((n_j, 1)), np.cumsum(X - centre, axis=1)], axis=1)
+    # all rows searched at once: row j shifted by j * span keeps the rows apart
+    span = float(np.ptp(X)) * 2.0 + 1.0
+    shift = (np.arange(n_j) * span)[:, None]
+    flat = (X + shift).ravel()
+    base = (np.arange(n_j) * n)[:, None]
+    r = np.arange(n_j)[:, None]
+
+    def cuts_of(t: np.ndarray) -> np.ndarray:
+        return np.searchsorted(flat, (t + shift).ravel(), side="right").reshape(t.shape) - base
+
+    cuts = cuts_of(thresholds)
     for _ in range(max_iter):
-        edges = np.concatenate([[0], cuts, [x.size]])
-        if np.any(np.diff(edges) < 1):
+        edges = np.concatenate([np.zeros((n_j, 1), int), cuts, np.full((n_j, 1), n)], axis=1)
+        sizes = np.diff(edges, axis=1)
+        if np.any(sizes < 1):
             break
-        means = (s1[edges[1:]] - s1[edges[:-1]]) / np.diff(edges) + x.mean()
-        new_t = 0.5 * (means[1:] + means[:-1])
-        new = np.searchsorted(x, new_t, side="right")
+        means = (s1[r, edges[:, 1:]] - s1[r, edges[:, :-1]]) / sizes + centre
+        new_t = 0.5 * (means[:, 1:] + means[:, :-1])
+        new = cuts_of(new_t)
         thresholds = new_t
         if np.array_equal(new, cuts):
             break
@@ -242,9 +281,16 @@ class ActionPrimitives(BaseEstimator):
         self.stationary_std_ = np.zeros(J)
         self.moving_ = np.zeros(J, dtype=bool)
         self.n_features_in_ = J
+        distinct = np.array([np.unique(V[:, j]).size > k for j in range(J)])
+        thresholds = np.zeros((J, k - 1))
+        if np.any(distinct):
+            thresholds[distinct] = kmeans_thresholds(V[:, distinct], k)
         for j in range(J):
             v = V[:, j]
-            labels = kmeans_1d(v, k)
+            if distinct[j]:
+                labels = np.searchsorted(thresholds[j], v, side="right")
+            else:
+                labels = kmeans_1d(v, k)
             present = [c for c in range(k) if np.any(labels == c)]
             for c in present:
                 vc = v[labels == c]
