@@ -84,9 +84,9 @@ def rmse_rows(seeds: tuple[int, ...]) -> tuple[list[list[str]], dict[str, float]
 def speed(runs: int = 20) -> dict[str, float]:
     from baxter_tutor.data import default_demos
     from baxter_tutor.learning.dba import DBA
-    from baxter_tutor.learning.pipeline import VELOCITY_WEIGHT, check_demonstrations
+    from baxter_tutor.learning.pipeline import PIECE_NOISE, VELOCITY_WEIGHT, check_demonstrations
     from baxter_tutor.learning.primitives import ActionPrimitives
-    from baxter_tutor.learning.projection import SPREAD_FACTOR, fit_primitives
+    from baxter_tutor.learning.projection import fit_primitives
     from baxter_tutor.learning.segmentation import (
         estimate_velocity,
         merge_pieces,
@@ -112,7 +112,7 @@ def speed(runs: int = 20) -> dict[str, float]:
 
     def after() -> None:
         segs = segment_trajectory(L, primitives=ActionPrimitives(), velocities=vel)
-        segs = merge_pieces(segs, L, noise=SPREAD_FACTOR * spread)
+        segs = merge_pieces(segs, L, noise=PIECE_NOISE * spread)
         fit_primitives(bary, segs, spread=spread, max_speed=limit)
 
     def timed(fn) -> float:

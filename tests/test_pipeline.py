@@ -9,8 +9,7 @@ import pytest
 
 from baxter_tutor.common.errors import LearningError
 from baxter_tutor.learning.metrics import dtw_rmse
-from baxter_tutor.learning.pipeline import learn_motion, score
-from baxter_tutor.learning.projection import SPREAD_FACTOR
+from baxter_tutor.learning.pipeline import PIECE_NOISE, learn_motion, score
 from baxter_tutor.learning.synthetic import random_script, simulate
 from baxter_tutor.robot.trajectory import Trajectory
 
@@ -165,7 +164,7 @@ def test_segments_of_the_learned_motion_are_the_gold_inputs(expert):
     band = ActionPrimitives().fit(raw.velocity).stationary_band()
     for s in raw.segments:
         a, b = round(s.start * 100), round(s.end * 100)
-        noise = np.maximum(SPREAD_FACTOR * raw.spread[a : b + 1].max(axis=0), 0.03)
+        noise = np.maximum(PIECE_NOISE * raw.spread[a : b + 1].max(axis=0), 0.03)
         for j, (c, d) in enumerate(zip(s.classes, s.displacement, strict=True)):
             if c == 2:
                 assert abs(d) <= band[j] * s.duration + noise[j]

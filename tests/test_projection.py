@@ -83,23 +83,22 @@ def test_where_everything_fits_it_is_the_least_squares_linear_spline():
 
 
 def test_ramps_are_kept_only_within_the_demonstrations_spread():
-    """A rounded corner within twice the spread: ramps and holds. A half sine (an
-    oscillation) whose demonstrations agree closely: the average is kept, not a ramp."""
+    """A rounded corner within the spread: ramps and holds. A half sine (an oscillation)
+    whose demonstrations agree closely: the average is kept, not a ramp."""
     t = np.arange(301, dtype=float)
     corner = np.interp(t, [0, 100, 200, 300], [0.0, 0.0, 0.5, 0.5])
     rounded = np.convolve(np.pad(corner, 10, mode="edge"), np.ones(21) / 21, "valid")
     wave = 0.3 * np.sin(np.pi * np.clip(t - 100, 0, 100) / 100)  # one half-cycle, up and down
     q = np.column_stack([rounded, wave, np.full_like(t, 0.2)])
     segs = _segments([0, 100, 150, 200, 300], [(2, 2, 2), (1, 1, 2), (1, 3, 2), (2, 2, 2)])
-    spread = np.full(q.shape, 0.01)
+    spread = np.full(q.shape, 0.02)
     out, _, kept = fit_primitives(q, segs, spread=spread)
     assert kept[:, 0].all() and kept[:, 2].all()
     assert np.ptp(out[:100, 0]) == 0.0 and np.ptp(out[200:, 0]) == 0.0
     assert not kept[1:3, 1].any()  # the half sine is no pair of ramps within 0.02 rad
-    np.testing.assert_allclose(out[:, 1], wave, atol=0.021)
-    assert np.abs(out[:, 1] - wave).max() <= 0.02 + 1e-12
+    assert np.abs(out[:, 1] - wave).max() <= 0.02 + 1e-12  # within the spread
     # with a wide spread (demonstrations that disagree) the ramps are taken
-    _, _, loose = fit_primitives(q, segs, spread=np.full(q.shape, 0.05))
+    _, _, loose = fit_primitives(q, segs, spread=np.full(q.shape, 0.1))
     assert loose.all()
 
 

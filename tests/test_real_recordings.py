@@ -180,3 +180,16 @@ def test_a_session_on_the_real_oscillation_asks_at_most_eight_times(wave, tmp_pa
                 names += 1
                 session.feed_answer(f"stroke {names}")
     assert 4 <= asked <= 8
+
+
+def test_play_without_arm_plays_the_right_arm_of_a_right_arm_recording():
+    """`play FILE` of a real right-arm recording (both arms in the file, the left still)
+    plays the right arm and says why; before, it played 7 s of the still left arm."""
+    from click.testing import CliRunner
+
+    from baxter_tutor.cli import main
+
+    path = real.require() / "birlrobotics_dmp_rl_reach_grasp_right.csv"
+    r = CliRunner().invoke(main, ["play", str(path), "--speed", "50"])
+    assert r.exit_code == 0, r.output
+    assert "right arm" in r.output and "the left arm is still" in r.output

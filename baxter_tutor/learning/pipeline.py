@@ -20,7 +20,7 @@ from baxter_tutor.common.errors import LearningError
 from baxter_tutor.learning.dba import DBA
 from baxter_tutor.learning.metrics import dtw_rmse
 from baxter_tutor.learning.primitives import ActionPrimitives
-from baxter_tutor.learning.projection import SPREAD_FACTOR, fit_primitives
+from baxter_tutor.learning.projection import fit_primitives
 from baxter_tutor.learning.reference import ReferenceAverage
 from baxter_tutor.learning.segmentation import (
     MIN_DURATION,
@@ -45,6 +45,9 @@ OUTLIER_RATIO = 2.5
 #: motions when their DTW distance exceeds this fraction of the motion's own size (the RMS
 #: of the joint angles about their means, docs/learning.md, "Outliers").
 DIFFERENT_MOTION_RATIO = 1.25
+#: A piece of L whose moving joints move less than this many standard deviations of the
+#: demonstrations (their spread) is no subtask of its own (``segmentation.merge_pieces``).
+PIECE_NOISE = 2.0
 #: Weight (s) of the joint velocities in the DTW cost of the averaging: the demonstrations are
 #: aligned on ``[q, VELOCITY_WEIGHT * v]`` (docs/learning.md, "Why velocities in the DTW").
 VELOCITY_WEIGHT = 3.0
@@ -393,7 +396,7 @@ def learn_motion(
         velocities=velocity,
     )
     segments = merge_pieces(
-        segments, average, min_duration=min_duration, noise=SPREAD_FACTOR * spread
+        segments, average, min_duration=min_duration, noise=PIECE_NOISE * spread
     )
     learned, projected = average, None
     if project:

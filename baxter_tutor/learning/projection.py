@@ -41,7 +41,7 @@ from baxter_tutor.robot.joints import CONTROL_HZ
 
 #: A ramp or hold is kept where it is within this many standard deviations of the
 #: demonstrations (their spread around the average).
-SPREAD_FACTOR = 2.0
+SPREAD_FACTOR = 1.0
 #: ... or within this many radians, where the demonstrations agree more closely than that.
 TOLERANCE = 0.005
 

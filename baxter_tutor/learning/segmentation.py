@@ -35,8 +35,12 @@ Each was added for a measured failure (``docs/learning.md``, "Segmentation"):
    gives one run per half-cycle.
 6. **Joints combined.** Every joint's run edges are collected; edges less than
    ``min_duration`` apart (greedily from the earliest) become one boundary at their mean,
-   since two joints of one input never start at exactly the same sample. Each segment's
-   class for a joint is the class most of its samples have; equal neighbours merge.
+   since two joints of one input never start at exactly the same sample; a whole input of
+   one joint shorter than that gives two boundaries ``min_duration`` apart around it. Each
+   segment's class for a joint is the class most of its samples have; equal neighbours
+   merge.
+
+:func:`merge_pieces` then gives the segments a dialogue asks about (for a learned motion).
 """
 
 from __future__ import annotations
