@@ -131,7 +131,7 @@ def report(scores, keys, seeds, sim_eta, real_eta, pens, seconds, load) -> str:
                 f"{np.mean(np.delete(r, cal_index)):.3f}",
             ]
         )
-    out = [f"Measured with {cmd} ({env}).\n"]
+    out = [f"Measured with {cmd} ({env}).\n\n"]
     out.append(
         "Change-point F1 at 0.2 s on single demonstrations: mean (worst). eta: "
         f"{real_eta:.4g} from the hand labels of the real `{ETA_RECORDING}` (the default), "
