@@ -386,7 +386,7 @@ class ExpertSession(SessionBase):
         }
         session = cls.create_from_learned(
             name,
-            learned.trajectory,
+            learned.robot_trajectory(),
             learned.segments,
             demos=demos,
             task=task,
@@ -433,7 +433,9 @@ class ExpertSession(SessionBase):
             gold_text = dict(gold or {})
         else:
             gold_text = gold_files(gold, arm)
-        learned_text = sdk_csv_text(learned.arm(arm))
+        # the whole robot as given (a learned motion keeps the demonstrations' grippers and
+        # the other arm's pose); the dialogue reads the learned arm
+        learned_text = sdk_csv_text(learned)
         stored = [
             StoredSegment.from_segment(
                 s,
