@@ -165,6 +165,8 @@ def test_cli_prints_the_assumptions_and_can_leave_the_offsets_uncorrected(small,
     for shown in ("oracle_tolerance", "0.1 rad", "correct_offsets", "redemonstration_errors"):
         assert shown in text
     assert "wrong joint 0.015 + 0.15 (1 - skill)" in text
+    assert "skills" in text and "E01 0.89, E02 0.56" in text
+    assert "off (--no-offset-correction)" in text
     data = json.loads((out / "results.json").read_text())
     assert data["n_experts"] == 2 and data["settings"]["correct_offsets"] is False
     listed = {a["name"]: a["value"] for a in data["assumptions"]}
@@ -174,6 +176,15 @@ def test_cli_prints_the_assumptions_and_can_leave_the_offsets_uncorrected(small,
     assert small.experts[1].verdicts["redo"] > 0  # E02 re-demonstrates
     assert redone["rmse"]["dba"]["dtw"] == small.experts[1].dba["dtw"]
     assert redone["rmse"]["semantic"]["dtw"] != small.experts[1].semantic["dtw"]
+    # --json prints the same assumptions beside the figures
+    js = CliRunner().invoke(main, ["experiment", "learning", "--experts", "2", "--json"])
+    assert js.exit_code == 0, js.output
+    doc = json.loads(js.stdout)
+    listed = {a["name"]: a["value"] for a in doc["assumptions"]}
+    assert listed["skills"] == "E01 0.89, E02 0.56" and listed["correct_offsets"] is True
+    assert listed["oracle_tolerance"] == "0.1 rad"
+    assert listed["whole_sequence_errors"].startswith("wrong joint 0.03 + 0.3 (1 - skill)")
+    assert doc["settings"]["correct_offsets"] is True and doc["tests"]["dtw"]["n"] == 2
 
 
 def test_results_doc_carries_no_run_times():

@@ -17,8 +17,8 @@ from scipy import stats
 from baxter_tutor.cli import main
 from baxter_tutor.session import Journal, list_sessions
 from baxter_tutor.session.novice import load_expert_task
-from baxter_tutor.study import power
-from baxter_tutor.study.novices import POOLED_PROFICIENCY
+from baxter_tutor.study import power, teaching
+from baxter_tutor.study.novices import DEFAULT_MODEL, POOLED_PROFICIENCY, SimulatedNovice
 from baxter_tutor.study.report import FIGURES
 from baxter_tutor.study.teaching import (
     Person,
@@ -55,6 +55,7 @@ def _strip(rows):
 
 #: Both ways round: (the material shown, the label it is shown under).
 DIRECTIONS = [("semantic", "control"), ("control", "semantic")]
+CONDITIONS = ("semantic", "control")
 
 
 def _person(condition):
@@ -77,32 +78,99 @@ def test_the_condition_label_alone_changes_nothing_in_memory(task, monkeypatch, 
     assert _strip(relabelled) == _strip(reference)
 
 
+def _spy(monkeypatch):
+    """Record what every simulated novice is built with (``teaching._novice``, which
+    ``_run_one`` calls) and count the practice-feedback paths: the machine's feedback
+    sentence and the novice's judgement of an offered replay."""
+    seen = {"novice": [], "feedback": 0, "wants": 0}
+    build = teaching._novice
+
+    def novice(person, seed, start_pose, model):
+        seen["novice"].append((person.participant, person.proficiency, seed, model))
+        return build(person, seed, start_pose, model)
+
+    def counted(cls, name, key):
+        real = getattr(cls, name)
+
+        def wrapper(self, *a, **kw):
+            seen[key] += 1
+            return real(self, *a, **kw)
+
+        monkeypatch.setattr(cls, name, wrapper)
+
+    monkeypatch.setattr(teaching, "_novice", novice)
+    counted(machine.NoviceTutoring, "_feedback", "feedback")
+    counted(SimulatedNovice, "wants", "wants")
+    return seen
+
+
 def _reported(expert_root, root, person, strategies):
-    """The report rows of a one-person study run the way the published figures are made:
+    """A one-person study run the way the published figures are made:
     run_teaching_experiment (through _run_one, real sessions on disk, build_report)."""
     shutil.copytree(expert_root / "expert-default", root / "expert-default")
     run = run_teaching_experiment(
         root, people=[person], seed=4, practice_rounds=1, strategies=strategies, workers=1
     )
     assert run.settings["n_semantic"] + run.settings["n_control"] == 1
-    return run.report.rows
+    return run
 
 
 @pytest.mark.parametrize("strategies", [(), FEEDBACK], ids=["no-feedback", "feedback"])
-@pytest.mark.parametrize(("shown", "label"), DIRECTIONS)
-def test_the_condition_label_alone_changes_nothing_in_the_reported_study(
-    expert_root, tmp_path, monkeypatch, shown, label, strategies
+def test_the_reported_outcome_follows_what_was_presented_not_the_label(
+    expert_root, tmp_path, monkeypatch, strategies
 ):
-    """Either way round, with and without the feedback strategy: a person shown one
-    condition's material under the other condition's label gets the same sessions, scores
-    and report rows. Whatever the study keys on the condition besides the material (the
-    novice's parameters, its draw, the lines it is given) would show here."""
-    reference = _reported(expert_root, tmp_path / "ref", _person(shown), strategies)
-    assert [r["condition"] for r in reference] == [shown, shown]
-    monkeypatch.setitem(machine.PRESENTATIONS, label, machine.PRESENTATIONS[shown])
-    relabelled = _reported(expert_root, tmp_path / "swap", _person(label), strategies)
-    assert [r["condition"] for r in relabelled] == [label, label]
-    assert _strip(relabelled) == _strip(reference)
+    """Through _run_one, both ways round, with and without the feedback strategy: a person
+    shown one condition's material under the other condition's label gets the same sessions,
+    scores and report rows as under its own label, while the two materials give different
+    rows; every novice is built with the same parameters whatever its condition. Whatever the
+    study keys on the condition besides the material (the novice's parameters, its draw, the
+    lines it is given) would show here."""
+    seen = _spy(monkeypatch)
+    own = {c: _reported(expert_root, tmp_path / c, _person(c), strategies) for c in CONDITIONS}
+    for c in CONDITIONS:
+        assert [r["condition"] for r in own[c].report.rows] == [c, c]
+    assert _strip(own["semantic"].report.rows) != _strip(own["control"].report.rows)
+    for shown, label in DIRECTIONS:
+        with monkeypatch.context() as m:
+            m.setitem(machine.PRESENTATIONS, label, machine.PRESENTATIONS[shown])
+            swapped = _reported(
+                expert_root, tmp_path / f"{shown}-as-{label}", _person(label), strategies
+            )
+        assert [r["condition"] for r in swapped.report.rows] == [label, label]
+        assert _strip(swapped.report.rows) == _strip(own[shown].report.rows)
+    assert len(seen["novice"]) == 4 and all(n == seen["novice"][0] for n in seen["novice"])
+    assert seen["novice"][0][3] == DEFAULT_MODEL
+    # the strategy: off, no feedback path runs at all; on, it runs for every practice attempt
+    # (4 runs x 1 round; a session replaying its journal runs it again) and the printed
+    # protocol says what the model assumes of it
+    steps = {a["name"]: a for a in own["control"].protocol}
+    attempts = [
+        a
+        for c in CONDITIONS
+        for a in json.loads((tmp_path / c / "novice-X01" / "scores.json").read_text())["practice"]
+    ]
+    assert len(attempts) == 2
+    if not strategies:
+        assert seen["feedback"] == seen["wants"] == 0
+        assert all(a["feedback"] is None and a["replay_offered"] is None for a in attempts)
+        assert steps["strategies"]["value"] == "none"
+        assert steps["feedback_use"]["value"] == "none (strategy off)"
+        assert "nothing reaches the novice" in steps["feedback_use"]["source"]
+    else:
+        assert seen["feedback"] >= 4
+        assert all(a["feedback"] for a in attempts)
+        assert steps["strategies"]["value"] == "practice-feedback"
+        assert steps["feedback_use"]["value"] == "only as the offered replay"
+        assert steps["feedback_use"]["source"].startswith("assumption: the model never reads")
+
+
+def test_the_feedback_strategy_off_is_inert_in_the_power_pool(task, monkeypatch):
+    """The in-memory path (simulate_pool, the power analysis): with the strategy off the
+    feedback sentence is never made and no offered replay is judged, for either group."""
+    seen = _spy(monkeypatch)
+    people = [_person("semantic"), Person(1, "control", "X02", 3, 5.0)]
+    simulate_pool(task, people, seed=4, practice_rounds=2)
+    assert seen["feedback"] == seen["wants"] == 0 and len(seen["novice"]) == 2
 
 
 def test_the_draw_of_people_does_not_depend_on_the_condition():
@@ -147,6 +215,7 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path):
     out = tmp_path / "out"
     args = ["experiment", "teaching", "--semantic", "3", "--control", "3", "--out", str(out)]
     args += ["--workers", "1", "--seed", "5", "--power-reps", "100", "--effect", "0.2"]
+    args += ["--practice-rounds", "2"]
     res = CliRunner().invoke(main, [*args, "--json"])
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
@@ -166,12 +235,13 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path):
     # the protocol and its standing assumptions beside the model's, everywhere
     steps = {a["name"]: a for a in doc["protocol"]}
     assert set(steps) >= {"practice_rounds", "retention_gap", "session_clock", "proficiency"}
-    assert steps["practice_rounds"]["value"] == 3
+    assert steps["practice_rounds"]["value"] == 2 == doc["settings"]["practice_rounds"]
+    assert steps["task"]["value"] == "Hello, please (scored against gold.ctl)"
     assert steps["retention_gap"]["value"] == "uniform 2 to 5 days"
     assert steps["session_clock"]["value"] == "30 s per replay, 3 min per attempt"
     assert "2.80, both groups" in steps["proficiency"]["value"]
     assert steps["strategies"]["value"] == "none"
-    assert "never reads the feedback" in steps["feedback_use"]["source"]
+    assert steps["feedback_use"]["value"] == "none (strategy off)"
     assert "retention labels add no cue" in steps["notes_at_hand"]["source"]
     for name in FIGURES.values():
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
@@ -195,7 +265,7 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path):
     recs = Journal.read(out / "sessions" / "novice-C01" / "journal.jsonl").records
     texts = [r["text"] for r in recs if r["type"] == "answer"]
     assert all(t == "replay" for t in texts if t.startswith("replay"))  # whole-task replays
-    assert sum(1 for r in recs if r["type"] == "demonstration") == 4  # 3 practice + perform
+    assert sum(1 for r in recs if r["type"] == "demonstration") == 3  # 2 practice + perform
     sem = Journal.read(out / "sessions" / "novice-S01" / "journal.jsonl").records
     assert all(
         r["text"].split()[1].isdigit()
@@ -203,13 +273,16 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path):
         if r["type"] == "answer" and r["text"].startswith("replay")
     )
     # the table output says what it is
-    plain = CliRunner().invoke(
+    plain = CliRunner(env={"COLUMNS": "200"}).invoke(
         main, ["experiment", "teaching", "--semantic", "1", "--control", "1", "--workers", "1",
-               "--power-reps", "50"],
+               "--power-reps", "50", "--practice-rounds", "1"],
     )  # fmt: skip
     assert plain.exit_code == 0, plain.output
     assert "cannot confirm the paper" in plain.stdout and "cue_strength" in plain.stdout
     assert "Simulated study protocol" in plain.stdout and "notes_at_hand" in plain.stdout
+    # the proficiency assumption, one population at the paper's pooled mean, in the table
+    line = next(ln for ln in plain.stdout.splitlines() if "proficiency" in ln and "Binom" in ln)
+    assert "1 + Binomial(4, 0.451), mean 2.80, both groups" in line
     # no per-group draw of proficiency: the option is gone
     mirrored = CliRunner().invoke(
         main, ["experiment", "teaching", "--semantic", "1", "--control", "1",

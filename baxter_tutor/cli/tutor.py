@@ -31,6 +31,7 @@ from baxter_tutor.cli.dialogue import (
 )
 from baxter_tutor.cli.experiment import assumptions_table, experiment
 from baxter_tutor.cli.options import FiniteFloat
+from baxter_tutor.study.teaching import PRACTICE_ROUNDS
 
 MODEL_TITLE = "Simulated novice model: every parameter (the same for both groups)"
 PROTOCOL_TITLE = "Simulated study protocol: the settings and standing assumptions"
@@ -337,6 +338,14 @@ def _print_report(root: Path, out_dir: Path | None, as_json: bool) -> Any:
     help="A teaching strategy on for both groups (off by default, as in the paper).",
 )
 @click.option(
+    "--practice-rounds",
+    type=click.IntRange(0, 20),
+    default=PRACTICE_ROUNDS,
+    show_default=True,
+    help="Practice attempts each simulated novice makes on day 1 before the recorded "
+    "performance (the paper: half an hour of practice; the number is an assumption).",
+)
+@click.option(
     "--effect",
     type=float,
     default=0.0,
@@ -387,6 +396,7 @@ def teaching(
     seed: int,
     task_key: str,
     strategies: tuple[str, ...],
+    practice_rounds: int,
     effect: float,
     power_pool: int,
     power_reps: int,
@@ -448,6 +458,7 @@ def teaching(
                 out_dir=out_dir,
                 workers=workers,
                 strategies=strategies,
+                practice_rounds=practice_rounds,
                 progress=lambda i, n: progress.update(bar, completed=i),
             )
         power = power_for_run(

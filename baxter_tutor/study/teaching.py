@@ -35,6 +35,8 @@ from baxter_tutor.dialogue.effects import Effect, Play, Say
 
 __all__ = [
     "EXPERT_NAME",
+    "GAP_RANGE",
+    "PRACTICE_ROUNDS",
     "STUDY_START",
     "TeachingRun",
     "draw_people",
@@ -217,24 +219,55 @@ def protocol(
     gap_range: tuple[float, float] | None = GAP_RANGE,
     strategies: Sequence[str] = (),
     seed: int = 0,
+    task: str | None = None,
+    reference: str | None = None,
 ) -> list[dict[str, Any]]:
     """The simulated study's protocol settings and standing assumptions, ``[{name, value,
     source}]`` like :func:`~baxter_tutor.study.novices.assumptions`: printed beside every
     result, written into ``simulation.json`` and ``report.json``.
 
     Two rows say what the model does *not* do, because a reader would otherwise expect it:
-    the practice feedback reaches the novice only through the replay it offers, and the
-    labels stay in the novice's notes, so they cue every attempt, the retention test's too.
-    ``gap_range`` None: the participants were given, not drawn.
+    the practice feedback (when the strategy is on) reaches the novice only through the
+    replay it offers, and the labels stay in the novice's notes, so they cue every attempt,
+    the retention test's too. With the strategy off the feedback row says there is none:
+    no sentence, no offered replay, nothing the novice could act on. ``gap_range`` None: the
+    participants were given, not drawn. ``task`` and ``reference``: the taught task's name
+    and what attempts are scored against (``TaughtTask.source``), when known.
     """
     from baxter_tutor.study.novices import POOLED_PROFICIENCY
+    from baxter_tutor.tutoring.machine import PRACTICE_FEEDBACK
 
     if gap_range is None:
         gaps = "given per participant"
     else:
         gaps = f"uniform {gap_range[0]:g} to {gap_range[1]:g} days"
     p = (POOLED_PROFICIENCY - 1.0) / 4.0
-    return [
+    if PRACTICE_FEEDBACK in strategies:
+        feedback_row = {
+            "name": "feedback_use",
+            "value": "only as the offered replay",
+            "source": "assumption: the model never reads the feedback sentence; after each "
+            "practice attempt it takes the replay the feedback offers (the worst subtask, or "
+            "the whole motion for the control group) while its usual replay judgement says "
+            "it would not recall that unit, so the strategy changes little",
+        }
+    else:
+        feedback_row = {
+            "name": "feedback_use",
+            "value": "none (strategy off)",
+            "source": "the paper gave no feedback: a practice attempt is scored and stored, "
+            "no sentence is said and no replay offered, so nothing reaches the novice",
+        }
+    head = []
+    if task is not None:
+        head.append(
+            {
+                "name": "task",
+                "value": task if reference is None else f"{task} (scored against {reference})",
+                "source": "the expert session expert-default: what both groups are taught",
+            }
+        )
+    return head + [
         {
             "name": "groups",
             "value": "semantic: the labelled subtasks one by one; control: the whole motion",
@@ -267,12 +300,7 @@ def protocol(
             "value": ", ".join(strategies) if strategies else "none",
             "source": "the paper gave no feedback; a strategy applies to both groups",
         },
-        {
-            "name": "feedback_use",
-            "value": "only as the offered replay",
-            "source": "the model never reads the feedback sentence; it takes an offered "
-            "replay by its usual replay judgement, so the strategy changes little",
-        },
+        feedback_row,
         {
             "name": "notes_at_hand",
             "value": "every label shown on day 1, in every attempt",
@@ -434,14 +462,18 @@ def run_teaching_experiment(
                     progress(done, len(plan))
     timings["participants"] = time.perf_counter() - t
     t = time.perf_counter()
+    from baxter_tutor.session.novice import load_expert_task
     from baxter_tutor.study.plots import SIM_CAPTION
 
+    taught = load_expert_task(EXPERT_NAME, root)
     listed = assumptions(DEFAULT_MODEL)
     steps = protocol(
         practice_rounds=practice_rounds,
         gap_range=gap_range if people is None else None,
         strategies=strat,
         seed=seed,
+        task=taught.task,
+        reference=taught.source,
     )
     caption = (
         f"{SIM_CAPTION} One novice model for both groups: capacity {DEFAULT_MODEL.capacity} "
@@ -595,7 +627,13 @@ def power_for_run(
             Person(p.index, p.condition, "pool-" + p.participant, p.proficiency, p.gap_days)
             for p in draw_people(pool, pool, seed + 1)
         ]
-        rows += simulate_pool(task, people, seed=seed, strategies=run.settings["strategies"])
+        rows += simulate_pool(
+            task,
+            people,
+            seed=seed,
+            practice_rounds=int(run.settings["practice_rounds"]),
+            strategies=run.settings["strategies"],
+        )
     return power_analysis(
         rows,
         effect=effect,
