@@ -192,4 +192,7 @@ def test_results_doc_carries_no_run_times():
     stale; timings live in benchmarks/)."""
     doc = (Path(__file__).parents[1] / "docs" / "results.md").read_text()
     hits = re.findall(r"\d+(?:\.\d+)?\s*(?:s|min|minutes|seconds)\b[^|\n]*(?:machine|load)", doc)
+    hits += re.findall(r"(?i)under load|on this machine|took \d|run time", doc)
+    # a comment after a command giving a duration (``baxter-tutor ...  # 45 s``)
+    hits += re.findall(r"#\s*\d+(?:\.\d+)?\s*(?:s|min)\b", doc)
     assert not hits
