@@ -211,7 +211,15 @@ def test_power_analysis_resamples_welch_and_finds_n():
     assert med == pytest.approx(0.18, abs=0.03) and e > 0
 
 
-def test_teaching_experiment_3_plus_3_with_power(tmp_path):
+def test_teaching_experiment_3_plus_3_with_power(tmp_path, monkeypatch):
+    pooled = []
+    pool = teaching.simulate_pool
+
+    def spy_pool(task, people, **kw):
+        pooled.append((len(people), kw))
+        return pool(task, people, **kw)
+
+    monkeypatch.setattr(teaching, "simulate_pool", spy_pool)
     out = tmp_path / "out"
     args = ["experiment", "teaching", "--semantic", "3", "--control", "3", "--out", str(out)]
     args += ["--workers", "1", "--seed", "5", "--power-reps", "100", "--effect", "0.2"]
@@ -275,9 +283,11 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path):
     # the table output says what it is
     plain = CliRunner(env={"COLUMNS": "200"}).invoke(
         main, ["experiment", "teaching", "--semantic", "1", "--control", "1", "--workers", "1",
-               "--power-reps", "50", "--practice-rounds", "1"],
+               "--power-reps", "50", "--practice-rounds", "1", "--power-pool", "1"],
     )  # fmt: skip
     assert plain.exit_code == 0, plain.output
+    # the power pool's extra people go through the same protocol as the study's
+    assert [(n, kw["practice_rounds"], kw["strategies"]) for n, kw in pooled] == [(2, 1, [])]
     assert "cannot confirm the paper" in plain.stdout and "cue_strength" in plain.stdout
     assert "Simulated study protocol" in plain.stdout and "notes_at_hand" in plain.stdout
     # the proficiency assumption, one population at the paper's pooled mean, in the table
