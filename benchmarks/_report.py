@@ -8,6 +8,7 @@ that wrote it, so the machine's load is written beside it: the machine is shared
 
 from __future__ import annotations
 
+import argparse
 import os
 import platform
 import re
@@ -49,6 +50,15 @@ def median_time(fn: Callable[[], object], repeats: int) -> tuple[float, list[flo
     return statistics.median(times), times
 
 
+def fresh_env() -> dict[str, str]:
+    """The environment of a fresh-process measurement: this checkout first on the path, and
+    byte code cached as an installed package has it (``PYTHONDONTWRITEBYTECODE`` dropped, so
+    a first warm-up run writes the ``.pyc`` files the measured runs then load)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPATH"] = str(REPO)
+    return env
+
+
 def command() -> str:
     """The command line that ran this script, as a reader would type it."""
     script = Path(sys.argv[0]).resolve()
@@ -59,13 +69,32 @@ def command() -> str:
     return " ".join([".venv/bin/python", str(shown), *sys.argv[1:]])
 
 
+def arguments(doc: str | None, repeats: int) -> argparse.ArgumentParser:
+    """The options every script has: ``--repeats`` and ``--write`` (its doc section)."""
+    ap = argparse.ArgumentParser(description=(doc or "").splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=repeats)
+    ap.add_argument("--write", action="store_true", help="update docs/performance.md")
+    return ap
+
+
+def measured(at_start: str) -> str:
+    """The opening of a section: the command and the machine at the start and at the end."""
+    return f"Measured with `{command()}` ({at_start} at the start; {machine()} at the end)."
+
+
 def write_section(name: str, heading: str, body: str, doc: Path = PERF) -> None:
-    """Replace the ``bench:name`` section of ``doc`` with ``body`` (append it if absent)."""
+    """Replace the ``bench:name`` section of ``doc`` with ``body``.
+
+    Without the markers, a section under ``## heading`` written before they existed is
+    replaced up to the next ``## `` heading; with neither, the section is appended."""
     start, end = f"<!-- bench:{name} -->", f"<!-- /bench:{name} -->"
     block = f"{start}\n{body.strip()}\n{end}"
     text = doc.read_text() if doc.exists() else "# Performance\n"
+    old = re.compile(rf"^## {re.escape(heading)}\n.*?(?=^## |\Z)", re.S | re.M)
     if start in text:
         text = re.sub(re.escape(start) + ".*?" + re.escape(end), lambda _: block, text, flags=re.S)
+    elif old.search(text):
+        text = old.sub(lambda _: f"## {heading}\n\n{block}\n\n", text, count=1)
     else:
         text = text.rstrip("\n") + f"\n\n## {heading}\n\n{block}\n"
-    doc.write_text(text)
+    doc.write_text(text.rstrip("\n") + "\n")

@@ -20,7 +20,6 @@ recorder's 12 significant digits (230 MB). Measured, each as the median of ``--r
 
 from __future__ import annotations
 
-import argparse
 import io
 import statistics
 import subprocess
@@ -38,7 +37,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from baxter_tutor.common.errors import TrajectoryFileError  # noqa: E402
 from baxter_tutor.robot.joints import LOWER, UPPER  # noqa: E402
 from baxter_tutor.robot.sdk_csv import SDK_HEADER, read_sdk_csv, read_sdk_csv_text  # noqa: E402
-from benchmarks._report import REPO, command, machine, median_time, write_section  # noqa: E402
+from benchmarks._report import (  # noqa: E402
+    REPO,
+    arguments,
+    fresh_env,
+    machine,
+    measured,
+    median_time,
+    write_section,
+)
 
 REAL = Path("/work/shared/data/real-baxter")
 BASELINE_COMMIT = "9e9e700"
@@ -87,17 +94,19 @@ FRESH = (
 def fresh_process(path: Path, repeats: int) -> tuple[float, float]:
     """Median wall time of a whole fresh process reading ``path``, and of the read inside it."""
     walls, inner = [], []
-    for _ in range(repeats):
+    for k in range(repeats + 1):  # the first run writes the byte code, as an install does
         t0 = time.perf_counter()
         out = subprocess.run(
             [sys.executable, "-c", FRESH, str(path)],
             cwd=REPO,
+            env=fresh_env(),
             capture_output=True,
             text=True,
             check=True,
         ).stdout
-        walls.append(time.perf_counter() - t0)
-        inner.append(float(out.strip()))
+        if k:
+            walls.append(time.perf_counter() - t0)
+            inner.append(float(out.strip()))
     return statistics.median(walls), statistics.median(inner)
 
 
@@ -144,9 +153,7 @@ def locate_bad_cell(body: list[str], repeats: int) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--write", action="store_true", help="update docs/performance.md")
+    ap = arguments(__doc__, 5)
     args = ap.parse_args()
     r = args.repeats
     at_start = machine()
@@ -207,7 +214,7 @@ def main() -> None:
         f"| {a} | {b} | {c} |\n" for a, b, c in rows
     )
     text = (
-        f"Measured with `{command()}` ({at_start} at the start; {machine()} at the end). "
+        f"{measured(at_start)} "
         f"Medians of {r} runs (the baselines of {max(1, r // 2)}).\n\n{table}\n"
         "Converting the numbers, not reading the bytes, is the cost: numpy's readers call a "
         "correctly rounded `strtod` per number. The reader parses large files with a "

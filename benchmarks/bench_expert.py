@@ -105,7 +105,31 @@ def bench_in_process() -> dict[str, float]:
         dialogue = time.perf_counter() - t0
         assert code == 0
         shutil.rmtree(Path(tmp) / "s")
-    return {"learn": learn, "dialogue": dialogue, "inputs": float(len(items)), "demos": n_demo}
+    return {
+        "learn": learn,
+        "dialogue": dialogue,
+        "inputs": float(len(items)),
+        "demos": n_demo,
+        "fsync_ms": fsync_ms(),
+    }
+
+
+FSYNCS = 50
+
+
+def fsync_ms(n: int = FSYNCS) -> float:
+    """Median milliseconds of one fsync of a freshly written 4 KB file, on the sessions' disk."""
+    times = []
+    with tempfile.TemporaryDirectory(dir=REPO) as tmp:
+        path = Path(tmp) / "probe"
+        with open(path, "wb") as fh:
+            for _ in range(n):
+                fh.write(os.urandom(4096))
+                fh.flush()
+                t0 = time.perf_counter()
+                os.fsync(fh.fileno())
+                times.append(time.perf_counter() - t0)
+    return 1000 * statistics.median(times)
 
 
 def _row(name: str, xs: list[float], note: str = "") -> str:
@@ -146,8 +170,9 @@ def report(proc: dict[str, list[float]], inproc: dict[str, float]) -> str:
         f"for {n} inputs, {1000 * inproc['dialogue'] / n:.0f} ms per input. Each input costs a "
         "journal append with fsync before anything else, then atomic rewrites (temp file, "
         "fsync, rename, directory fsync) of meta.json, hierarchy.json and, once a motion is "
-        "kept, semantic.csv and the new motions/ file: on this disk one fsync takes about "
-        "3 ms, so durability is most of the per-input cost. A process start (imports of numpy, "
+        "kept, semantic.csv and the new motions/ file: on this disk one fsync took a median "
+        f"of {inproc['fsync_ms']:.1f} ms ({FSYNCS} fsyncs of a 4 KB file, measured in this run). "
+        "A process start (imports of numpy, "
         "scipy, networkx, click, scikit-learn) and learning (DTW in dtaidistance's C code) make "
         "most of the rest.",
     ]

@@ -1,7 +1,8 @@
 """Learning benchmarks on the simulated experts: change-point F1, RMSE, speed, memory, first call.
 
-Run: ``.venv/bin/python benchmarks/bench_learning.py [--write]`` (``--write`` updates the
-"Learning" section of docs/performance.md and the quality tables in docs/learning.md).
+Run: ``.venv/bin/python benchmarks/bench_learning.py [--write] [--speed-only]`` (``--write``
+updates the ``bench:learning`` section of docs/performance.md and, unless ``--speed-only``,
+the quality tables in docs/learning.md).
 
 (a) quality on the cohort (``baxter_tutor.study.experts.cohort()``: 9 experts x 4 demonstrations of
     the gold standard, with their true inputs): change-point F1 on single demonstrations
@@ -10,23 +11,22 @@ Run: ``.venv/bin/python benchmarks/bench_learning.py [--write]`` (``--write`` up
     script's input boundaries mapped onto L by DTW (``evaluation.map_boundaries``), and both
     RMSE definitions against the gold next to the mean of that expert's raw demonstrations;
     eta sensitivity (the cohort F1 with eta scaled by 0.01 ... 100);
-(b) demonstrations -> L + segments for 4 and 10 simulated demonstrations of about 30 s at
-    100 Hz against tslearn's ``dtw_barycenter_averaging`` with default settings, each in its
-    own subprocess, RMSE against the gold in the same run; peak memory = the peak resident
+(b) demonstrations -> L + segments (``learn_motion``: averaging, segmentation, projection)
+    for 4 x 30 s and 10 x 30 s simulated demonstrations of the gold standard and 10 x 60 s of
+    a random task of the second generator, against tslearn's ``dtw_barycenter_averaging``
+    with default settings, each in its own subprocess, RMSE against the gold in the same
+    run, ours the median of 5 warm calls; the targets of issue 16 (4 x 30 s in at most 50 ms
+    and at least 300x tslearn, 10 x 60 s in at most 200 ms); peak memory = the peak resident
     size during the call above the resident size before it (Linux ``VmHWM``, reset through
     ``/proc/self/clear_refs`` just before the call), so C allocations (dtaidistance's DTW
-    table) count as well as numpy's;
+    table) count as well as numpy's; the cells/s of one exact banded DTW as the reference;
 (c) first call in a fresh process (``learn`` of the 4 bundled CSVs: interpreter, imports,
-    reading, learning, segmentation; nothing is JIT-compiled), and the import time of
-    scikit-learn's ``KMeans`` within it.
+    reading, learning, segmentation; nothing is JIT-compiled), target under 1 s.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import platform
-import re
 import subprocess
 import sys
 import time
@@ -153,25 +153,40 @@ def quality() -> dict:
 # ------------------------------------------------------------------------------ speed
 #: Skill and seed of the simulated expert of the speed benchmark (demonstrations of ~30 s).
 SPEED_SKILL, SPEED_SEED = 0.4, 31
+#: The speed cases: name -> (number of demonstrations, where they come from).
+DATASETS = {"4x30": (4, "gold"), "10x30": (10, "gold"), "10x60": (10, "joystick")}
+#: Targets (s) of issue 16 for learn + segment + project, warm.
+TARGETS = {"4x30": 0.050, "10x60": 0.200}
+TSLEARN_RATIO = 300
 
 
-def speed_demos(n: int):
-    """``n`` demonstrations of the gold standard by one slow simulated expert (about 30 s at
-    100 Hz each, the left arm's 7 joints), and the gold standard."""
+def speed_demos(n: int, source: str = "gold"):
+    """``n`` demonstrations and their gold. ``"gold"``: the gold standard by one slow simulated
+    expert (about 30 s at 100 Hz each, the left arm's 7 joints); ``"joystick"``: a 60 s random
+    task of the second generator (``benchmarks/bench_scaling.py``) and its intended motion."""
     from baxter_tutor.data import gold_trajectory, load_gold_script
     from baxter_tutor.learning.segmentation import uniform
     from baxter_tutor.study.experts import simulate_expert
 
-    demos = simulate_expert(load_gold_script(), n_demos=n, skill=SPEED_SKILL, seed=SPEED_SEED)
-    return [uniform(d.trajectory.relative()) for d in demos], gold_trajectory().arm("left")
+    if source == "joystick":
+        from baxter_tutor.robot.joints import joint_names
+        from baxter_tutor.robot.trajectory import Trajectory
+        from baxter_tutor.study import joystick_gen as jg
+        from benchmarks.bench_scaling import TASK_SEED, demos
+
+        g = jg.gold(jg.random_motion(TASK_SEED, n_inputs=50))
+        gold = Trajectory(g.times - g.times[0], g.positions, tuple(joint_names("left")))
+        return demos(n, 60.0), gold
+    demos_ = simulate_expert(load_gold_script(), n_demos=n, skill=SPEED_SKILL, seed=SPEED_SEED)
+    return [uniform(d.trajectory.relative()) for d in demos_], gold_trajectory().arm("left")
 
 
 WORKER = r"""
-import json, sys, time, warnings
+import json, statistics, sys, time, warnings
 warnings.filterwarnings("ignore")
 import numpy as np
 sys.path.insert(0, {repo!r})
-from benchmarks.bench_learning import speed_demos
+from benchmarks.bench_learning import DATASETS, speed_demos
 from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.learning.metrics import dtw_rmse
 
@@ -183,8 +198,9 @@ def status_kb(key):
                 return int(line.split()[1])
 
 
-which, n = sys.argv[1], int(sys.argv[2])
-demos, gold = speed_demos(n)
+which, case, repeats = sys.argv[1], sys.argv[2], int(sys.argv[3])
+n, source = DATASETS[case]
+demos, gold = speed_demos(n, source)
 init = None
 if which.startswith("tslearn"):
     from tslearn.barycenters import dtw_barycenter_averaging
@@ -192,51 +208,73 @@ if which.startswith("tslearn"):
     if which == "tslearn_medoid":  # tslearn from the start our DBA uses (same length)
         from baxter_tutor.learning.pipeline import learn_motion
         init = demos[learn_motion(demos).medoid].positions
+    run = lambda: dtw_barycenter_averaging([d.positions for d in demos], init_barycenter=init)
 else:
     from baxter_tutor.learning.pipeline import learn_motion
     from baxter_tutor.learning.dba import DBA
-    learn_motion([d.slice(0, 3.0) for d in demos[:2]])  # imports, first-use costs
+    kw = dict(velocity_weight=0.0 if which == "ours_positions" else 3.0, project=which == "ours")
+    run = lambda: learn_motion(demos, **kw)
+    run()  # imports, first-use costs
 with open("/proc/self/clear_refs", "w") as f:
     f.write("5")  # reset the peak resident size to the current one
 rss0 = status_kb("VmRSS")
 t = time.perf_counter()
+out = run()
+times = [time.perf_counter() - t]
+peak = (status_kb("VmHWM") - rss0) * 1024
+for _ in range(repeats - 1):
+    t = time.perf_counter()
+    run()
+    times.append(time.perf_counter() - t)
 if which.startswith("tslearn"):
-    bary = dtw_barycenter_averaging([d.positions for d in demos], init_barycenter=init)
-    elapsed = time.perf_counter() - t
-    L = Trajectory(np.arange(len(bary)) / 100, bary, demos[0].joint_names)
+    L = Trajectory(np.arange(len(out)) / 100, out, demos[0].joint_names)
     segs = None
 else:
-    lm = learn_motion(
-        demos,
-        velocity_weight=0.0 if which == "ours_positions" else 3.0,
-        project=which == "ours",
-    )
-    elapsed = time.perf_counter() - t
-    L = lm.trajectory
-    segs = len(lm.segments)
-peak = (status_kb("VmHWM") - rss0) * 1024
+    L = out.trajectory
+    segs = len(out.segments)
 cells = None
-if not which.startswith("tslearn"):  # DTW throughput of the averaging alone
+if which == "ours":  # DTW throughput of the averaging alone
     from baxter_tutor.learning.segmentation import estimate_velocity
     X = [np.hstack([d.positions, 3.0 * estimate_velocity(d.positions)]) for d in demos]
     t2 = time.perf_counter()
     model = DBA().fit(X)
     cells = model.cells_ / (time.perf_counter() - t2)
-print(json.dumps({{"time": elapsed, "peak_mb": peak / 2**20, "dtw_rmse": dtw_rmse(L, gold),
-    "time_rmse": L.rmse(gold), "cells_per_s": cells, "segments": segs,
-    "durations": [round(d.duration, 1) for d in demos]}}))
+print(json.dumps({{"time": statistics.median(times), "times": times, "peak_mb": peak / 2**20,
+    "dtw_rmse": dtw_rmse(L, gold), "time_rmse": L.rmse(gold), "cells_per_s": cells,
+    "segments": segs, "durations": [round(d.duration, 1) for d in demos]}}))
 """
 
 
-def _worker(which: str, n: int) -> dict:
+def _worker(which: str, case: str, repeats: int = 1) -> dict:
     out = subprocess.run(
-        [PY, "-c", WORKER.format(repo=str(REPO)), which, str(n)],
+        [PY, "-c", WORKER.format(repo=str(REPO)), which, case, str(repeats)],
         capture_output=True,
         text=True,
         check=True,
         cwd=REPO,
     )
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def dtw_reference(repeats: int = 5) -> dict[int, float]:
+    """Cells per second of one exact banded DTW (dtaidistance's C, 3000 x 3000, 10 % band) on
+    1, 6 and 14 columns: the reference for the averaging's own throughput."""
+    from baxter_tutor.learning.dtw import band_cells, dtw_path
+
+    rng = np.random.default_rng(0)
+    out = {}
+    for d in (1, 6, 14):
+        a = np.cumsum(rng.normal(size=(3000, d)), axis=0)
+        b = np.cumsum(rng.normal(size=(3000, d)), axis=0)
+        best = min(_timed(lambda a=a, b=b: dtw_path(a, b, 0.1)) for _ in range(repeats))
+        out[d] = band_cells(3000, 3000, 0.1) / best
+    return out
+
+
+def _timed(fn) -> float:
+    t = time.perf_counter()
+    fn()
+    return time.perf_counter() - t
 
 
 FIRST_CALL = (
@@ -248,29 +286,18 @@ FIRST_CALL = (
 
 
 def first_call(runs: int = 5) -> list[float]:
-    """Wall times of fresh interpreters that read the 4 bundled demos and learn them."""
+    """Wall times of fresh interpreters that read the 4 bundled demos and learn them (byte
+    code cached, as an installed package has it: run once first)."""
     from baxter_tutor.data import default_demo_paths
+    from benchmarks._report import fresh_env
 
     paths = [str(p) for p in default_demo_paths()]
     times = []
     for _ in range(runs):
         t = time.perf_counter()
-        subprocess.run([PY, "-c", FIRST_CALL, *paths], check=True, cwd=REPO)
+        subprocess.run([PY, "-c", FIRST_CALL, *paths], check=True, cwd=REPO, env=fresh_env())
         times.append(time.perf_counter() - t)
     return times
-
-
-def sklearn_import(runs: int = 5) -> list[float]:
-    """What ``from sklearn.cluster import KMeans`` adds to a process that imports numpy."""
-    out = []
-    for _ in range(runs):
-        t = time.perf_counter()
-        subprocess.run([PY, "-c", "import numpy"], check=True)
-        base = time.perf_counter() - t
-        t = time.perf_counter()
-        subprocess.run([PY, "-c", "import numpy; from sklearn.cluster import KMeans"], check=True)
-        out.append(time.perf_counter() - t - base)
-    return out
 
 
 # ------------------------------------------------------------------------------ report
@@ -363,123 +390,149 @@ def quality_text(q: dict) -> str:
     )
 
 
-def speed_text(sp: dict, fc: dict) -> str:
+def speed_text(sp: dict, fc: dict, ref: dict[int, float]) -> str:
     srows = []
-    for n in (4, 10):
-        t = sp[n]["tslearn"]
+    verdicts = []
+    for case in DATASETS:
+        t = sp[case].get("tslearn")
         for key, name in (
             ("ours", "ours (default)"),
             ("ours_average", "ours, DBA average (no projection)"),
             ("ours_positions", "ours, positions-only DBA average"),
         ):
-            o = sp[n][key]
+            o = sp[case].get(key)
+            if o is None:
+                continue
+            tt = f"{t['time']:.2f} s" if t else "not run"
             srows.append(
                 [
-                    f"{n} x {np.mean(o['durations']):.0f} s",
+                    f"{len(o['durations'])} x {np.mean(o['durations']):.0f} s",
                     name,
-                    f"{o['time']:.3f} s",
-                    f"{t['time']:.2f} s",
-                    f"{t['time'] / o['time']:.0f}x",
-                    f"{o['dtw_rmse']:.4f} / {t['dtw_rmse']:.4f}",
-                    f"{o['time_rmse']:.4f} / {t['time_rmse']:.4f}",
-                    f"{o['peak_mb']:.0f} MB / {t['peak_mb']:.0f} MB "
-                    f"({o['peak_mb'] / t['peak_mb']:.3f})",
+                    f"{o['time'] * 1e3:.1f} ms",
+                    tt,
+                    f"{t['time'] / o['time']:.0f}x" if t else "",
+                    f"{o['dtw_rmse']:.4f} / {t['dtw_rmse']:.4f}" if t else f"{o['dtw_rmse']:.4f}",
+                    f"{o['time_rmse']:.4f} / {t['time_rmse']:.4f}"
+                    if t
+                    else f"{o['time_rmse']:.4f}",
+                    f"{o['peak_mb']:.0f} MB / {t['peak_mb']:.0f} MB"
+                    if t
+                    else f"{o['peak_mb']:.0f} MB",
                     f"{o['segments']}",
                     f"{o['cells_per_s']:.2e}" if key == "ours" else "",
                 ]
             )
+        o = sp[case]["ours"]
+        if case in TARGETS:
+            ok = o["time"] <= TARGETS[case]
+            v = (
+                f"{case.replace('x', ' x ')} s: {o['time'] * 1e3:.1f} ms against at most "
+                f"{TARGETS[case] * 1e3:.0f} ms ({'meets' if ok else 'misses'})"
+            )
+            if t:
+                r = t["time"] / o["time"]
+                v += (
+                    f", {r:.0f}x tslearn's DBA in the same run (target at least "
+                    f"{TSLEARN_RATIO}x: {'meets' if r >= TSLEARN_RATIO else 'misses'})"
+                )
+            verdicts.append(v)
     table = _table(
         [
             "demos",
             "ours",
-            "ours: `learn_motion` time",
+            "ours: `learn_motion`, median warm",
             "tslearn DBA (defaults)",
             "speed-up",
             "DTW-RMSE vs gold, ours / tslearn (rad)",
             "time-norm. RMSE, ours / tslearn (rad)",
-            "peak memory, ours / tslearn (ratio)",
-            "segments of L (gold: 19)",
+            "peak memory, ours / tslearn",
+            "segments of L",
             "our DTW cells/s (1 core, 14 columns)",
         ],
         srows,
     )
     fmt = lambda v: ", ".join(f"{x:.2f}" for x in v)  # noqa: E731
     med = "; ".join(
-        f"{n} demonstrations: DTW-RMSE {sp[n]['tslearn_medoid']['dtw_rmse']:.4f} "
-        f"(ours {sp[n]['ours']['dtw_rmse']:.4f}), time-normalised "
-        f"{sp[n]['tslearn_medoid']['time_rmse']:.4f} (ours {sp[n]['ours']['time_rmse']:.4f}), "
-        f"{sp[n]['tslearn_medoid']['time']:.1f} s"
-        for n in (4, 10)
+        f"{len(sp[c]['ours']['durations'])} demonstrations: DTW-RMSE "
+        f"{sp[c]['tslearn_medoid']['dtw_rmse']:.4f} (ours {sp[c]['ours']['dtw_rmse']:.4f}), "
+        f"time-normalised {sp[c]['tslearn_medoid']['time_rmse']:.4f} (ours "
+        f"{sp[c]['ours']['time_rmse']:.4f}), {sp[c]['tslearn_medoid']['time']:.1f} s"
+        for c in DATASETS
+        if "tslearn_medoid" in sp[c]
     )
+    first = float(np.median(fc["first"]))
     return (
-        f"{table}\n\ntslearn started from the medoid demonstration, the start the issue "
-        f"prescribes and ours uses (L then has the medoid's length, as ours): {med}.\n\n"
-        f"Data: simulated expert (skill {SPEED_SKILL}, seed {SPEED_SEED}) demonstrating "
-        "the gold standard; RMSE against the gold, all methods in the same run. *ours (default)* "
-        "aligns on positions and velocities (`velocity_weight=3`) and projects the average onto "
-        'its primitives (docs/learning.md, "Projection onto the primitives"); *DBA average* '
-        "is the same without the projection (`project=False`), *positions-only DBA average* "
-        "also without the velocity term (`velocity_weight=0`; all with one vote per "
-        'demonstration; docs/learning.md, "Why velocities in the DTW"). Peak memory: the peak '
-        "resident size during the call above "
-        "the resident size before it (Linux VmHWM), so the C code's DTW tables count. "
-        "Cells/s: DTW cells of the averaging per second; each cell is a 14-column "
-        "(7 positions, 7 weighted velocities) squared distance; the 1.7e8 cells/s reference "
-        "is a plain compiled loop on 6 columns.\n\n"
+        f"{table}\n\nTargets: " + "; ".join(verdicts) + ".\n\n"
+        f"tslearn started from the medoid demonstration, the start the issue "
+        f"prescribes and ours uses (L then has the medoid's length, as ours): {med}. "
+        "tslearn is not run on 10 x 60 s: its dense warping matrices would take "
+        f"{2 * 10 * 6000**2 * 8 / 1e9:.1f} GB.\n\n"
+        f"Data: 4 x 30 s and 10 x 30 s are a simulated expert (skill {SPEED_SKILL}, seed "
+        f"{SPEED_SEED}) demonstrating the gold standard, RMSE against the gold; 10 x 60 s is a "
+        "random 60 s task of the second generator (`study/joystick_gen.py`), RMSE against its "
+        "intended motion. All methods in the same run; ours is the median of 5 warm calls, "
+        "tslearn one call. *ours (default)* aligns on positions and velocities "
+        "(`velocity_weight=3`) and projects the average onto its primitives "
+        '(docs/learning.md, "Projection onto the primitives"); *DBA average* is the same '
+        "without the projection (`project=False`), *positions-only DBA average* also without "
+        'the velocity term (`velocity_weight=0`; docs/learning.md, "Why velocities in the '
+        'DTW"). Peak memory: the peak resident size during the first timed call above the '
+        "resident size before it (Linux VmHWM), so the C code's DTW tables count. Cells/s: "
+        "DTW cells of the averaging per second; each cell is a 14-column (7 positions, 7 "
+        "weighted velocities) squared distance. Reference, one exact DTW of 3000 x 3000 "
+        "samples in a 10 % band in the same run (dtaidistance's C): "
+        + ", ".join(f"{ref[d]:.2e} cells/s on {d} column{'s' * (d > 1)}" for d in sorted(ref))
+        + ".\n\n"
         "First call in a fresh process (`learn_motion` of the 4 bundled SDK CSVs: interpreter "
-        "start, imports, reading, learning, segmentation and projection; the DTW is dtaidistance's "
-        "compiled C, so nothing is JIT-compiled and a fresh clone is as fast as a used one), "
-        f"wall seconds: **{np.median(fc['first']):.2f} s** median of {len(fc['first'])} "
-        f"({fmt(fc['first'])}). Of this, `from sklearn.cluster import KMeans` is "
-        f"{np.median(fc['sk_import']):.2f} s ({fmt(fc['sk_import'])}, on top of numpy).\n"
+        "start, imports, reading, learning, segmentation and projection; byte code cached as "
+        "an installed package has it), wall seconds: "
+        f"**{first:.2f} s** median of {len(fc['first'])} ({fmt(fc['first'])}); target under "
+        f"1 s: {'meets' if first < 1.0 else 'misses'}. What imports cost in it, and what "
+        'scikit-learn\'s BaseEstimator would add: "First call: imports and BaseEstimator" '
+        "(`benchmarks/bench_imports.py`).\n"
     )
 
 
-def main(write: bool) -> None:
-    load = os.getloadavg()[0]
-    q = quality()
-    qt = quality_text(q)
-    print(qt)
-    sp = {
-        n: {
-            w: _worker(w, n)
-            for w in ("ours", "ours_average", "ours_positions", "tslearn", "tslearn_medoid")
-        }
-        for n in (4, 10)
-    }
+def main(write: bool, skip_quality: bool) -> None:
+    from benchmarks._report import command, machine, write_section
+
+    env = f"{machine()} at the start"
+    if not skip_quality:
+        q = quality()
+        qt = quality_text(q)
+        print(qt)
+    sp: dict[str, dict] = {}
+    for case in DATASETS:
+        whichs = ["ours", "ours_average", "ours_positions"]
+        if case != "10x60":
+            whichs += ["tslearn", "tslearn_medoid"]
+        sp[case] = {}
+        for w in whichs:
+            sp[case][w] = _worker(w, case, 5 if w.startswith("ours") else 1)
+            print(case, w, json.dumps(sp[case][w]), flush=True)
+    ref = dtw_reference()
     first_call(runs=1)  # the byte-code cache after an edit, as an installed package has it
-    fc = {"first": first_call(), "sk_import": sklearn_import()}
-    st = speed_text(sp, fc)
+    fc = {"first": first_call()}
+    st = speed_text(sp, fc, ref)
     print(st)
-    print(json.dumps({"speed": sp, "first_call": fc}, default=str))
-    env = (
-        f"Python {platform.python_version()}, {platform.machine()}, {os.cpu_count()} cores, "
-        f"1-min load average {load:.1f} at the start"
-    )
-    cmd = ".venv/bin/python benchmarks/bench_learning.py --write"
+    print(json.dumps({"speed": sp, "first_call": fc, "dtw_reference": ref}, default=str))
+    cmd = command()
     if write:
-        perf = REPO / "docs" / "performance.md"
-        section = f"## Learning\n\nMeasured with `{cmd}` ({env}).\n\n{st}\n"
-        _replace_section(perf, "## Learning", section, title="# Performance\n\n")
-        learn_doc = REPO / "docs" / "learning.md"
-        body = learn_doc.read_text()
-        start, end = "<!-- bench:quality -->", "<!-- /bench:quality -->"
-        if start in body:
-            pre, rest = body.split(start, 1)
-            _, post = rest.split(end, 1)
-            block = f"{start}\nMeasured with `{cmd}` ({env}).\n\n{qt}{end}"
-            learn_doc.write_text(pre + block + post)
-
-
-def _replace_section(path: Path, heading: str, section: str, title: str) -> None:
-    text = path.read_text() if path.exists() else title
-    pattern = re.compile(rf"^{re.escape(heading)}\n.*?(?=^## |\Z)", re.S | re.M)
-    if pattern.search(text):
-        text = pattern.sub(section.replace("\\", "\\\\"), text)
-    else:
-        text = text.rstrip("\n") + "\n\n" + section
-    path.write_text(text)
+        write_section(
+            "learning",
+            "Learning",
+            f"Measured with `{cmd}` ({env}; {machine()} at the end).\n\n{st}",
+        )
+        if not skip_quality:
+            learn_doc = REPO / "docs" / "learning.md"
+            body = learn_doc.read_text()
+            start, end = "<!-- bench:quality -->", "<!-- /bench:quality -->"
+            if start in body:
+                pre, rest = body.split(start, 1)
+                _, post = rest.split(end, 1)
+                block = f"{start}\nMeasured with `{cmd}` ({env}).\n\n{qt}{end}"
+                learn_doc.write_text(pre + block + post)
 
 
 if __name__ == "__main__":
-    main(write="--write" in sys.argv)
+    main(write="--write" in sys.argv, skip_quality="--speed-only" in sys.argv)

@@ -87,7 +87,7 @@ def test_one_vote_update_keeps_the_lowest_cost_barycenter():
     one iteration to the next (it does here, after three falls). The iterations must then
     stop and return the barycenter with the lowest cost seen, not the update after the rise.
     The reference sequence of barycenters is recomputed here step by step."""
-    from baxter_tutor.learning.dba import _accumulate
+    from baxter_tutor.learning.dba import _accumulate, _Match
 
     X = _warped_sines()
     m = DBA(downsample_hz=None, tol=0.0, n_iter=50).fit(X)
@@ -97,7 +97,8 @@ def test_one_vote_update_keeps_the_lowest_cost_barycenter():
         cost = 0.0
         for x in X:
             path, c = dtw_path(bary, x, 0.1)
-            _accumulate(path, x, sums, sq, cnt, per_series=True)
+            match = _Match(path[:, 0], path[:, 1].astype(float), x[path[:, 1]], c)
+            _accumulate(match, sums, sq, cnt, per_series=True)
             cost += c / len(X)
         if costs and cost >= costs[-1]:
             break
@@ -170,3 +171,46 @@ def test_distances_can_be_over_the_positions_only():
         d = m.barycenter_[path[:, 0], :3] - x[path[:, 1], :3]
         assert m.distances_[k] == pytest.approx(np.sqrt(np.mean(d**2)))
     assert m.spread_.shape == m.barycenter_.shape == (X[m.medoid_index_].shape[0], 6)
+
+
+# ------------------------------------------------------------------ multi-resolution
+def test_reading_along_a_warp_keeps_every_sample_and_reads_points_where_slow():
+    from baxter_tutor.learning.dba import _read_along
+
+    x = np.cumsum(np.random.default_rng(8).normal(size=(41, 2)), axis=0)
+    np.testing.assert_array_equal(_read_along(x, np.arange(41.0)), x)  # identity: x itself
+    fast = _read_along(x, np.arange(0.0, 41.0, 2.0))  # two samples per position
+    inner = 0.25 * x[1:-2:2] + 0.5 * x[2:-1:2] + 0.25 * x[3::2]  # the interpolant's mean
+    np.testing.assert_allclose(fast[1:-1], inner, atol=1e-12)
+    slow = _read_along(x, np.linspace(0.0, 40.0, 161))  # four positions per sample
+    np.testing.assert_allclose(
+        slow,
+        np.column_stack(
+            [np.interp(np.linspace(0, 40, 161), np.arange(41), x[:, k]) for k in range(2)]
+        ),
+        atol=1e-12,
+    )
+
+
+def test_following_an_alignment_reads_its_mean_positions():
+    from baxter_tutor.learning.dba import _follow, _Match
+
+    rows = np.array([0, 0, 1, 2, 2, 3])
+    cols = np.array([0, 1, 2, 3, 4, 5], dtype=float)
+    guide = _Match(rows, cols, np.zeros((6, 1)), 0.0)
+    np.testing.assert_allclose(_follow(guide, 1.0, 4, 6), [0.0, 2.0, 3.5, 5.0])
+    up = _follow(guide, 4.0, 13, 21)  # the same alignment at 4x the rate
+    assert up[0] == 0.0 and up[-1] == 20.0 and np.all(np.diff(up) >= 0)
+    np.testing.assert_allclose(up[4], 8.0)
+
+
+def test_guided_multi_resolution_dba_matches_the_exact_one_with_far_fewer_cells():
+    X = _warped_sines()
+    exact = DBA(guide_radius=None, refine_radius=None, medoid_hz=None).fit(X, sample_hz=100)
+    fast = DBA().fit(X, sample_hz=100)
+    assert fast.medoid_index_ == exact.medoid_index_
+    assert fast.barycenter_.shape == exact.barycenter_.shape
+    path, c = dtw_path(fast.barycenter_, exact.barycenter_)
+    assert np.sqrt(c / (path.shape[0] * 2)) < 0.005
+    np.testing.assert_allclose(fast.distances_, exact.distances_, rtol=0.2, atol=2e-3)
+    assert fast.cells_ < exact.cells_ / 3  # 8 s only: the exact first iteration weighs most

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import click
-import numpy as np
 
 from baxter_tutor.cli import main
 from baxter_tutor.common.errors import CollisionError
-from baxter_tutor.robot.joints import Side
+
+if TYPE_CHECKING:  # joints imports numpy: the module stays light until a command runs
+    from baxter_tutor.robot.joints import Side
 
 
 def load_motion(path: Path | None, arm: str):
@@ -46,6 +47,7 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
 
     With no FILE, plays the bundled gold standard "Hello, please".
     """
+    import numpy as np
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -59,7 +61,7 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
     from baxter_tutor.robot.sim import PyBulletArm, save_strip
 
     console = Console(stderr=True)
-    robot = PyBulletArm(cast(Side, arm))
+    robot = PyBulletArm(cast("Side", arm))
     picks: list = []
     try:
         n_total = int(np.ceil(traj.duration / (speed * robot.control_dt) - 1e-9)) + 1

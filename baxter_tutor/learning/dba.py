@@ -5,14 +5,21 @@ alternates two steps: align every demonstration to the current average with DTW,
 replace each average sample by the mean of the demonstration samples aligned to it. Each
 step cannot increase the sum of squared DTW costs, so it converges in a few iterations.
 
-What makes this fast enough for a conversation (measurements in ``docs/learning.md``):
+What makes this fast enough for a conversation (measured in ``benchmarks/bench_learning.py``
+and ``benchmarks/bench_scaling.py``, figures in docs/performance.md):
 
-* the DTW runs inside a Sakoe-Chiba band (``radius``, a fraction of the length);
-* the iterations run on a copy down-sampled to ``downsample_hz`` (25 Hz: 16x fewer cells);
-  a last alignment at that rate gives the per-sample spread and each demonstration's
-  distance, and the barycenter and spread are linearly up-sampled to the input rate
-  (``refine_iter`` > 0 adds full-rate iterations after up-sampling, and the final alignment
-  is then at the full rate);
+* multi-resolution: the medoid is chosen on copies at ``medoid_hz`` (10 Hz), the iterations
+  run at ``downsample_hz`` (25 Hz: 16x fewer cells than 100 Hz), and the last iteration and
+  the final alignment at the input rate;
+* each alignment after the first follows the previous one: the demonstration is first warped
+  along the previous alignment (:func:`_follow`), then aligned to the new average inside a
+  narrow band around that warp (``guide_radius`` seconds at the iteration rate,
+  ``refine_radius`` at the input rate). DBA moves an alignment by little per iteration, so
+  this costs the cells of a band a few tenths of a second wide instead of 10 % of the
+  motion: past the first iteration the cost grows linearly with the length, not
+  quadratically. The values averaged are then the demonstration read along the warp, each
+  the mean over the stretch of samples it stands for (:func:`_read_along`). The first
+  iteration stays exact in the Sakoe-Chiba band ``radius``;
 * initialisation from the medoid demonstration (Petitjean's recommendation), so the result is
   deterministic and keeps the medoid's time base.
 
@@ -21,44 +28,68 @@ What makes this fast enough for a conversation (measurements in ``docs/learning.
   where the others move on), Petitjean's update lets that one demonstration set the sample,
   which left single-sample spikes of up to 46 rad/s in the learned motions of the cohort.
 
-With ``downsample_hz=None``, ``refine_iter=0`` and ``weighting="samples"`` this is plain DBA
-and agrees with tslearn's ``dtw_barycenter_averaging`` given the same initial barycenter,
-band and iteration count (tested to 1e-10 rad).
+With ``downsample_hz=None`` and ``weighting="samples"`` this is plain DBA (every alignment
+an exact DTW in the Sakoe-Chiba band ``radius``) and agrees with tslearn's
+``dtw_barycenter_averaging`` given the same initial barycenter, band and iteration count
+(tested to 1e-10 rad).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
 from baxter_tutor.learning._params import ParamsMixin
-from baxter_tutor.learning.dtw import band_cells, dtw_distance, dtw_path
+from baxter_tutor.learning.dtw import (
+    band_cells,
+    band_limits,
+    band_samples,
+    dtw_distance,
+    dtw_path,
+    warping_path,
+)
+
+
+class _Match(NamedTuple):
+    """One alignment of a series to the barycenter, as the DBA update needs it.
+
+    ``rows`` (k,) barycenter indices along the path; ``pos`` (k,) the matched positions in
+    the series (fractional when the series was read along a warp); ``values`` (k, d) the
+    series at ``pos``; ``cost`` the sum of squared differences along the path. Read along a
+    warp, also ``cols`` (k,), the path's indices into the warped copy, and ``along`` (n,),
+    the warp (:func:`_read_along`).
+    """
+
+    rows: np.ndarray
+    pos: np.ndarray
+    values: np.ndarray
+    cost: float
+    cols: np.ndarray | None = None
+    along: np.ndarray | None = None
 
 
 def _accumulate(
-    path: np.ndarray,
-    x: np.ndarray,
+    match: _Match,
     sums: np.ndarray,
     sumsq: np.ndarray,
     counts: np.ndarray,
     per_series: bool = False,
 ) -> None:
-    """Add the samples of ``x`` (m, d) matched by ``path`` (k, 2) to the per-barycenter-sample
-    ``sums``, ``sumsq`` (n, d) and ``counts`` (n,), in place (numpy ``bincount``: no JIT).
+    """Add the series values matched by ``match`` to the per-barycenter-sample ``sums``,
+    ``sumsq`` (n, d) and ``counts`` (n,), in place (numpy ``bincount``: no JIT).
 
-    ``per_series``: add the *mean* (and mean square) of the samples matched to each
-    barycenter sample and count 1, so that ``x`` weighs as one series wherever DTW matched
+    ``per_series``: add the *mean* (and mean square) of the values matched to each
+    barycenter sample and count 1, so that a series weighs as one series wherever DTW matched
     many of its samples to one barycenter sample (``DBA(weighting="series")``).
     """
-    n = counts.shape[0]
-    i = path[:, 0]
-    xs = x[path[:, 1]]
-    cnt = np.bincount(i, minlength=n).astype(float)
-    s1 = np.column_stack([np.bincount(i, weights=xs[:, k], minlength=n) for k in range(x.shape[1])])
-    s2 = np.column_stack(
-        [np.bincount(i, weights=xs[:, k] * xs[:, k], minlength=n) for k in range(x.shape[1])]
-    )
+    n, d = sums.shape
+    xs = match.values
+    cnt = np.bincount(match.rows, minlength=n).astype(float)
+    cell = (match.rows[:, None] * d + np.arange(d)).ravel()  # one bincount for all columns
+    s1 = np.bincount(cell, weights=xs.ravel(), minlength=n * d).reshape(n, d)
+    s2 = np.bincount(cell, weights=(xs * xs).ravel(), minlength=n * d).reshape(n, d)
     if per_series:  # every row of the barycenter is on the path, so cnt >= 1
         sums += s1 / cnt[:, None]
         sumsq += s2 / cnt[:, None]
@@ -87,6 +118,131 @@ def _upsample(x: np.ndarray, src_hz: float, dst_hz: float, n_out: int) -> np.nda
     return np.column_stack([np.interp(t_dst, t_src, x[:, k]) for k in range(x.shape[1])])
 
 
+def _read_at(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    """``x`` (m, d) at fractional row positions ``pos`` (k,) in ``[0, m - 1]``, linearly."""
+    j = np.minimum(pos.astype(np.int64), x.shape[0] - 2)
+    f = (pos - j)[:, None]
+    return x[j] * (1.0 - f) + x[j + 1] * f
+
+
+def _stretches(pos: np.ndarray, m: int) -> np.ndarray:
+    """The edges (k + 1,) of the stretches of a series of ``m`` rows that the non-decreasing
+    positions ``pos`` (k,) stand for: the mid-points between neighbours, then 0 and m - 1."""
+    edges = np.empty(pos.size + 1)
+    edges[0], edges[-1] = 0.0, m - 1.0
+    edges[1:-1] = 0.5 * (pos[1:] + pos[:-1])
+    return edges
+
+
+def _in_samples(bary: np.ndarray, x: np.ndarray, match: _Match) -> _Match:
+    """An alignment read along a warp, with each averaged stretch replaced by the samples it
+    holds: the pairs an exact DTW would list (every sample of a fast stretch matched to the
+    rows that stretch was matched to), so the spread and the DTW RMSE count every sample
+    with its own distance instead of their mean's."""
+    if match.along is None or match.cols is None:
+        return match
+    m = x.shape[0]
+    edges = _stretches(match.along, m)
+    first = np.ceil(edges[:-1] - 1e-9).astype(np.int64)  # first sample of each stretch
+    stop = np.ceil(edges[1:] - 1e-9).astype(np.int64)
+    stop[-1] = m
+    wide = (np.diff(edges) > 1.0 + 1e-9) & (stop > first)
+    per = np.where(wide[match.cols], (stop - first)[match.cols], 1)
+    rows = np.repeat(match.rows, per)
+    offset = np.arange(rows.size) - np.repeat(np.cumsum(per) - per, per)
+    sample = np.repeat(first[match.cols], per) + offset
+    use_sample = np.repeat(wide[match.cols], per)
+    pos = np.where(use_sample, sample.astype(float), np.repeat(match.pos, per))
+    values = np.where(
+        use_sample[:, None], x[np.minimum(sample, m - 1)], np.repeat(match.values, per, axis=0)
+    )
+    diff = bary[rows] - values
+    return _Match(rows, pos, values, float(np.einsum("ij,ij->", diff, diff)))
+
+
+def _read_along(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    """``x`` (m, d) read along a warp at the non-decreasing positions ``pos`` (k,): where the
+    stretch a position stands for (from the mid-point to its previous neighbour to the
+    mid-point to its next; the first from 0, the last to m - 1) spans more than one sample,
+    the mean of ``x``'s linear interpolant over it; elsewhere the value at the position.
+
+    Where the warp runs faster than the barycenter (several samples per row) every sample
+    so keeps its share of the average, as in an exact DTW, which matches every sample to
+    some row; reading single points there skipped samples and left the average about 0.5 %
+    further from the gold. Elsewhere a point is what an exact DTW matches, and an identity
+    warp reads ``x`` itself.
+    """
+    m, d = x.shape
+    area = np.zeros((m, d))  # integral of the interpolant from row 0 to each row
+    np.cumsum(0.5 * (x[1:] + x[:-1]), axis=0, out=area[1:])
+    edges = _stretches(pos, m)
+    j = np.minimum(edges.astype(np.int64), m - 2)
+    f = (edges - j)[:, None]
+    upto = area[j] + f * x[j] + 0.5 * f * f * (x[j + 1] - x[j])
+    width = np.diff(edges)
+    out = (upto[1:] - upto[:-1]) / np.maximum(width, 1e-12)[:, None]
+    short = width <= 1.0 + 1e-9
+    if short.any():
+        out[short] = _read_at(x, pos[short])
+    return out
+
+
+def _follow(guide: _Match, scale: float, n: int, m: int) -> np.ndarray:
+    """Where a previous alignment puts each of ``n`` barycenter rows in a series of ``m`` rows.
+
+    ``guide`` was computed at ``1 / scale`` of the present rate. Each of its barycenter rows
+    takes the mean position it was matched with; rows in between are interpolated, from
+    ``(0, 0)`` to ``(n - 1, m - 1)``. Returns fractional positions, shape ``(n,)``,
+    non-decreasing (the mean of a monotone path's columns is monotone).
+    """
+    n_g = int(guide.rows[-1]) + 1
+    hits = np.bincount(guide.rows, minlength=n_g)
+    mean = np.bincount(guide.rows, weights=guide.pos, minlength=n_g) / hits
+    xp = np.arange(n_g) * scale
+    fp = mean * scale
+    fp[0] = 0.0
+    if xp[-1] < n - 1:
+        xp = np.append(xp, n - 1.0)
+        fp = np.append(fp, m - 1.0)
+    else:
+        fp[-1] = m - 1.0
+    return np.clip(np.interp(np.arange(n, dtype=float), xp, fp), 0.0, m - 1.0)
+
+
+def _align(
+    bary: np.ndarray,
+    x: np.ndarray,
+    radius: float | None,
+    guide: tuple[_Match, float] | None = None,
+    band: int = 0,
+) -> tuple[_Match, int]:
+    """DTW of ``x`` (m, d) to ``bary`` (n, d), and the number of cells it computed.
+
+    Without ``guide``: exact DTW in the Sakoe-Chiba band ``radius``. With ``guide`` (a
+    previous alignment and its rate ratio): ``x`` is read along it at one position per
+    barycenter row, then aligned in a band of ``band`` samples around that warp.
+    """
+    n, m = bary.shape[0], x.shape[0]
+    if guide is None:
+        path = warping_path(bary, x, band_samples(n, m, radius))
+        cols = path[:, 1]
+        pos, values, cells = cols.astype(float), x[cols], band_cells(n, m, radius)
+    else:
+        along = _follow(guide[0], guide[1], n, m)
+        warped = _read_along(x, along)
+        path = warping_path(bary, warped, band)
+        cols = path[:, 1]
+        lo, hi = band_limits(n, n, band)
+        rows = path[:, 0]
+        diff = bary[rows] - warped[cols]
+        cost = float(np.einsum("ij,ij->", diff, diff))
+        match = _Match(rows, along[cols], warped[cols], cost, cols, along)
+        return match, int((hi - lo + 1).sum())
+    rows = path[:, 0]
+    diff = bary[rows] - values
+    return _Match(rows, pos, values, float(np.einsum("ij,ij->", diff, diff))), cells
+
+
 def medoid_index(X: Sequence[np.ndarray], radius: float | None = 0.1) -> int:
     """Index of the series with the least sum of DTW costs to the others (ties: lowest index)."""
     n = len(X)
@@ -107,14 +263,17 @@ class DBA(ParamsMixin):
     n_iter : int
         Maximum number of DBA iterations (at the down-sampled rate when ``downsample_hz``).
     radius : float or None
-        Sakoe-Chiba band as a fraction of the longer series; ``None`` is unconstrained DTW.
+        Sakoe-Chiba band, as a fraction of the longer series, of the alignments that follow
+        no earlier one; ``None`` is unconstrained DTW.
     tol : float
         Stop when the mean DTW cost changes by less than this between iterations
         (tslearn's rule: the update of the iteration that detects it is still applied).
     downsample_hz : float or None
-        Rate of the iterations; ``None`` iterates at the input rate.
+        Rate of the iterations; ``None`` iterates at the input rate, every alignment exact
+        in the band ``radius`` (plain DBA: ``medoid_hz``, ``guide_radius`` and
+        ``refine_radius`` are then not used).
     refine_iter : int
-        Full-rate iterations after up-sampling (ignored without ``downsample_hz``).
+        Iterations at the input rate after up-sampling (ignored without ``downsample_hz``).
     weighting : {"series", "samples"}
         How the samples matched to one barycenter sample are averaged. ``"samples"`` is
         Petitjean's update (and tslearn's): the mean of all of them, so a series that DTW
@@ -123,6 +282,15 @@ class DBA(ParamsMixin):
         averages each series' matched samples, then the series with equal weight: every
         demonstration has one vote per sample of L (docs/learning.md, "One vote per
         demonstration"). The spread uses the same weights.
+    medoid_hz : float or None
+        Rate of the copies the medoid is chosen on (their pairwise DTW in the band
+        ``radius``); ``None``: the iteration rate.
+    guide_radius : float or None
+        Half-width (s) of the band around the previous alignment for the alignments at the
+        iteration rate; ``None``: each one exact in the Sakoe-Chiba band ``radius``.
+    refine_radius : float or None
+        Half-width (s) of the band around the up-sampled alignment for the alignments at the
+        input rate; ``None``: exact in the Sakoe-Chiba band ``radius``.
     random_state : None
         Accepted for API uniformity; DBA from the medoid is deterministic.
 
@@ -148,12 +316,15 @@ class DBA(ParamsMixin):
 
     def __init__(
         self,
-        n_iter: int = 30,
+        n_iter: int = 10,
         radius: float | None = 0.1,
         tol: float = 1e-5,
         downsample_hz: float | None = 25.0,
         refine_iter: int = 1,
         weighting: str = "series",
+        medoid_hz: float | None = 10.0,
+        guide_radius: float | None = 0.2,
+        refine_radius: float | None = 0.08,
         random_state: int | None = None,
     ) -> None:
         self.n_iter = n_iter
@@ -162,6 +333,9 @@ class DBA(ParamsMixin):
         self.downsample_hz = downsample_hz
         self.refine_iter = refine_iter
         self.weighting = weighting
+        self.medoid_hz = medoid_hz
+        self.guide_radius = guide_radius
+        self.refine_radius = refine_radius
         self.random_state = random_state
 
     # ------------------------------------------------------------------ fitting
@@ -170,10 +344,33 @@ class DBA(ParamsMixin):
         """One vote per series (``weighting="series"``), read from the hyperparameter."""
         return self.weighting == "series"
 
+    def _align_all(
+        self,
+        X: list[np.ndarray],
+        bary: np.ndarray,
+        guides: list[tuple[_Match, float]] | None,
+        band: int,
+    ) -> list[_Match]:
+        out = []
+        for k, x in enumerate(X):
+            match, cells = _align(bary, x, self.radius, None if guides is None else guides[k], band)
+            self.cells_ += cells
+            out.append(match)
+        return out
+
     def _iterate(
-        self, X: list[np.ndarray], bary: np.ndarray, n_iter: int
-    ) -> tuple[np.ndarray, int]:
-        """Up to ``n_iter`` DBA updates from ``bary``.
+        self,
+        X: list[np.ndarray],
+        bary: np.ndarray,
+        n_iter: int,
+        guides: list[tuple[_Match, float]] | None = None,
+        band: int | None = None,
+    ) -> tuple[np.ndarray, int, list[_Match] | None]:
+        """Up to ``n_iter`` DBA updates from ``bary``; the last alignments computed.
+
+        ``band`` (samples) set: every alignment follows the previous one, the first ones
+        ``guides`` (or, without them, exact in the band ``radius``). ``band=None``: every
+        alignment exact in the band ``radius``.
 
         ``weighting="samples"``: tslearn's rule, stop when the mean DTW cost changes by less
         than ``tol`` or rises, the update of that iteration still applied. ``"series"``: that
@@ -184,33 +381,46 @@ class DBA(ParamsMixin):
         return the last update.
         """
         cost_prev = np.inf
-        best = bary
+        best, best_matches = bary, None
+        matches: list[_Match] | None = None
         done = 0
         for _ in range(n_iter):
+            matches = self._align_all(X, bary, guides, band or 0)
+            if band is not None:
+                guides = [(mt, 1.0) for mt in matches]
             sums = np.zeros_like(bary)
             sumsq = np.zeros_like(bary)
             counts = np.zeros(bary.shape[0])
-            cost = 0.0
-            for x in X:
-                path, c = dtw_path(bary, x, self.radius)
-                self.cells_ += band_cells(bary.shape[0], x.shape[0], self.radius)
-                _accumulate(path, x, sums, sumsq, counts, self._per_series)
-                cost += c
-            cost /= len(X)
+            for mt in matches:
+                _accumulate(mt, sums, sumsq, counts, self._per_series)
+            cost = sum(mt.cost for mt in matches) / len(X)
             if self._per_series:
                 if cost >= cost_prev:
-                    return best, done
-                best = bary
+                    return best, done, best_matches
+                best, best_matches = bary, matches
                 if cost_prev - cost < self.tol:
-                    return best, done
+                    return best, done, best_matches
             bary = sums / counts[:, None]
             done += 1
             if not self._per_series and (abs(cost_prev - cost) < self.tol or cost > cost_prev):
                 break
             cost_prev = cost
         # iterations exhausted: the last update is returned unmeasured, as tslearn does (the
-        # final alignment measures it; with refine_iter=1 this *is* the refinement)
-        return bary, done
+        # final alignment measures it; with refine_iter=1 this *is* the refinement); the
+        # alignments it came from guide the next ones
+        return bary, done, matches
+
+    def _medoid(self, work: list[np.ndarray], low_hz: float, coarse: bool) -> int:
+        """The medoid of ``work`` (sampled at ``low_hz``), chosen on copies at ``medoid_hz``
+        when that is lower (``coarse`` runs only)."""
+        tiny_hz = self.medoid_hz
+        tiny = work
+        if coarse and tiny_hz is not None and tiny_hz < low_hz:
+            tiny = [_resample_rows(x, low_hz, float(tiny_hz)) for x in work]
+        for a in range(len(tiny)):
+            for b in range(a + 1, len(tiny)):
+                self.cells_ += band_cells(tiny[a].shape[0], tiny[b].shape[0], self.radius)
+        return medoid_index(tiny, self.radius)
 
     def fit(
         self,
@@ -246,9 +456,7 @@ class DBA(ParamsMixin):
         low = low_hz < sample_hz
         work = [_resample_rows(x, sample_hz, low_hz) for x in series] if low else series
         if init_barycenter is None:
-            self.medoid_index_ = medoid_index(work, self.radius)
-            n_pairs = len(work) * (len(work) - 1) // 2
-            self.cells_ += n_pairs * band_cells(work[0].shape[0], work[0].shape[0], self.radius)
+            self.medoid_index_ = self._medoid(work, low_hz, low)
             bary = work[self.medoid_index_].copy()
             full_len = series[self.medoid_index_].shape[0]
         else:
@@ -256,22 +464,38 @@ class DBA(ParamsMixin):
             self.medoid_index_ = -1
             full_len = init.shape[0]
             bary = _resample_rows(init, sample_hz, low_hz) if low else init
-        bary, done = self._iterate(work, bary, self.n_iter)
+        band = None
+        if low and self.guide_radius is not None:
+            band = int(np.ceil(self.guide_radius * low_hz))
+        # the first alignments are exact in the band ``radius``: started from the medoid's
+        # own low-rate alignments instead, DBA settled on a slightly worse average
+        bary, done, matches = self._iterate(work, bary, self.n_iter, None, band)
+        final_guides = None
+        final_band = 0
         if low and self.refine_iter > 0:
             up = _upsample(bary, low_hz, sample_hz, full_len)
-            bary, more = self._iterate(series, up, self.refine_iter)
+            refine_band = None
+            if self.refine_radius is not None and matches is not None:
+                refine_band = int(np.ceil(self.refine_radius * sample_hz))
+                guides = [(mt, sample_hz / low_hz) for mt in matches]
+            else:
+                guides = None
+            bary, more, matches = self._iterate(series, up, self.refine_iter, guides, refine_band)
             done += more
             low = False
+            if refine_band is not None and matches is not None:
+                final_guides, final_band = [(mt, 1.0) for mt in matches], refine_band
+        elif band is not None and matches is not None:
+            final_guides, final_band = [(mt, 1.0) for mt in matches], band
         self.n_iter_ = done
         # the final alignment runs at the rate of the last iteration; at the low rate the
         # barycenter and spread are then up-sampled to the input rate
         spread, dists, cost = self._final_alignment(
-            work if low else series, bary, distance_dims or d
+            work if low else series, bary, distance_dims or d, final_guides, final_band
         )
         if low:
-            hz = low_hz
-            bary = _upsample(bary, hz, sample_hz, full_len)
-            spread = _upsample(spread, hz, sample_hz, full_len)
+            bary = _upsample(bary, low_hz, sample_hz, full_len)
+            spread = _upsample(spread, low_hz, sample_hz, full_len)
         self.barycenter_ = bary
         self.spread_ = spread
         self.distances_ = dists
@@ -279,24 +503,28 @@ class DBA(ParamsMixin):
         return self
 
     def _final_alignment(
-        self, series: list[np.ndarray], bary: np.ndarray, dims: int
+        self,
+        series: list[np.ndarray],
+        bary: np.ndarray,
+        dims: int,
+        guides: list[tuple[_Match, float]] | None = None,
+        band: int = 0,
     ) -> tuple[np.ndarray, np.ndarray, float]:
         sums = np.zeros_like(bary)
         sumsq = np.zeros_like(bary)
         counts = np.zeros(bary.shape[0])
         dists = np.empty(len(series))
         total = 0.0
-        for k, x in enumerate(series):
-            path, c = dtw_path(bary, x, self.radius)
-            self.cells_ += band_cells(bary.shape[0], x.shape[0], self.radius)
-            _accumulate(path, x, sums, sumsq, counts, self._per_series)
+        for k, warped in enumerate(self._align_all(series, bary, guides, band)):
+            mt = _in_samples(bary, series[k], warped)
+            _accumulate(mt, sums, sumsq, counts, self._per_series)
             if dims == bary.shape[1]:
-                sq = c
+                sq = mt.cost
             else:
-                diff = bary[path[:, 0], :dims] - x[path[:, 1], :dims]
+                diff = bary[mt.rows, :dims] - mt.values[:, :dims]
                 sq = float(np.sum(diff * diff))
-            dists[k] = np.sqrt(sq / (path.shape[0] * dims))
-            total += c
+            dists[k] = np.sqrt(sq / (mt.rows.shape[0] * dims))
+            total += mt.cost
         mean = sums / counts[:, None]
         var = np.maximum(sumsq / counts[:, None] - mean**2, 0.0)
         return np.sqrt(var), dists, total / len(series)

@@ -24,6 +24,7 @@ tslearn's); ``tests/test_dtw.py`` checks both cases.
 from __future__ import annotations
 
 import math
+from itertools import chain
 
 import numpy as np
 from dtaidistance import dtw_cc
@@ -87,14 +88,26 @@ def dtw_path(
     samples instead (tslearn's ``sakoe_chiba_radius``). 1-D inputs are treated as ``d = 1``.
     """
     a2, b2, r = _prepare(a, b, radius, r_samples)
-    # dtaidistance's ``window=w`` allows |i - j| <= w - 1 around the diagonal shifted by the
-    # length difference, i.e. our band of r samples is ``window = r + 1`` (0 = no band).
-    pairs = dtw_cc.warping_path_ndim(a2, b2, ndim=a2.shape[1], window=0 if r is None else r + 1)
-    path = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    path = warping_path(a2, b2, r)
     # the cost summed along the path, not dtaidistance's distance squared (a square root
     # squared is off by an ulp; a summed cost is exact for exact inputs)
     diff = a2[path[:, 0]] - b2[path[:, 1]]
     return path, float(np.einsum("ij,ij->", diff, diff))
+
+
+def warping_path(a: np.ndarray, b: np.ndarray, r: int | None) -> np.ndarray:
+    """The path of :func:`dtw_path` without its cost, for C-contiguous float64 ``a`` (n, d)
+    and ``b`` (m, d) and a band of ``r`` samples (``None``: full matrix); shape ``(k, 2)``.
+
+    The lean entry for callers that validated their arrays and gather the matched rows
+    themselves (DBA needs the rows, not only the cost)."""
+    # dtaidistance's ``window=w`` allows |i - j| <= w - 1 around the diagonal shifted by the
+    # length difference, i.e. our band of r samples is ``window = r + 1`` (0 = no band).
+    pairs = dtw_cc.warping_path_ndim(a, b, ndim=a.shape[1], window=0 if r is None else r + 1)
+    # the C code returns a list of tuples; flattening it through an iterator is 2-3x faster
+    # than np.asarray's generic sequence walk (it was half the cost of a narrow-band DTW)
+    flat = np.fromiter(chain.from_iterable(pairs), dtype=np.int64, count=2 * len(pairs))
+    return flat.reshape(-1, 2)
 
 
 def dtw_distance(

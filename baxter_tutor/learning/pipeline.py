@@ -220,7 +220,7 @@ def learn_motion(
     exclude_outliers: bool = False,
     radius: float | None = 0.1,
     downsample_hz: float | None = 25.0,
-    n_iter: int = 30,
+    n_iter: int = 10,
     refine_iter: int = 1,
     outlier_ratio: float = OUTLIER_RATIO,
     min_duration: float = MIN_DURATION,

@@ -1,0 +1,62 @@
+"""The command line imports a command's module only when that command runs.
+
+``baxter_tutor.cli._COMMANDS`` names the module(s) of every command; these tests check it
+against what the modules register, and that asking for one command imports nothing heavy
+(the start-up times themselves are measured in benchmarks/bench_cli_start.py)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import click
+
+from baxter_tutor import cli
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def test_the_command_table_lists_exactly_the_registered_commands():
+    names = cli.main.list_commands(click.Context(cli.main))
+    assert set(names) == set(cli._COMMANDS)
+    assert set(cli.main.commands) == set(cli._COMMANDS)
+    teaching = cli.main.get_command(click.Context(cli.main), "experiment")
+    assert isinstance(teaching, click.Group)
+    assert {"learning", "teaching"} <= set(teaching.commands)
+
+
+PROBE = r"""
+import json, sys
+import click
+from baxter_tutor.cli import main
+before = set(sys.modules)
+out = {}
+for name in sys.argv[1:]:
+    cmd = main.get_command(click.Context(main), name)
+    out[name] = {
+        "found": cmd is not None and cmd.name == name,
+        "cli": sorted(m for m in sys.modules if m.startswith("baxter_tutor.cli.")),
+        "heavy": sorted(
+            m for m in ("numpy", "scipy", "sklearn", "pybullet", "textual", "rich", "pandas")
+            if m in sys.modules
+        ),
+    }
+print(json.dumps(out))
+"""
+
+
+def test_asking_for_a_command_imports_only_its_module_and_nothing_heavy():
+    for names, module in ((["segment", "score", "learn"], "learn"), (["play"], "robot")):
+        out = subprocess.run(
+            [sys.executable, "-c", PROBE, *names],
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=REPO,
+        )
+        for name, seen in json.loads(out.stdout).items():
+            assert seen["found"], name
+            assert seen["cli"] == [f"baxter_tutor.cli.{module}"], (name, seen)
+            assert seen["heavy"] == [], (name, seen)
