@@ -58,6 +58,12 @@ def play(file: Path | None, arm: str, speed: float, frames_out: Path | None, n_f
     # Read (and check) the file before the simulator loads: a bad file fails fast, and
     # pybullet's import banner never precedes the error.
     traj, name = load_motion(file, arm)
+    # said at once, before PyBullet and the URDF load (the slow part of the start)
+    click.echo(
+        f"playing {name}: {traj.duration:.2f} s of the {arm} arm at speed {speed:g} "
+        "(starting the simulator)",
+        err=True,
+    )
     from baxter_tutor.robot.sim import PyBulletArm, save_strip
 
     console = Console(stderr=True)

@@ -44,7 +44,6 @@ import numpy as np
 from baxter_tutor.learning._params import ParamsMixin
 from baxter_tutor.learning.dtw import (
     band_cells,
-    band_limits,
     band_samples,
     dtw_distance,
     dtw_path,
@@ -121,8 +120,11 @@ def _upsample(x: np.ndarray, src_hz: float, dst_hz: float, n_out: int) -> np.nda
 def _read_at(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
     """``x`` (m, d) at fractional row positions ``pos`` (k,) in ``[0, m - 1]``, linearly."""
     j = np.minimum(pos.astype(np.int64), x.shape[0] - 2)
-    f = (pos - j)[:, None]
-    return x[j] * (1.0 - f) + x[j + 1] * f
+    lo, out = x[j], x[j + 1]
+    out -= lo  # in place: lo + (hi - lo) * f, no temporaries
+    out *= (pos - j)[:, None]
+    out += lo
+    return out
 
 
 def _stretches(pos: np.ndarray, m: int) -> np.ndarray:
@@ -173,17 +175,18 @@ def _read_along(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
     warp reads ``x`` itself.
     """
     m, d = x.shape
-    area = np.zeros((m, d))  # integral of the interpolant from row 0 to each row
-    np.cumsum(0.5 * (x[1:] + x[:-1]), axis=0, out=area[1:])
+    out = _read_at(x, pos)
     edges = _stretches(pos, m)
-    j = np.minimum(edges.astype(np.int64), m - 2)
-    f = (edges - j)[:, None]
-    upto = area[j] + f * x[j] + 0.5 * f * f * (x[j + 1] - x[j])
-    width = np.diff(edges)
-    out = (upto[1:] - upto[:-1]) / np.maximum(width, 1e-12)[:, None]
-    short = width <= 1.0 + 1e-9
-    if short.any():
-        out[short] = _read_at(x, pos[short])
+    wide = np.flatnonzero(np.diff(edges) > 1.0 + 1e-9)
+    if wide.size:  # only there: the integral of the interpolant from row 0 to each edge
+        area = np.zeros((m, d))
+        np.cumsum(0.5 * (x[1:] + x[:-1]), axis=0, out=area[1:])
+        ends = np.concatenate([edges[wide], edges[wide + 1]])
+        j = np.minimum(ends.astype(np.int64), m - 2)
+        f = (ends - j)[:, None]
+        upto = area[j] + f * x[j] + 0.5 * f * f * (x[j + 1] - x[j])
+        width = (edges[wide + 1] - edges[wide])[:, None]
+        out[wide] = (upto[wide.size :] - upto[: wide.size]) / width
     return out
 
 
@@ -232,12 +235,12 @@ def _align(
         warped = _read_along(x, along)
         path = warping_path(bary, warped, band)
         cols = path[:, 1]
-        lo, hi = band_limits(n, n, band)
         rows = path[:, 0]
-        diff = bary[rows] - warped[cols]
+        values = warped[cols]
+        diff = bary[rows] - values
         cost = float(np.einsum("ij,ij->", diff, diff))
-        match = _Match(rows, along[cols], warped[cols], cost, cols, along)
-        return match, int((hi - lo + 1).sum())
+        b = min(band, n - 1)
+        return _Match(rows, along[cols], values, cost, cols, along), n * (2 * b + 1) - b * (b + 1)
     rows = path[:, 0]
     diff = bary[rows] - values
     return _Match(rows, pos, values, float(np.einsum("ij,ij->", diff, diff))), cells

@@ -134,12 +134,3 @@ def parse_rows(  # noqa: C901 - one pass, one function, for speed
             out[row, dest[c]] = -value if negative else value
         row += 1
     return pos, row, n_hard, DONE
-
-
-@njit(cache=True, nogil=True)
-def count_newlines(buf: np.ndarray, start: int, stop: int) -> int:
-    """How many ``\\n`` bytes ``buf[start:stop]`` holds (a loop the compiler vectorises)."""
-    n = 0
-    for i in range(start, stop):
-        n += buf[i] == 10
-    return n

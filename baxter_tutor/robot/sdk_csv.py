@@ -393,6 +393,13 @@ def _parse_body(
     _scan_body(lines, layout, path, limit_tolerance)
 
 
+def _cores() -> int:
+    """The cores this process may run on."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
 def _parse_compiled(
     data: bytes,
     start: int,
@@ -421,7 +428,7 @@ def _parse_compiled(
 
     parts = [(start, stop, 0)]
     mid = data.find(b"\n", start + (stop - start) // 2, stop)
-    if stop - start >= _SPLIT_BYTES and mid > 0 and len(os.sched_getaffinity(0)) > 1:
+    if stop - start >= _SPLIT_BYTES and mid > 0 and _cores() > 1:
         parts = [(start, mid + 1, 0), (mid + 1, stop, most_rows(start, mid + 1))]
     try:
         table = np.empty((most_rows(start, stop) + len(parts), n_cols))
