@@ -7,11 +7,13 @@ replaces the ``bench:imports`` section of docs/performance.md).
 Every row is a fresh interpreter, medians of ``--repeats`` (after one warm-up run that writes
 the byte code). ``import sklearn.base`` imports ``scipy.stats`` unconditionally and pandas
 whenever it is installed (``sklearn/utils/fixes.py``: ``try: import pandas``); pandas is
-installed because statsmodels (the study's ANCOVA, ``study/stats.py``) and formulaic require
-it. "pandas hidden" runs the same with ``sys.modules["pandas"] = None``, which is what
-scikit-learn sees when pandas is not installed. "first learn" reads the 4 bundled CSVs and
-runs ``learn_motion``; "+ BaseEstimator" imports ``sklearn.base`` first, which is what the
-first learn costs once an estimator on its path subclasses ``BaseEstimator``.
+installed because statsmodels requires it, and statsmodels is required both by the study's
+ANCOVA (``study/stats.py``) and by tslearn (the benchmarks' baseline, a runtime dependency
+today). "pandas hidden" runs the same with an import hook that makes ``import pandas`` fail,
+which is what scikit-learn sees when pandas is not installed. "first learn" reads the 4
+bundled CSVs and runs ``learn_motion``; "+ BaseEstimator" imports ``sklearn.base`` first,
+which is what the first learn costs once an estimator on its path subclasses
+``BaseEstimator``.
 """
 
 from __future__ import annotations
@@ -34,7 +36,14 @@ from benchmarks._report import (  # noqa: E402
     write_section,
 )
 
-HIDE_PANDAS = "import sys; sys.modules['pandas'] = None; "
+HIDE_PANDAS = (  # pandas as if not installed: its import fails, it is not in sys.modules
+    "import sys, importlib.abc\n"
+    "class NoPandas(importlib.abc.MetaPathFinder):\n"
+    "    def find_spec(self, name, path, target=None):\n"
+    "        if name.split('.')[0] == 'pandas':\n"
+    "            raise ModuleNotFoundError(name)\n"
+    "sys.meta_path.insert(0, NoPandas())\n"
+)
 LEARN = (
     "import sys; from baxter_tutor.robot.sdk_csv import read_sdk_csv; "
     "from baxter_tutor.learning.pipeline import learn_motion; "
@@ -48,11 +57,15 @@ CASES = (
     ("`import statsmodels.api`", "import statsmodels.api"),
     ("`import sklearn.base`", "import sklearn.base"),
     ("`import sklearn.base`, pandas hidden", HIDE_PANDAS + "import sklearn.base"),
+    (
+        "`import sklearn.base`, pandas hidden: is pandas loaded?",
+        HIDE_PANDAS + "import sklearn.base; import sys; assert 'pandas' not in sys.modules",
+    ),
     ("`from sklearn.cluster import KMeans`", "from sklearn.cluster import KMeans"),
     ("`import baxter_tutor.learning.pipeline`", "import baxter_tutor.learning.pipeline"),
     ("first learn (4 bundled CSVs)", LEARN),
     ("first learn + BaseEstimator", "import sklearn.base; " + LEARN),
-    ("first learn + BaseEstimator, pandas hidden", HIDE_PANDAS + "import sklearn.base; " + LEARN),
+    ("first learn + BaseEstimator, pandas hidden", HIDE_PANDAS + "import sklearn.base\n" + LEARN),
 )
 
 
@@ -67,6 +80,7 @@ def main() -> None:
     ap = arguments(__doc__, 7)
     args = ap.parse_args()
     at_start = machine()
+    run(HIDE_PANDAS + "import sklearn.base, sys\nassert 'pandas' not in sys.modules")
     for _, code in CASES:
         run(code)
     times: dict[str, list[float]] = {name: [] for name, _ in CASES}
@@ -94,9 +108,10 @@ def main() -> None:
         + "\n".join(rows)
         + "\n\n"
         f"The first learn as the code stands: {verdict(first)}. With `BaseEstimator` on its "
-        f"path: {verdict(with_be)}; if pandas were not installed (statsmodels moved out of the "
-        f"runtime dependencies, e.g. to an optional study extra, or its one OLS fit in "
-        f"`study/stats.py` done with numpy): {verdict(no_pandas)}. `scipy.stats` is imported by "
+        f"path: {verdict(with_be)}; if pandas were not installed (statsmodels and tslearn "
+        f"moved out of the runtime dependencies, e.g. to optional study and bench extras, or "
+        f"the study's one OLS fit done with numpy): {verdict(no_pandas)}. `scipy.stats` is "
+        "imported by "
         "`sklearn.base` whatever is installed, so it stays in every variant with "
         f"BaseEstimator: {med['`import scipy.stats`'] - base:.2f} s of its own here.\n"
     )

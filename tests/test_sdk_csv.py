@@ -690,3 +690,25 @@ def test_real_recordings_read_in_their_layout(name):
         again = read_sdk_csv(path)
     assert again.positions.tobytes() == traj.positions.tobytes()
     assert again.times.tobytes() == traj.times.tobytes()
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.tuples(st.integers(0, 10**18 - 1), st.integers(0, 22)), min_size=14, max_size=14)
+)
+def test_long_mantissas_convert_exactly_or_fall_back_to_float(pairs):
+    """Up to 18 digits before a decimal point moved left by up to 22 places: the compiled
+    parser's corrected quotient (or float() where it cannot be sure) equals float()."""
+
+    def text(m: int, k: int) -> str:
+        digits = str(m).rjust(k + 1, "0")
+        return f"{digits[: len(digits) - k]}.{digits[len(digits) - k :]}" if k else digits
+
+    cells = [text(m, k) for m, k in pairs]
+    row = ",".join(cells[:7]) + ",50.0," + ",".join(cells[7:]) + ",50.0"
+    body = [f"{0.5 + 0.01 * i:f},{row}" for i in range(3)]
+    with compiled():
+        traj = read_sdk_csv_text(
+            SDK_HEADER + "\n" + "\n".join(body) + "\n", limit_tolerance=float("inf")
+        )
+    assert traj.positions[0].tolist() == [float(c) for c in cells]

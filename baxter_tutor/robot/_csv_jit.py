@@ -2,11 +2,16 @@
 
 numpy's text readers convert each number with a correctly rounded ``strtod``; that, not the
 I/O, is what a 10^6-row recording costs. This parser reads the bytes in one pass and builds
-each value as an integer mantissa and a power of ten. When the mantissa has at most 15
-digits and the exponent is within 22, one IEEE multiplication or division of two exactly
-representable numbers gives the correctly rounded result (Clinger's fast path), so the value
-is bit for bit what ``float()`` gives. Any other number (the 17-digit ``repr`` of a double, an
-exponent like ``1e300``) is only located here and converted by ``float()`` in Python.
+each value as an integer mantissa and a power of ten, bit for bit what ``float()`` gives:
+
+* a mantissa up to 2^53 and an exponent within 22: one IEEE multiplication or division of
+  two exactly representable numbers is correctly rounded (Clinger's fast path);
+* a longer mantissa (up to 18 digits: the 17-digit ``repr`` of a double) divided by a power
+  of ten: the quotient is corrected by its exact remainder (the mantissa as two doubles,
+  Dekker's exact product), and kept only when the exact value is provably not within
+  2^-30 of half a unit in the last place from the rounding boundary;
+* anything else (an exponent like ``1e300``, more digits, a case near a boundary) is only
+  located here and converted by ``float()`` in Python.
 
 The grammar is exactly the one the line-by-line reader accepts: optional spaces or tabs, an
 optional sign, digits with an optional decimal point (at least one digit), an optional
@@ -26,8 +31,11 @@ from numba import njit
 
 #: Exactly representable powers of ten, 10^0 .. 10^22.
 _POW10 = np.array([10.0**k for k in range(23)])
-#: A mantissa below this can take one more digit and stay below 2^53.
-_MANTISSA_ROOM = (2**53) // 10
+#: A mantissa below this can take one more digit and stay below 2^63 (18 digits).
+_MANTISSA_ROOM = 10**17
+#: Mantissas up to this convert exactly to a double.
+_EXACT_MANTISSA = 2**53
+_SPLIT = 134217729.0  # 2^27 + 1, Veltkamp's splitter
 
 #: Return codes of :func:`parse_rows`.
 DONE, STOPPED, HARD_FULL = 0, 1, 2
@@ -51,6 +59,46 @@ def _digits(
         n += 1
         pos += 1
     return pos, value, n, kept
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _product_error(a: float, b: float, p: float) -> float:
+    """The rounding error of ``p = fl(a * b)``, exactly (Dekker; no FMA needed)."""
+    c = _SPLIT * a
+    ah = c - (c - a)
+    al = a - ah
+    c = _SPLIT * b
+    bh = c - (c - b)
+    bl = b - bh
+    return ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _to_double(mantissa: int, exponent: int) -> tuple[float, bool]:
+    """``mantissa * 10**exponent`` correctly rounded, and whether it could be done here."""
+    if exponent > 22 or exponent < -22:
+        return 0.0, False
+    if mantissa <= _EXACT_MANTISSA:
+        if exponent >= 0:
+            return float(mantissa) * _POW10[exponent], True
+        return float(mantissa) / _POW10[-exponent], True
+    if exponent == 0:
+        return float(mantissa), True  # one correctly rounded conversion
+    if exponent > 0:
+        return 0.0, False
+    p = _POW10[-exponent]
+    hi = float(mantissa)
+    lo = float(mantissa - int(hi))  # exact: |mantissa - hi| < 2^10
+    q = hi / p
+    qp = q * p
+    remainder = ((hi - qp) - _product_error(q, p, qp)) + lo  # mantissa - q * p
+    c = remainder / p
+    y = q + c
+    t = (q - y) + c  # the exact value is y + t, to about 2^-50 of an ulp
+    half = 0.5 * min(np.nextafter(y, np.inf) - y, y - np.nextafter(y, -np.inf))
+    if abs(t) < half * (1.0 - 2.0**-30):
+        return y, True
+    return 0.0, False
 
 
 @njit(cache=True, nogil=True)
@@ -121,16 +169,12 @@ def parse_rows(  # noqa: C901 - one pass, one function, for speed
                 if buf[pos] != 10:
                     return line_start, row, n_hard, STOPPED
                 pos += 1
-            if hard_cell or exponent > 22 or exponent < -22:
+            value, done = (0.0, False) if hard_cell else _to_double(mantissa, exponent)
+            if not done:
                 hard[n_hard, 0] = row * n_cols + dest[c]
                 hard[n_hard, 1] = cell_start
                 hard[n_hard, 2] = cell_end
                 n_hard += 1
-                value = 0.0
-            elif exponent >= 0:
-                value = float(mantissa) * _POW10[exponent]
-            else:
-                value = float(mantissa) / _POW10[-exponent]
             out[row, dest[c]] = -value if negative else value
         row += 1
     return pos, row, n_hard, DONE
