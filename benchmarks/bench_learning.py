@@ -232,15 +232,20 @@ if which.startswith("tslearn"):
 else:
     L = out.trajectory
     segs = len(out.segments)
-cells = None
-if which == "ours":  # DTW throughput of the averaging alone
+cells = dba_time = None
+if which == "ours":  # the averaging alone: its time and DTW throughput
     from baxter_tutor.learning.segmentation import estimate_velocity
     X = [np.hstack([d.positions, 3.0 * estimate_velocity(d.positions)]) for d in demos]
-    t2 = time.perf_counter()
-    model = DBA().fit(X)
-    cells = model.cells_ / (time.perf_counter() - t2)
+    dba_times = []
+    for _ in range(repeats):
+        t2 = time.perf_counter()
+        model = DBA().fit(X, distance_dims=X[0].shape[1] // 2)
+        dba_times.append(time.perf_counter() - t2)
+    dba_time = statistics.median(dba_times)
+    cells = model.cells_ / dba_time
 print(json.dumps({{"time": statistics.median(times), "times": times, "peak_mb": peak / 2**20,
     "dtw_rmse": dtw_rmse(L, gold), "time_rmse": L.rmse(gold), "cells_per_s": cells,
+    "dba_time": dba_time,
     "segments": segs, "durations": [round(d.duration, 1) for d in demos]}}))
 """
 
@@ -451,6 +456,19 @@ def speed_text(sp: dict, fc: dict, ref: dict[int, float]) -> str:
         ],
         srows,
     )
+    split = "; ".join(
+        f"{c.replace('x', ' x ')} s: averaging (DBA alone) "
+        f"{sp[c]['ours']['dba_time'] * 1e3:.1f} ms, segmentation "
+        f"{max(sp[c]['ours_average']['time'] - sp[c]['ours']['dba_time'], 0) * 1e3:.1f} ms, "
+        f"projection {max(sp[c]['ours']['time'] - sp[c]['ours_average']['time'], 0) * 1e3:.1f} ms"
+        + (
+            f"; tslearn's DBA / our averaging alone "
+            f"{sp[c]['tslearn']['time'] / sp[c]['ours']['dba_time']:.0f}x"
+            if "tslearn" in sp[c]
+            else ""
+        )
+        for c in DATASETS
+    )
     fmt = lambda v: ", ".join(f"{x:.2f}" for x in v)  # noqa: E731
     med = "; ".join(
         f"{len(sp[c]['ours']['durations'])} demonstrations: DTW-RMSE "
@@ -463,6 +481,8 @@ def speed_text(sp: dict, fc: dict, ref: dict[int, float]) -> str:
     first = float(np.median(fc["first"]))
     return (
         f"{table}\n\nTargets: " + "; ".join(verdicts) + ".\n\n"
+        "Where the time goes (medians; segmentation = the DBA average's run minus the "
+        f"averaging alone, projection = the default minus the DBA average's run): {split}.\n\n"
         f"tslearn started from the medoid demonstration, the start the issue "
         f"prescribes and ours uses (L then has the medoid's length, as ours): {med}. "
         "tslearn is not run on 10 x 60 s: its dense warping matrices would take "
@@ -478,9 +498,9 @@ def speed_text(sp: dict, fc: dict, ref: dict[int, float]) -> str:
         'the velocity term (`velocity_weight=0`; docs/learning.md, "Why velocities in the '
         'DTW"). Peak memory: the peak resident size during the first timed call above the '
         "resident size before it (Linux VmHWM), so the C code's DTW tables count. Cells/s: "
-        "DTW cells of the averaging per second; each cell is a 14-column (7 positions, 7 "
-        "weighted velocities) squared distance. Reference, one exact DTW of 3000 x 3000 "
-        "samples in a 10 % band in the same run (dtaidistance's C): "
+        "DTW cells of the averaging alone per second, overheads included; each cell is a "
+        "14-column (7 positions, 7 weighted velocities) squared distance. Reference, one "
+        "exact DTW of 3000 x 3000 samples in a 10 % band in the same run (dtaidistance's C): "
         + ", ".join(f"{ref[d]:.2e} cells/s on {d} column{'s' * (d > 1)}" for d in sorted(ref))
         + ".\n\n"
         "First call in a fresh process (`learn_motion` of the 4 bundled SDK CSVs: interpreter "
