@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import click
-import numpy as np
 
 from baxter_tutor.cli import main
 from baxter_tutor.cli.options import FORCE, FiniteFloat, output
 from baxter_tutor.common.errors import CollisionError, InputFileError
-from baxter_tutor.robot.joints import Side
-from baxter_tutor.robot.trajectory import Trajectory
+
+if TYPE_CHECKING:  # joints imports numpy: the module stays light until a command runs
+    from baxter_tutor.robot.joints import Side
+    from baxter_tutor.robot.trajectory import Trajectory
 
 #: A joint whose range over a recording is below this (rad) has not moved (the learning's
 #: threshold for "a constant recording").
@@ -38,6 +39,8 @@ def choose_arm(traj: Trajectory, requested: str | None) -> tuple[str, str | None
     joint); the left one when both or neither move, saying so. With it: that arm, with a note
     when it is still while the other one moves.
     """
+    import numpy as np
+
     present = [side for side in ("left", "right") if side in traj.sides]
     moving = [
         side
@@ -124,6 +127,7 @@ def play(
     With no FILE, plays the bundled gold standard "Hello, please". Without --arm, plays the
     arm that moves in FILE (and says so when the other one is still).
     """
+    import numpy as np
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -143,12 +147,18 @@ def play(
     # Read (and check) the file before the simulator loads: a bad file fails fast, and
     # pybullet's import banner never precedes the error.
     traj, name, arm, note = load_motion(file, arm)
-    from baxter_tutor.robot.sim import PyBulletArm, save_strip
-
     console = Console(stderr=True)
     if note is not None:
         console.print(f"note: {note}")
-    robot = PyBulletArm(cast(Side, arm))
+    # said at once, before PyBullet and the URDF load (the slow part of the start)
+    click.echo(
+        f"playing {name}: {traj.duration:.2f} s of the {arm} arm at speed {speed:g} "
+        "(starting the simulator)",
+        err=True,
+    )
+    from baxter_tutor.robot.sim import PyBulletArm, save_strip
+
+    robot = PyBulletArm(cast("Side", arm))
     picks: list = []
     try:
         n_total = int(np.ceil(traj.duration / (speed * robot.control_dt) - 1e-9)) + 1
