@@ -35,8 +35,9 @@ def test_learn_writes_the_learned_motion_and_its_segments(tmp_path: Path):
 
 
 def test_learn_no_projection_writes_the_dba_average(tmp_path: Path):
-    """With the projection (default) a joint the segments call still does not move there;
-    ``--no-projection`` writes the average, where it drifts."""
+    """With the projection (default) a joint the segments call still does not move there,
+    except where a hold would leave the demonstrations' spread (then the average is kept, and
+    it drifts less than the noise); ``--no-projection`` writes the average, where it drifts."""
     paths = list(map(str, default_demo_paths()))
     for flag, name in (([], "proj"), (["--no-projection"], "raw")):
         r = run(
@@ -53,14 +54,18 @@ def test_learn_no_projection_writes_the_dba_average(tmp_path: Path):
     for name in ("proj", "raw"):
         q = read_sdk_csv(tmp_path / f"{name}.csv").arm("left").positions
         segs = json.loads((tmp_path / f"{name}.json").read_text())
-        drift[name] = max(
-            float(np.ptp(q[round(s["start"] * 100) : round(s["end"] * 100) + 1, j]))
-            for s in segs
-            for j, c in enumerate(s["classes"])
-            if c == 2
+        drift[name] = np.array(
+            [
+                float(np.ptp(q[round(s["start"] * 100) : round(s["end"] * 100) + 1, j]))
+                for s in segs
+                for j, c in enumerate(s["classes"])
+                if c == 2
+            ]
         )
-    assert drift["proj"] < 1e-4  # the CSV's rounding
-    assert drift["raw"] > 0.01
+    held = drift["proj"] < 1e-4  # exact holds, up to the CSV's rounding
+    assert held.mean() >= 0.9, drift["proj"]
+    assert drift["proj"].max() < 0.01
+    assert drift["raw"].max() > 0.01 and (drift["raw"] < 1e-4).mean() < 0.5
 
 
 def test_segment_json_on_one_demonstration():

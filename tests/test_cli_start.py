@@ -58,5 +58,11 @@ def test_asking_for_a_command_imports_only_its_module_and_nothing_heavy():
         )
         for name, seen in json.loads(out.stdout).items():
             assert seen["found"], name
-            assert seen["cli"] == [f"baxter_tutor.cli.{module}"], (name, seen)
+            # its own module, and the shared option checks (light: click and the file helpers)
+            assert seen["cli"] == sorted(
+                [f"baxter_tutor.cli.{module}", "baxter_tutor.cli.options"]
+            ), (
+                name,
+                seen,
+            )
             assert seen["heavy"] == [], (name, seen)

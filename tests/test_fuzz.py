@@ -77,7 +77,7 @@ def test_transcript_reader_on_arbitrary_bytes(data: bytes) -> None:
     except TranscriptError as exc:
         assert exc.path == "fuzz.in" and exc.line is not None and exc.line >= 1
         return
-    n_lines = data.count(b"\n") + 1
+    n_lines = len(re.split(rb"\r\n|\r|\n", data))  # CR LF, a lone CR and LF each end a line
     for it in items:
         assert it.kind in ("answer", "demo", "script")
         assert 1 <= it.line <= it.end_line <= n_lines

@@ -191,3 +191,20 @@ def test_a_planted_import_is_caught(tmp_path: Path, victim: str, planted: str, w
     )
     found = violations(copy)
     assert len(found) == 1 and why in found[0], found
+
+
+def test_architecture_doc_names_every_folder_and_module():
+    """docs/architecture.md is the newcomer's map: every layer folder and every module of the
+    package is named there in backticks, so a new module cannot land unexplained."""
+    doc = (PKG.parent / "docs" / "architecture.md").read_text(encoding="utf-8")
+    missing = []
+    for folder in sorted({name for layer in LAYERS for name in layer}):
+        if f"`{folder}/" not in doc:
+            missing.append(f"{folder}/")
+    for path in sorted(PKG.rglob("*.py")):
+        stem = path.stem if path.stem != "__init__" else path.parent.name
+        if path.parent == PKG or stem in ("__main__",):
+            continue
+        if f"`{stem}`" not in doc and f"`{stem}/" not in doc and f"{stem}/`" not in doc:
+            missing.append(str(path.relative_to(PKG)))
+    assert not missing, f"not in docs/architecture.md: {missing}"
