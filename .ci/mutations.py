@@ -2,8 +2,7 @@
 that must catch it; prints one line per mutation and exits 1 if any survives.
 
 Run from the repository root: ``.venv/bin/python .ci/mutations.py``. Each file is restored
-afterwards, whatever happens. The yes-parser mutation of the issue belongs to the dialogue's
-tests and is not listed here.
+afterwards, whatever happens.
 """
 
 from __future__ import annotations
@@ -13,6 +12,17 @@ import sys
 from pathlib import Path
 
 MUTATIONS = [
+    (
+        "a yes-parser that takes any answer starting with its letter ('yank up' is yes)",
+        "baxter_tutor/dialogue/answers.py",
+        "    return COMMANDS.get(normalize_label(text))\n",
+        "    key = normalize_label(text)\n"
+        "    return next((v for k, v in COMMANDS.items() if key.startswith(k[0])), None)\n",
+        [
+            "tests/test_dialogue_machine.py::test_only_exact_one_word_answers_are_commands",
+            "tests/test_transcripts.py",
+        ],
+    ),
     (
         "journal append without fsync",
         "baxter_tutor/session/journal.py",
