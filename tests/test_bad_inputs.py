@@ -303,6 +303,17 @@ def _good_output(ctx: Ctx) -> None:
 
 
 # ------------------------------------------------------------------ issue 15: attacks from outside
+def _pending_segment(folder: Path) -> str:
+    """``segment-N`` of the question the session in ``folder`` waits on, asked of the
+    session itself (which pieces are asked depends on the learning, not on this file)."""
+    from baxter_tutor.session.expert import ExpertSession
+
+    with ExpertSession.open(folder.name, root=folder.parent) as s:
+        ask = s.dialogue.pending
+        assert ask is not None and ask.question_id.endswith("/judgement"), ask
+        return ask.question_id.split("/")[0]
+
+
 def _brick(ctx: Ctx) -> None:
     """What an older version left: a demonstration with time = i x 1e5 s journalled (as
     recordings/rec_0002.csv) and its label after it; resampling it needed gigabytes, so every
@@ -310,15 +321,16 @@ def _brick(ctx: Ctx) -> None:
     shutil.copyfile(BAD / "time_spread.csv", ctx.s / "recordings" / "rec_0002.csv")
     lines = _journal_lines(ctx)
     stamp = json.loads(lines[-1])["time"]
+    seg = _pending_segment(ctx.s)  # the question the template waits on
     for seq, rec in enumerate(
         [
-            {"type": "answer", "text": "no", "question_id": "segment-3/judgement"},
+            {"type": "answer", "text": "no", "question_id": f"{seg}/judgement"},
             {
                 "type": "demonstration",
                 "file": "recordings/rec_0002.csv",
-                "question_id": "segment-3/demonstration",
+                "question_id": f"{seg}/demonstration",
             },
-            {"type": "answer", "text": "wave", "question_id": "segment-3/label"},
+            {"type": "answer", "text": "wave", "question_id": f"{seg}/label"},
         ],
         start=5,
     ):
