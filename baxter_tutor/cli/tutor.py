@@ -31,7 +31,6 @@ from baxter_tutor.cli.dialogue import (
 )
 from baxter_tutor.cli.experiment import assumptions_table, experiment
 from baxter_tutor.cli.options import FiniteFloat
-from baxter_tutor.study.teaching import PRACTICE_ROUNDS
 
 MODEL_TITLE = "Simulated novice model: every parameter (the same for both groups)"
 PROTOCOL_TITLE = "Simulated study protocol: the settings and standing assumptions"
@@ -340,10 +339,10 @@ def _print_report(root: Path, out_dir: Path | None, as_json: bool) -> Any:
 @click.option(
     "--practice-rounds",
     type=click.IntRange(0, 20),
-    default=PRACTICE_ROUNDS,
-    show_default=True,
+    default=None,
     help="Practice attempts each simulated novice makes on day 1 before the recorded "
-    "performance (the paper: half an hour of practice; the number is an assumption).",
+    "performance (the paper: half an hour of practice; the number is an assumption). "
+    "Default: study.teaching.PRACTICE_ROUNDS, printed in the protocol table.",
 )
 @click.option(
     "--effect",
@@ -396,7 +395,7 @@ def teaching(
     seed: int,
     task_key: str,
     strategies: tuple[str, ...],
-    practice_rounds: int,
+    practice_rounds: int | None,
     effect: float,
     power_pool: int,
     power_reps: int,
@@ -422,6 +421,7 @@ def teaching(
 
     from baxter_tutor.study.teaching import (
         EXPERT_NAME,
+        PRACTICE_ROUNDS,
         make_bundled_expert,
         power_for_run,
         run_teaching_experiment,
@@ -458,7 +458,7 @@ def teaching(
                 out_dir=out_dir,
                 workers=workers,
                 strategies=strategies,
-                practice_rounds=practice_rounds,
+                practice_rounds=PRACTICE_ROUNDS if practice_rounds is None else practice_rounds,
                 progress=lambda i, n: progress.update(bar, completed=i),
             )
         power = power_for_run(
