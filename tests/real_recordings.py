@@ -9,6 +9,7 @@ layouts (17 columns, 15 without grippers, one arm's 9 columns).
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from pathlib import Path
@@ -40,8 +41,16 @@ def names() -> list[str]:
 
 
 def labels(name: str) -> dict:
-    """The hand labels of recording ``name`` (tests/data/real_labels/<stem>.json)."""
-    return json.loads((LABELS_DIR / (Path(name).stem + ".json")).read_text())
+    """The hand labels of recording ``name`` (tests/data/real_labels/<stem>.json), checked
+    against the recording itself: the labels are keyed by its sha256, so a changed or
+    different file is an error here, not a silently wrong truth."""
+    doc = json.loads((LABELS_DIR / (Path(name).stem + ".json")).read_text())
+    digest = hashlib.sha256((require() / name).read_bytes()).hexdigest()
+    if doc["sha256"] != digest:
+        raise AssertionError(
+            f"{name}: sha256 {digest} is not the one the labels were made on ({doc['sha256']})"
+        )
+    return doc
 
 
 def load(name: str) -> Trajectory:

@@ -159,7 +159,10 @@ def test_on_a_real_oscillation_the_sweeps_are_not_flattened(real_learned):
     L = lm.trajectory
     s0 = L.joint_names.index("left_s0")
     ref = real.load(real.WAVE).slice(*real.WAVE_SPAN).arm("left").relative()
-    assert dtw_rmse(L, ref) < 0.02
+    assert dtw_rmse(L, ref) < 0.005
+    # the sweeps are half sines: no moving segment of s0 is replaced by a ramp
+    moving_s0 = [k for k, s in enumerate(lm.segments) if s.classes[s0] != 2]
+    assert moving_s0 and not lm.projected[moving_s0, s0].any()
     assert np.ptp(L.positions[:, s0]) == pytest.approx(np.ptp(ref.positions[:, s0]), abs=0.03)
     starts = np.array([d.arm("left").positions[0] for d in demos])
     assert np.all(np.abs(L.positions[0] - starts.mean(axis=0)) < 0.01)

@@ -46,7 +46,8 @@ def test_the_real_oscillation_moves_and_its_half_cycles_are_found(wave):
 
 def test_a_joint_is_decided_with_margin_under_noise_and_time_warp(wave):
     """Ten jittered copies (noise 0.002 rad, a smooth +-5 % time warp) of the real
-    oscillation: the same joints move, the segment count stays within one."""
+    oscillation: the same joints move, the segment count stays within one. (Issue 12's
+    stability targets over all nine recordings: the strict xfail below.)"""
     base = segment_trajectory(wave)
     moving = {j for s in base for j in s.moving}
     counts = []
@@ -58,21 +59,44 @@ def test_a_joint_is_decided_with_margin_under_noise_and_time_warp(wave):
     assert np.mean(np.abs(np.asarray(counts) - len(base)) <= 1) >= 0.9
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        "birlrobotics_dmp_rl_reach_grasp_right.csv",
-        "birlrobotics_open_drawer_s3_go_back_right.csv",
-        "ysl208_pbd_teach_pick_right.csv",
-    ],
+def test_real_recordings_against_their_hand_labels():
+    """Change-point F1 at 0.2 s against the hand labels over all nine real recordings: mean
+    at least 0.85 (issue 12's target), none below 0.75, and the mean at least ruptures' best
+    of the benchmark (KernelCPD linear, its penalty chosen on the calibration file: 0.801;
+    docs/learning.md, where eta's calibration file is one of the nine)."""
+    f1 = {}
+    for name in real.names():
+        traj = real.moving_arm(name)
+        truth = interior(real.labels(name)["boundaries"], traj.start, traj.end)
+        f1[name] = change_point_f1(change_points(segment_trajectory(traj)), truth, 0.2).f1
+    assert len(f1) == 9
+    assert np.mean(list(f1.values())) >= 0.85, f1
+    assert min(f1.values()) >= 0.75, f1
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 12's stability targets are not met on the dense hand-guided recordings "
+    "(same moving joints per segment 81 %, segment count +-1 69 %; docs/learning.md)",
 )
-def test_short_real_recordings_against_their_hand_labels(name):
-    """Change-point F1 at 0.2 s against the hand labels, on the short real files (the
-    benchmark has all nine: docs/learning.md)."""
-    traj = real.moving_arm(name)
-    truth = interior(real.labels(name)["boundaries"], traj.start, traj.end)
-    f1 = change_point_f1(change_points(segment_trajectory(traj)), truth, 0.2)
-    assert f1.f1 >= 0.8
+def test_stability_targets_over_all_real_recordings():
+    """Issue 12's stability measure: 10 jittered copies of each real recording; the same
+    moving joints in each segment (segments over 0.3 s matched by time) in every copy, and
+    the segment count within one in at least 90 % of the copies."""
+    same_count = []
+    for name in real.names():
+        traj = real.moving_arm(name)
+        base = segment_trajectory(traj)
+        for seed in range(10):
+            segs = segment_trajectory(perturb(traj, 100 + seed)[0])
+            same_count.append(abs(len(segs) - len(base)) <= 1)
+            for b in base:
+                if b.duration <= 0.3:
+                    continue
+                mid = (b.start + b.end) / 2
+                hit = next(s for s in segs if s.start <= mid <= s.end or s is segs[-1])
+                assert set(hit.moving) == set(b.moving), (name, seed, b.start)
+    assert np.mean(same_count) >= 0.9
 
 
 @pytest.fixture(scope="module")
@@ -159,18 +183,13 @@ def test_the_second_generator_over_three_seeds():
     assert len(scores) == 81 and np.mean(scores) >= 0.95
 
 
-def test_a_session_on_the_real_oscillation_asks_at_most_eight_times(wave, tmp_path):
-    """A real expert session on four jittered copies of the real oscillation, answered "yes"
-    and a name each time: few "Is the motion correct?" (the pieces that move less than the
-    noise are merged before the dialogue asks). Issue 12's target is 8: the exact DBA gives 8,
-    the multi-resolution DBA (the default) 9, its last 0.2 s (s1 still moving after the
-    others stopped) a piece of its own; docs/learning.md, "Questions per session"."""
+def _questions_on_the_oscillation(wave, root) -> int:
     from baxter_tutor.dialogue.phrases import Q_CORRECT, Q_NAME
     from baxter_tutor.session.expert import ExpertSession
 
     demos = [perturb(wave, seed)[0] for seed in range(4)]
     asked = names = 0
-    with ExpertSession.create("wave", demos, root=tmp_path) as session:
+    with ExpertSession.create("wave", demos, root=root) as session:
         session.start()
         while not session.finished:
             question = session.pending.question
@@ -181,7 +200,29 @@ def test_a_session_on_the_real_oscillation_asks_at_most_eight_times(wave, tmp_pa
                 assert question == Q_NAME
                 names += 1
                 session.feed_answer(f"stroke {names}")
-    assert 4 <= asked <= 9
+    return asked
+
+
+@pytest.fixture(scope="module")
+def oscillation_questions(wave, tmp_path_factory) -> int:
+    return _questions_on_the_oscillation(wave, tmp_path_factory.mktemp("wave"))
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 12's target is at most 8; the multi-resolution DBA gives 9 (docs/learning.md)",
+)
+def test_a_session_on_the_real_oscillation_asks_at_most_eight_times(oscillation_questions):
+    assert oscillation_questions <= 8
+
+
+def test_a_session_on_the_real_oscillation_asks_few_times(oscillation_questions):
+    """A real expert session on four jittered copies of the real oscillation, answered "yes"
+    and a name each time: few "Is the motion correct?" (the pieces that move less than the
+    noise are merged before the dialogue asks). Issue 12's target is 8: the exact DBA gives 8,
+    the multi-resolution DBA (the default) 9, its last 0.2 s (s1 still moving after the
+    others stopped) a piece of its own; docs/learning.md, "Questions per session"."""
+    assert 4 <= oscillation_questions <= 9
 
 
 def test_play_without_arm_plays_the_right_arm_of_a_right_arm_recording():

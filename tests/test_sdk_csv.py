@@ -11,6 +11,7 @@ from unittest import mock
 
 import numpy as np
 import pytest
+import real_recordings
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -654,7 +655,7 @@ def test_time_limits_are_configurable_and_the_writer_keeps_them():
 
 
 # ------------------------------------------------------------------ real recordings
-REAL = Path("/work/shared/data/real-baxter")
+REAL = real_recordings.REAL_DIR  # ../shared/data/real-baxter, or $BAXTER_REAL_DATA
 #: name -> (layout letter, sides, grippers, rows, first time, last time), from REAL/README.md
 REAL_FILES = {
     "birlrobotics_open_drawer_s1_go_to_start_right.csv": ("A", 2, 2, 704, 0.599, 7.619),
