@@ -1,8 +1,10 @@
 """The Textual app, driven with Pilot on the real pipeline (bundled demos, PyBullet, dialogue).
 
-No sleeps: tests wait for the app's thread workers (``app.workers.wait_for_complete``) and
-let the UI process messages with ``pilot.pause()``. Playback runs on simulated time at a high
-speed (``realtime=False``), so a whole expert session takes a few seconds.
+No sleeps: tests wait for the app's thread workers (``app.workers.wait_for_complete``), for
+conditions the recorder signals (``Recorder.wait_for``) and let the UI process messages
+with ``pilot.pause()``. Playback runs on simulated time at a high speed (``realtime=False``)
+unless a test needs the wall clock's stillness, so a whole expert session takes seconds.
+Answers are typed as a person types them: one key per character, then Enter.
 """
 
 from __future__ import annotations
@@ -13,8 +15,9 @@ import io
 import json
 import re
 import shutil
+import subprocess
+import sys
 import threading
-import time
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
@@ -30,13 +33,19 @@ from baxter_tutor.tui.app import BaxterTutorApp
 from baxter_tutor.tui.chat_log import ChatLog
 from baxter_tutor.tui.driver import list_saved
 from baxter_tutor.tui.expert import ExpertScreen, SessionReady
+from baxter_tutor.tui.help import HelpScreen, joint_key_help
 from baxter_tutor.tui.home import HomeScreen, NameDialog, NoviceDialog, RetentionDialog
-from baxter_tutor.tui.joint_readout import JointReadout, readout_text
+from baxter_tutor.tui.joint_readout import JointReadout, fit, readout_text
+from baxter_tutor.tui.layout import AnswerBox
+from baxter_tutor.tui.motion import MotionDone
 from baxter_tutor.tui.novice import NoviceScreen
+from baxter_tutor.tui.recorder import trim_still
 from baxter_tutor.tui.robot_view import HALF, RobotView, image_to_strips
 from baxter_tutor.tui.tree_view import SemanticTree
 
 SIZE = (160, 48)
+SMALL = (80, 24)
+LARGE = (200, 60)
 
 
 def sync(test):
@@ -52,6 +61,7 @@ def sync(test):
 Q_CORRECT = "Is the motion correct?"
 Q_NAME = "What is the name of this motion?"
 Q_DEMO = "Please show me the demonstration?"
+TRIMMED = re.compile(r"trimmed (\d+\.\d) s still at the start, (\d+\.\d) s at the end")
 
 
 def make_app(sessions: Path, **kw) -> BaxterTutorApp:
@@ -91,12 +101,60 @@ async def type_text(pilot, text: str) -> None:
     await pilot.press(*[c if c != " " else "space" for c in text])
 
 
-def robot_lines(screen: ExpertScreen) -> list[str]:
+async def answer(app, pilot, text: str) -> None:
+    """Type ``text`` key by key, press Enter, wait for the session's effects."""
+    await type_text(pilot, text)
+    await pilot.press("enter")
+    await settle(app, pilot)
+
+
+async def ui_until(pilot, condition, steps: int = 50) -> None:
+    """Let the UI handle its messages until ``condition()`` holds (no wall clock: a bounded
+    number of event-loop turns, for when a live playback keeps the app from going idle)."""
+    for _ in range(steps):
+        if condition():
+            return
+        await pilot.pause(0)
+    assert condition()
+
+
+def robot_lines(screen) -> list[str]:
     return [
         e.removeprefix("Baxter: ")
         for e in screen.query_one(ChatLog).entries
         if e.startswith("Baxter: ")
     ]
+
+
+def chat_lines(screen) -> list[str]:
+    return list(screen.query_one(ChatLog).entries)
+
+
+def shown(screen, selector: str) -> str:
+    return str(screen.query_one(selector, Static).content)
+
+
+def footer_keys(screen) -> dict[str, str]:
+    """What the footer shows: key -> description."""
+    return {
+        key: active.binding.description
+        for key, active in screen.active_bindings.items()
+        if active.binding.show
+    }
+
+
+def visible(screen, selector: str) -> bool:
+    """The widget is displayed, has lines and lies inside the terminal."""
+    w = screen.query_one(selector)
+    r, size = w.region, screen.app.size
+    return (
+        w.display
+        and r.height > 0
+        and r.width > 0
+        and r.y >= 0
+        and r.y + r.height <= size.height
+        and r.x + r.width <= size.width
+    )
 
 
 # ------------------------------------------------------------------------------ widgets
@@ -121,7 +179,7 @@ def test_frame_messages_coalesce_but_others_do_not():
     assert JointReadout.Changed(np.zeros(7)).can_replace(JointReadout.Changed(np.ones(7)))
 
 
-def test_joint_readout_marks_angle_within_limits():
+def test_joint_readout_marks_angle_within_limits_and_fits_narrow_panels():
     q = np.array([1.7, -2.147, 0.0, 0.0, 0.0, 0.0, 0.0])
     lines = readout_text(q, limited=("s1",)).plain.splitlines()
     assert [ln.split()[0] for ln in lines] == list(SHORT_NAMES)
@@ -129,6 +187,46 @@ def test_joint_readout_marks_angle_within_limits():
     bar = s0.split()[2]
     assert bar.endswith("█")  # at its upper limit the marker is the last cell
     assert lines[1].split()[2].startswith("█")  # s1 at its lower limit
+    for width in (20, 30, 40, 80):
+        bar_len, limits = fit(width)
+        text = readout_text(q, bar=bar_len, limits=limits).plain
+        assert max(len(line) for line in text.splitlines()) <= width, width
+
+
+def test_trim_still_cuts_the_still_head_and_tail_only():
+    from baxter_tutor.robot.trajectory import Trajectory
+
+    t = np.arange(0, 5.0, 0.01)  # 500 samples
+    q = np.zeros((t.size, 7))
+    moving = (t >= 1.0) & (t < 3.0)
+    q[moving, 1] = np.linspace(0.0, 0.5, moving.sum())
+    q[t >= 3.0, 1] = 0.5
+    q[(t >= 1.5) & (t < 2.0), 1] = q[t >= 1.5][0, 1]  # a pause inside is kept
+    rec = Trajectory(t, q, tuple(f"left_{n}" for n in SHORT_NAMES))
+    cut = trim_still(rec)
+    assert cut.trajectory is not None
+    assert cut.head == pytest.approx(1.0, abs=0.011) and cut.tail == pytest.approx(2.0, abs=0.011)
+    assert cut.trajectory.times[0] == 0.0
+    assert cut.trajectory.duration == pytest.approx(2.0, abs=0.021)
+    assert np.any(cut.trajectory.positions[1] != cut.trajectory.positions[0])
+    assert np.any(cut.trajectory.positions[-1] != cut.trajectory.positions[-2])
+    assert TRIMMED.fullmatch(cut.describe()).groups() == ("1.0", "2.0")
+    still = trim_still(Trajectory(t[:3], np.zeros((3, 7)), rec.joint_names))
+    assert still.trajectory is None
+
+
+def test_the_app_loads_the_simulator_without_the_pybullet_banner(tmp_path):
+    """pybullet prints "pybullet build time" on import; the app imports it before it takes
+    the terminal, with both streams muted, so nothing reaches the screen."""
+    code = (
+        "from baxter_tutor.tui.simhost import SimHost\n"
+        "SimHost().preload()\n"
+        "import pybullet\n"
+        "print('loaded', pybullet.__name__)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout == "loaded pybullet\n" and run.stderr == ""
 
 
 # ------------------------------------------------------------------------------ home
@@ -141,13 +239,32 @@ async def test_home_lists_actions_and_palette_commands(tmp_path):
         titles = [c.title for c in app.get_system_commands(app.screen)]
         for wanted in ("New expert session", "New novice session", "Bundled demo"):
             assert wanted in titles
-        shown = {key for key, active in app.screen.active_bindings.items() if active.binding.show}
-        assert {"e", "n", "r", "d"} <= shown  # the footer shows them
+        shown_keys = set(footer_keys(app.screen))
+        assert {"e", "n", "r", "d"} <= shown_keys  # the footer shows them
 
 
 # ------------------------------------------------------------------------------ expert
+async def keyboard_demonstration(app, pilot, screen: ExpertScreen) -> dict[str, float]:
+    """s1 and e1 each the way they have room to go from the start pose (it depends on the
+    learned motion): 8/7 = s1 +/-, i/u = e1 +/- (the SDK's keys). Returns the signs."""
+    assert screen.recorder is not None and screen.state == "recording"
+    await pilot.pause()
+    q0 = app.host.positions()
+    signs = {}
+    keys = []
+    for joint, (up, down) in (("s1", ("8", "7")), ("e1", ("i", "u"))):
+        k = SHORT_NAMES.index(joint)
+        signs[joint] = 1.0 if UPPER[k] - q0[k] > q0[k] - LOWER[k] else -1.0
+        keys += [up if signs[joint] > 0 else down] * 3
+    for key in keys:
+        await pilot.press(key)
+    await pilot.pause()
+    return signs
+
+
 async def answer_whole_session(app: BaxterTutorApp, pilot, screen: ExpertScreen) -> dict:
-    """Keyboard answers: label, no + keyboard demonstration, a Part: label, then unimportant."""
+    """Typed answers: y and a name, n with a keyboard demonstration (previewed, kept), a name
+    put into the second part with ctrl+n, then u for the rest."""
     plan: dict = {"labelled": 0, "demonstrated": 0, "unimportant": 0}
     guard = 0
     while not screen.driver.finished:
@@ -155,56 +272,42 @@ async def answer_whole_session(app: BaxterTutorApp, pilot, screen: ExpertScreen)
         assert guard < 200, "the session does not end"
         pending = screen.driver.pending
         assert pending is not None
+        if pending.awaiting != "demonstration":  # (a recording takes the keys instead)
+            assert screen.focused is screen.query_one("#answer", AnswerBox)
         if pending.awaiting == "judgement":
             if plan["labelled"] == 0:
-                await pilot.press("y")
+                await answer(app, pilot, "y")
             elif plan["demonstrated"] == 0:
-                await pilot.press("n")
+                await answer(app, pilot, "n")
             elif plan["labelled"] == 2:
-                # a label typed straight at the first question means "yes" plus that label
-                await pilot.press("l")
-                await type_text(pilot, "Please: tap")
-                await pilot.press("enter")
+                # ctrl+n: the next name joins "Please"; a name typed at the first question
+                # means "yes" plus that name
+                await pilot.press("ctrl+n")
+                await pilot.pause()
+                assert "next name joins Please" in shown(screen, "#status")
+                await answer(app, pilot, "tap")
                 plan["labelled"] += 1
             else:
-                await pilot.press("u")
+                await answer(app, pilot, "u")
                 plan["unimportant"] += 1
         elif pending.awaiting == "label":
-            assert screen.focused is screen.query_one("#answer", Input)
             label = "wave" if plan["labelled"] == 0 else "lift elbow"
-            await type_text(pilot, label)
-            await pilot.press("enter")
+            await answer(app, pilot, label)
             plan["labelled"] += 1
         elif pending.awaiting == "demonstration":
-            await settle_until_recording(app, pilot, screen)
-            # s1 and e1 each the way they have room to go from the start pose (it depends on
-            # the learned motion): 8/7 = s1 +/-, i/u = e1 +/- (the SDK's keys)
-            q0 = app.host.positions()
-            signs = {}
-            keys = []
-            for joint, (up, down) in (("s1", ("8", "7")), ("e1", ("i", "u"))):
-                k = SHORT_NAMES.index(joint)
-                signs[joint] = 1.0 if UPPER[k] - q0[k] > q0[k] - LOWER[k] else -1.0
-                keys += [up if signs[joint] > 0 else down] * 3
-            plan["signs"] = signs
-            for key in keys:
-                await pilot.press(key)
-            await pilot.pause()
+            plan["signs"] = await keyboard_demonstration(app, pilot, screen)
             await pilot.press("enter")
+            await settle(app, pilot)
+            assert screen.state == "review" and TRIMMED.search(shown(screen, "#question"))
+            await pilot.press("enter")  # keeps it
+            await settle(app, pilot)
             plan["demonstrated"] += 1
-        await settle(app, pilot)
     return plan
-
-
-async def settle_until_recording(app, pilot, screen) -> None:
-    assert screen.recorder is not None
-    assert screen.state == "recording"
-    await pilot.pause()
 
 
 @pytest.mark.slow
 @sync
-async def test_whole_expert_session_with_keyboard(tmp_path):
+async def test_whole_expert_session_typed(tmp_path):
     sessions = tmp_path / "sessions"
     app = make_app(sessions)
     async with app.run_test(size=SIZE) as pilot:
@@ -221,6 +324,8 @@ async def test_whole_expert_session_with_keyboard(tmp_path):
         assert any(t.startswith("wave") for t in tree)
         assert any(t.startswith("tap") for t in tree)
         hierarchy = screen.driver.hierarchy
+        parts = {m["label"]: m["part"] for m in hierarchy.motions_in_order()}
+        assert parts["wave"] == "Hello" and parts["tap"] == "Please"
         demo_nodes = [m for m in hierarchy.motions_in_order() if m["source"] == "demonstration"]
         assert len(demo_nodes) == 1
         demo = screen.driver.dialogue.trajectory_of(demo_nodes[0]["id"])
@@ -229,20 +334,59 @@ async def test_whole_expert_session_with_keyboard(tmp_path):
             assert sign * moved[SHORT_NAMES.index(joint)] > 0.05, (joint, sign, moved)
         assert np.allclose(moved[[0, 2, 4, 5, 6]], 0.0)  # nothing else moved
         assert screen.state == "finished"
-        persisted = screen.driver.persisted
-    if persisted:
-        from baxter_tutor.session import list_sessions
+        # finished: the footer offers no answer keys any more
+        assert set(footer_keys(screen).values()) <= {"home", "help"}
+        assert "saved as expert-tui" in shown(screen, "#question")
+    from baxter_tutor.session import list_sessions
 
-        info = {i.name: i for i in list_sessions(sessions)}["expert-tui"]
-        assert info.kind == "expert" and info.state == "finished"
-        assert (sessions / "expert-tui" / "hierarchy.json").is_file()
-        # the finished session is what a novice session teaches: its labels, in order
-        from baxter_tutor.session.novice import load_expert_subtasks
+    info = {i.name: i for i in list_sessions(sessions)}["expert-tui"]
+    assert info.kind == "expert" and info.state == "finished"
+    assert (sessions / "expert-tui" / "hierarchy.json").is_file()
+    # the finished session is what a novice session teaches: its labels, in order
+    from baxter_tutor.session.novice import load_expert_subtasks
 
-        subtasks, _info = load_expert_subtasks("expert-tui", sessions)
-        labels = [s.label for s in subtasks]
-        assert labels[:1] == ["wave"] and "tap" in labels and "lift elbow" in labels
-        assert subtasks[0].caption("semantic").endswith("wave")
+    subtasks, _info = load_expert_subtasks("expert-tui", sessions)
+    labels = [s.label for s in subtasks]
+    assert labels[:1] == ["wave"] and "tap" in labels and "lift elbow" in labels
+    assert subtasks[0].caption("semantic").endswith("wave")
+
+
+@sync
+async def test_typing_at_the_first_question_runs_nothing(tmp_path):
+    """Item 1: every printable key goes to the answer box; words made of the screen's old
+    command letters (r replay, n no, y yes, u unimportant, l label) run nothing until Enter,
+    and ``?`` opens the help only in an empty box."""
+    app = make_app(tmp_path / "sessions")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        screen = await open_new_expert(app, pilot, "typing")
+        box = screen.query_one("#answer", AnswerBox)
+        before = chat_lines(screen)
+        question = screen.driver.pending.question_id
+        for word in ("reach", "nod", "yank up", "unimportant stuff", "lift arm"):
+            await type_text(pilot, word)
+            await settle(app, pilot)
+            assert box.value == word
+            assert screen.focused is box
+            assert screen.driver.dialogue.history == []  # no answer was given
+            assert screen.recorder is None and not screen.busy  # no recording, no replay
+            assert screen.driver.pending.question_id == question
+            assert chat_lines(screen) == before
+            assert isinstance(app.screen, ExpertScreen)
+            await pilot.press("ctrl+u")  # the box's own "delete to the start"
+            assert box.value == ""
+        await type_text(pilot, "what?")
+        assert box.value == "what?" and isinstance(app.screen, ExpertScreen)
+        await pilot.press("ctrl+u", "question_mark")
+        await pilot.pause()
+        assert isinstance(app.screen, HelpScreen) and box.value == ""
+        await pilot.press("escape")
+        await pilot.pause()
+        assert app.screen is screen and screen.focused is box
+        # Enter sends what was typed: "nod" is not an answer, so the robot asks again
+        await answer(app, pilot, "nod")
+        assert chat_lines(screen)[len(before)] == "You: nod"
+        assert screen.driver.pending.awaiting == "judgement" and screen.recorder is None
 
 
 @sync
@@ -252,10 +396,8 @@ async def test_undo_takes_back_the_last_answer(tmp_path):
         await pilot.pause()
         screen = await open_new_expert(app, pilot, "undo-me")
         qid = screen.driver.pending.question_id
-        await pilot.press("y")
-        await settle(app, pilot)
+        await answer(app, pilot, "y")
         assert screen.driver.pending.awaiting == "label"
-        await pilot.press("escape")
         await pilot.press("ctrl+z")
         await settle(app, pilot)
         assert screen.driver.pending.awaiting == "judgement"
@@ -263,8 +405,194 @@ async def test_undo_takes_back_the_last_answer(tmp_path):
 
 
 @sync
+async def test_demonstration_escape_cancels_preview_trims_redo_keep(tmp_path):
+    """Item 2: Escape during a recording goes back to the question with nothing recorded;
+    after Enter the recording is previewed without its still tail (and says so); ctrl+r
+    records again; Enter keeps the trimmed recording. Real time here, so that the arm
+    really stands still between the last key and Enter."""
+    sessions = tmp_path / "sessions"
+    app = make_app(sessions, realtime=True, playback_speed=1000.0)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        screen = await open_new_expert(app, pilot, "demo-me")
+        qid = screen.driver.pending.question_id
+        await answer(app, pilot, "n")
+        assert screen.state == "recording" and screen.driver.pending.awaiting == "demonstration"
+        assert set(footer_keys(screen).values()) >= {"end recording", "cancel"}
+        assert not {"replay", "next part", "undo"} & set(footer_keys(screen).values())
+        await pilot.press("8", "8")
+        await until(screen.recorder.wait_for, lambda r: r.started, 10.0)
+        await pilot.press("escape")
+        await settle(app, pilot)
+        assert screen.recorder is None and screen.review is None
+        assert screen.driver.pending.awaiting == "judgement"
+        assert screen.driver.pending.question_id == qid
+        assert screen.driver.dialogue.history == []  # the "no" is taken back, nothing recorded
+        assert "· demonstration cancelled: nothing was recorded" in chat_lines(screen)
+        journal = [json.loads(x) for x in (sessions / "demo-me" / "journal.jsonl").open()]
+        assert not any(r.get("type") == "demonstration" for r in journal)
+
+        await answer(app, pilot, "n")
+        rec = screen.recorder
+        await pilot.press("8", "8", "8")
+        # the keys move s1 for 0.2 s each; then the arm stands still until Enter
+        await until(rec.wait_for, lambda r: r.started and r.elapsed > 1.2, 20.0)
+        await pilot.press("enter")
+        await settle(app, pilot)
+        assert screen.state == "review"
+        head, tail = map(float, TRIMMED.search(shown(screen, "#question")).groups())
+        assert tail >= 0.5 and head <= 0.1
+        note = next(e for e in chat_lines(screen) if e.startswith("· demonstration recorded"))
+        assert TRIMMED.search(note)
+        assert screen.last_playback.frames > 0  # the preview played
+        assert set(footer_keys(screen).values()) >= {"keep", "record again", "cancel"}
+        await pilot.press("ctrl+r")  # record again
+        await settle(app, pilot)
+        assert screen.state == "recording" and screen.review is None
+        rec = screen.recorder
+        await pilot.press("i", "i")
+        await until(rec.wait_for, lambda r: r.started and r.elapsed > 1.0, 20.0)
+        await pilot.press("enter")
+        await settle(app, pilot)
+        kept, full = screen.review.trimmed, screen.review.recording.duration
+        await pilot.press("enter")  # keep
+        await settle(app, pilot)
+        assert screen.driver.pending.awaiting == "label"
+        [demo] = [h for h in screen.driver.dialogue.history if h["type"] == "demonstration"]
+        assert demo["duration"] == pytest.approx(kept.trajectory.duration)
+        assert demo["duration"] < full - 0.5
+        moved = kept.trajectory.positions[-1] - kept.trajectory.positions[-2]
+        assert np.any(moved != 0.0)  # it ends on the last move, not in stillness
+
+
+@sync
+async def test_parts_are_shown_and_chosen_by_key_or_by_name(tmp_path):
+    """Item 3: the screen shows the part the next name joins; ctrl+n moves to the next part,
+    ``part NAME`` names one, ``Part: name`` puts one name there."""
+    app = make_app(tmp_path / "sessions")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        screen = await open_new_expert(app, pilot, "parts")
+        assert shown(screen, "#status").startswith("part Hello")
+        assert "ctrl+n next part" in shown(screen, "#question")
+        await pilot.press("ctrl+n")
+        await pilot.pause()
+        assert "next name joins Please" in shown(screen, "#status")
+        await pilot.press("ctrl+n")  # back round to the current part
+        await pilot.pause()
+        assert "next name joins" not in shown(screen, "#status")
+        await answer(app, pilot, "part Please")
+        assert "next name joins Please" in shown(screen, "#status")
+        assert screen.driver.dialogue.history == []  # choosing a part answers nothing
+        await answer(app, pilot, "y")
+        await answer(app, pilot, "wave")
+        [node] = screen.driver.hierarchy.motions_in_order()
+        assert node["label"] == "wave" and node["part"] == "Please"
+        assert screen.driver.current_part == "Please"
+        assert shown(screen, "#status").startswith("part Please")
+        assert "You: Please: wave" in chat_lines(screen)
+
+
+@sync
+async def test_layout_at_80x24_keeps_the_question_and_reflows_when_grown(tmp_path):
+    """Item 4: at 80 x 24 the question, its hint and the answer box are on screen, the side
+    panels are tabs (ctrl+t switches); grown to 200 x 60 the side panels stand side by side
+    and the old dialogue lines are wrapped again at the new width."""
+    app = make_app(tmp_path / "sessions")
+    async with app.run_test(size=SMALL) as pilot:
+        await pilot.pause()
+        screen = await open_new_expert(app, pilot, "small")
+        await answer(app, pilot, "y")
+        await answer(app, pilot, "a rather long name for the first motion of all")
+        for selector in ("#question", "#answer", "#status", "#chat", "#robot"):
+            assert visible(screen, selector), selector
+        assert "type" in shown(screen, "#question")  # the hint line is there
+        assert screen.narrow and visible(screen, "#side-tabs")
+        assert not screen.query_one("#tree").display
+        assert "panel" in footer_keys(screen).values()
+        await pilot.press("ctrl+t")  # robot -> joints
+        await pilot.pause()
+        assert screen.side_panel == "joints" and visible(screen, "#joints")
+        readout = screen.query_one(JointReadout)
+        joint_lines = str(readout.content).splitlines()
+        assert max(map(len, joint_lines)) <= readout.content_size.width  # no line wraps
+        await pilot.press("ctrl+t")  # -> tree (it wraps round)
+        await pilot.pause()
+        assert screen.side_panel == "tree" and visible(screen, "#tree")
+        chat = screen.query_one(ChatLog)
+        narrow_rows = len(chat.lines)
+        await pilot.resize_terminal(*LARGE)
+        await settle(app, pilot)
+        assert not screen.narrow and not visible(screen, "#side-tabs")
+        for selector in ("#tree", "#robot", "#joints", "#question", "#answer"):
+            assert visible(screen, selector), selector
+        assert len(chat.lines) < narrow_rows  # the same entries on fewer, longer rows
+        widest = max(line.cell_length for line in chat.lines)
+        assert widest > SMALL[0] // 2
+
+
+@sync
+async def test_footer_follows_the_mode_and_help_lists_every_key(tmp_path):
+    """Items 5-7: asking, playing and finished footers (recording and review are in the
+    demonstration test); F1 shows the screen's keys, the joint keys and the gamepad; the
+    palette finds "hide" once the keys panel is shown."""
+    app = make_app(tmp_path / "sessions", realtime=True, playback_speed=0.02)
+    ready = asyncio.Event()
+
+    def hook(message) -> None:
+        if isinstance(message, SessionReady):
+            ready.set()
+
+    async with app.run_test(size=SIZE, message_hook=hook) as pilot:
+        await pilot.pause()
+        await pilot.press("e", "enter")
+        await asyncio.wait_for(ready.wait(), timeout=120)
+        screen = app.screen
+        await pilot.pause()
+        assert screen.mode == "playing"  # a slow real-time playback of the first segment
+        keys = footer_keys(screen)
+        assert keys.get("escape") == "stop playback" and "ctrl+r" not in keys
+        app.post_message(events.Key("escape", None))  # (Pilot.press waits for idle)
+        await pilot.pause(0)
+        await pilot.pause(0)
+        await settle(app, pilot)
+        assert screen.mode == "asking" and "playback stopped" in chat_lines(screen)[-1]
+        keys = footer_keys(screen)
+        assert {"ctrl+r", "ctrl+n", "ctrl+z", "f1", "ctrl+w"} <= set(keys)
+        assert not {"enter", "escape"} & set(keys)
+        await pilot.press("f1")
+        await pilot.pause()
+        help_screen = app.screen
+        assert isinstance(help_screen, HelpScreen)
+        text = help_screen.plain()
+        for wanted in ("replay", "next part", "undo", "home", "Part: name", "s0", "w2"):
+            assert wanted in text, wanted
+        for name, plus, minus in (("s1", "8", "7"), ("e1", "i", "u")):
+            assert re.search(rf"{name}\s+{plus}\s+{minus}", text), name
+        assert "right bumper" in text and "xbox layout" in text and "rightStickHorz a3" in text
+        assert joint_key_help().startswith("9/6 s0 · 8/7 s1")
+        await pilot.press("escape")
+        await pilot.pause()
+        app.action_show_help_panel()
+        await pilot.pause()
+        await pilot.press("ctrl+p")
+        await pilot.pause()
+        await type_text(pilot, "hide")
+        await settle(app, pilot)
+        palette = app.screen
+        from textual.command import CommandList
+
+        results = palette.query_one(CommandList)
+        prompts = [str(results.get_option_at_index(i).prompt) for i in range(results.option_count)]
+        assert any("Hide the keys" in p for p in prompts), prompts
+        await pilot.press("escape")
+        await pilot.pause()
+        screen.cancel_motions()
+
+
+@sync
 async def test_typing_stays_live_during_a_long_playback(tmp_path):
-    """Playback paced in real time at a slow speed: the Input still takes keys meanwhile."""
+    """Playback paced in real time at a slow speed: the answer box still takes keys."""
     app = make_app(tmp_path / "sessions", realtime=True, playback_speed=0.05)
     ready = asyncio.Event()
 
@@ -277,31 +605,24 @@ async def test_typing_stays_live_during_a_long_playback(tmp_path):
         await pilot.press("e")
         await pilot.pause()
         await pilot.press("enter")
-        await asyncio.wait_for(ready.wait(), timeout=60)
+        await asyncio.wait_for(ready.wait(), timeout=120)
         screen = app.screen
         assert isinstance(screen, ExpertScreen)
         await pilot.pause()
         assert screen.busy, "the segment should still be playing"
+        box = screen.query_one("#answer", AnswerBox)
+        await ui_until(pilot, lambda: screen.focused is box)
         # Pilot.press waits for the process to go CPU-idle, which a live playback never is;
         # so post the keys as the terminal driver does and wait only for the screen to have
-        # handled them: the Input takes every key while the robot keeps moving.
-        app.post_message(events.Key("l", "l"))
-        await pilot.pause(0)
-        await pilot.pause(0)
-        assert screen.focused is screen.query_one("#answer", Input)
-        t0 = time.perf_counter()
+        # handled them: the answer box takes every key while the robot keeps moving.
         for ch in "hello there":
             app.post_message(events.Key("space" if ch == " " else ch, ch))
             await pilot.pause(0)
-        typing = time.perf_counter() - t0
-        assert screen.query_one("#answer", Input).value == "hello there"
-        assert typing < 5.0, f"11 keys took {typing:.2f} s"
+        await ui_until(pilot, lambda: box.value == "hello there")
         assert screen.busy, "the playback ran out before the typing was checked"
         view = screen.query_one(RobotView)
         assert view.frames_shown >= 1
         # leaving mid-playback: the worker stops, the app stays up, the lock is released
-        app.post_message(events.Key("escape", None))
-        await pilot.pause(0)
         app.post_message(events.Key("ctrl+w", None))
         await pilot.pause(0)
         for worker in list(app.workers):
@@ -316,22 +637,29 @@ async def test_typing_stays_live_during_a_long_playback(tmp_path):
 
 
 @sync
-async def test_resume_reopens_the_pending_question(tmp_path):
+async def test_resume_reopens_the_pending_question_and_exit_says_how(tmp_path):
+    """Leaving with ctrl+w releases the lock at once (the home table does not show the
+    session "in use"); ctrl+q says "saved as NAME: baxter-tutor resume NAME"; the session
+    reopens at its pending question."""
     sessions = tmp_path / "sessions"
     app = make_app(sessions)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
         screen = await open_new_expert(app, pilot, "resume-me")
-        if not screen.driver.persisted:
-            pytest.fail("the session layer (baxter_tutor.session.expert) is not there yet")
-        await pilot.press("y")
-        await settle(app, pilot)
-        await type_text(pilot, "wave")
-        await pilot.press("enter")
-        await settle(app, pilot)
+        assert screen.driver.persisted
+        await answer(app, pilot, "y")
+        await answer(app, pilot, "wave")
         pending = screen.driver.pending
         await pilot.press("ctrl+w")
         await pilot.pause()
+        home = app.screen
+        assert isinstance(home, HomeScreen)
+        [row] = home.rows
+        assert row.name == "resume-me" and "in use" not in row.state
+        assert "1 session in" in shown(home, "#sessions-note")
+        await pilot.press("ctrl+q")
+        await pilot.pause()
+    assert app.said_on_exit == "saved as resume-me: baxter-tutor resume resume-me"
     app2 = make_app(sessions)
     async with app2.run_test(size=SIZE) as pilot:
         await pilot.pause()
@@ -385,14 +713,6 @@ def sessions(tmp_path, oracle_expert) -> Path:
     return root
 
 
-def chat_lines(screen) -> list[str]:
-    return list(screen.query_one(ChatLog).entries)
-
-
-def shown(screen, selector: str) -> str:
-    return str(screen.query_one(selector, Static).content)
-
-
 async def open_new_novice(
     app: BaxterTutorApp, pilot, participant: str, *, condition="semantic", proficiency="3"
 ) -> NoviceScreen:
@@ -431,40 +751,75 @@ def read_journal(folder: Path) -> list[dict]:
 
 @pytest.mark.slow
 @sync
-async def test_novice_day1_in_the_app_replays_practice_feedback_performance_and_resume(
-    sessions,
-):
-    """A semantic day-1 session on the finished expert session: the opening plays every
-    subtask with its label highlighted, replays are journalled and counted, the session is
-    resumed from the home table, a keyboard practice attempt gets the feedback sentence (and
-    its subtask replays with f), and the final performance is saved with its scores."""
+async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(sessions):
+    """A semantic day-1 session on the finished expert session (item 8): each subtask's
+    line appears as its playback starts, the prompt after the last one, and a replay does
+    not write the prompt again; commands are typed (words of the old command letters run
+    nothing before Enter); replays are journalled and counted; the session is resumed from
+    the home table; a keyboard practice attempt gets the feedback sentence (ctrl+f replays
+    its subtask), and the final performance is saved with its scores."""
     clock = lambda: T0  # noqa: E731
+    at_play_end: list[int] = []
+
+    def hook(message) -> None:
+        # dispatched before the screen handles it: what the chat holds as a playback ends
+        screen = app.screen_stack[-1] if app.screen_stack else None
+        if (
+            isinstance(message, MotionDone)
+            and message.motion.kind == "play"
+            and isinstance(screen, NoviceScreen)
+        ):
+            lines = screen.query_one(ChatLog).entries
+            at_play_end.append(sum(e.startswith("Baxter: Subtask ") for e in lines))
+            prompt = screen.session.pending
+            at_play_end.append(-1 if prompt and f"Baxter: {prompt.question}" in lines else 0)
+
     app = make_app(sessions, clock=clock)
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=SIZE, message_hook=hook) as pilot:
         await pilot.pause()
-        screen = await open_new_novice(app, pilot, "P07")
+        await pilot.press("n")
+        await pilot.pause()
+        dialog = app.screen
+        dialog.query_one("#participant", Input).value = "P07"
+        dialog.query_one("#proficiency", Select).value = "3"
+        await pilot.press("enter")
+        await pilot.pause()
+        screen = app.screen
+        assert isinstance(screen, NoviceScreen)
+        await settle(app, pilot)
         s = screen.session
         assert s is not None and s.name == "novice-P07" and s.semantic
         n = len(s.subtasks)
+        # paced: at the end of playback k the chat held k subtask lines and no prompt
+        assert at_play_end[0::2] == list(range(1, n + 1))
+        assert set(at_play_end[1::2]) == {0}
         said = robot_lines(screen)
         assert said[0].startswith("Hello, P07.")
         captions = [line for line in said if line.startswith("Subtask ")]
         assert captions == [f"Subtask {k + 1} of {n}: {s.caption(k)}." for k in range(n)]
+        assert said[-1] == s.pending.question  # the prompt, once, after the last subtask
         # the highlight followed the playback; the caption beside the robot is the Say line
         tree = screen.query_one(SemanticTree)
         assert screen.current == n - 1 and tree.current == f"sub:{n - 1}"
         assert all(sub.label in tree.labels() for sub in s.subtasks)
         assert shown(screen, "#segment-label") == f"▶ {captions[-1]}"
-        assert screen.state == "command" and screen.query_one("#instructions").display is False
-        await pilot.press("r")  # the highlighted (last) subtask again
+        assert screen.state == "command"
+        box = screen.query_one("#answer", AnswerBox)
+        for word in ("replay", "practice", "go", "perform"):
+            await type_text(pilot, word)
+            await settle(app, pilot)
+            assert box.value == word and s.total_replays == 0 and screen.recorder is None
+            await pilot.press("ctrl+u")
+        await pilot.press("ctrl+r")  # the highlighted (last) subtask again
         await settle(app, pilot)
-        await pilot.press("left", "r")  # the one before it
+        await pilot.press("up", "ctrl+r")  # the one before it
         await settle(app, pilot)
         assert s.replays == {n - 1: 1, n - 2: 1} and s.total_replays == 2
-        assert robot_lines(screen)[-2] == f"Subtask {n - 1} of {n}, again: {s.caption(n - 2)}."
+        assert robot_lines(screen)[-1] == f"Subtask {n - 1} of {n}, again: {s.caption(n - 2)}."
+        assert robot_lines(screen).count(s.pending.question) == 1  # not repeated
         assert tree.current == f"sub:{n - 2}"
         assert sum(t.endswith("↻1") for t in tree.labels()) == 2
-        assert "replays asked: 2" in shown(screen, "#novice-status")
+        assert "2 replays" in shown(screen, "#status")
         await pilot.press("ctrl+w")
         await pilot.pause()
     folder = sessions / "novice-P07"
@@ -488,27 +843,29 @@ async def test_novice_day1_in_the_app_replays_practice_feedback_performance_and_
         assert s.total_replays == 2 and screen.state == "command"
         assert robot_lines(screen)[-1] == s.pending.question
         # practice with the keyboard mapping: 8 = s1+, i = e1+ (the SDK's keys)
-        await pilot.press("p")
+        await answer(app, pilot, "practice")
         await keyboard_attempt(app, pilot, screen)
         attempt = s.tutoring.practice_attempts[-1]
         assert FEEDBACK.fullmatch(attempt.feedback), attempt.feedback
         assert attempt.feedback in robot_lines(screen)
+        assert "1 practice attempt" in shown(screen, "#status")
         named = s.subtasks[s.tutoring.offered_replay]
-        assert f"f: watch '{named.label}' again" in shown(screen, "#feedback")
+        assert f"(ctrl+f: watch '{named.label}' again)" in shown(screen, "#feedback")
         from baxter_tutor.robot.sdk_csv import read_sdk_csv_text
 
         rec = read_sdk_csv_text((folder / attempt.file).read_bytes()).arm("left")
         moved = rec.positions[-1] - rec.positions[0]
         assert moved[SHORT_NAMES.index("s1")] > 0.05 and moved[SHORT_NAMES.index("e1")] > 0.05
         assert np.allclose(moved[[0, 2, 4, 5, 6]], 0.0)
-        await pilot.press("f")  # replay just the subtask the feedback named
+        await pilot.press("ctrl+f")  # replay just the subtask the feedback named
         await settle(app, pilot)
         assert s.replays.get(named.index, 0) >= 1 and s.total_replays == 3
         assert screen.current == named.index
-        await pilot.press("g")  # the final, recorded performance
+        await answer(app, pilot, "perform")  # the final, recorded performance
         await keyboard_attempt(app, pilot, screen, keys=("9", "9", "o"))
         assert s.finished and screen.state == "finished"
         assert "Performance recorded: RMSE" in shown(screen, "#feedback")
+        assert set(footer_keys(screen).values()) <= {"home", "help"}
         await pilot.press("ctrl+w")
         await pilot.pause()
         assert isinstance(app.screen, HomeScreen)
@@ -526,8 +883,8 @@ async def test_novice_day1_in_the_app_replays_practice_feedback_performance_and_
 @sync
 async def test_retention_from_the_home_table_warns_about_the_gap_control_condition(sessions):
     """A finished control day 1 (made headless); 20 hours later its row offers the retention
-    test, the dialog warns that the gap is below the minimum, and the test shows only the
-    joint instructions and records one performance."""
+    test, the dialog warns that the gap is below the minimum, and the test shows no label
+    and no tree, cannot be cancelled, and records one performance."""
     from baxter_tutor.data import gold_trajectory
     from baxter_tutor.session.novice import NoviceSession
 
@@ -568,13 +925,13 @@ async def test_retention_from_the_home_table_warns_about_the_gap_control_conditi
         assert any(
             e.startswith("· warning: only 0.83 days have passed") for e in chat_lines(screen)
         )
-        # instructions only: the joints to move, never a label, and no playback
+        # what the tutoring says, never a label; no tree, no playback
         assert screen.query_one("#tree").display is False
-        guide = shown(screen, "#instructions")
-        assert guide.startswith("1. Move ") or guide.startswith("1. Hold still")
-        everything = "\n".join(chat_lines(screen)) + guide
+        assert not screen.query("#tab-tree").first().display
+        everything = "\n".join(chat_lines(screen))
         assert not any(label in everything for label in labels)
-        assert screen.state == "recording"
+        assert screen.state == "recording" and screen.last_playback.frames == 0
+        assert "cancel attempt" not in footer_keys(screen).values()
         await pilot.press("escape")  # no way out of the one performance
         assert screen.state == "recording"
         await keyboard_attempt(app, pilot, screen, keys=("7", "7", "u"))
@@ -622,8 +979,7 @@ async def test_novice_dialog_without_expert_session_says_how_and_can_make_one(tm
             "simulated expert taught the robot in session expert-1" in e for e in chat_lines(screen)
         )
         assert screen.state == "rating" and robot_lines(screen)[-1].startswith("Before we start")
-        await pilot.press("4")
-        await settle(app, pilot)
+        await answer(app, pilot, "4")  # typed, then Enter
         s = screen.session
         assert (
             s.tutoring.proficiency == 4
@@ -707,8 +1063,7 @@ async def test_gamepad_drives_a_demonstration_and_unplugging_pauses_without_loss
         await pilot.pause()
         assert app.pad is not None
         screen = await open_new_expert(app, pilot, "pad-demo")
-        await pilot.press("n")  # "no": the robot asks for a demonstration
-        await settle(app, pilot)
+        await answer(app, pilot, "n")  # "no": the robot asks for a demonstration
         assert screen.state == "recording"
         rec = screen.recorder
         s0, s1 = SHORT_NAMES.index("s0"), SHORT_NAMES.index("s1")
@@ -735,7 +1090,7 @@ async def test_gamepad_drives_a_demonstration_and_unplugging_pauses_without_loss
         pad2.update()
         app.post_message(events.Key("enter", "\r"))  # ends the recording
         await settle(app, pilot)
-        assert screen.recorder is None
+        assert screen.recorder is None and screen.state == "review"
         assert any(e.startswith("· demonstration recorded") for e in chat_lines(screen))
     traj = recorded[0]
     assert traj is not None and traj.n_steps > kept
@@ -751,6 +1106,25 @@ async def test_gamepad_drives_a_demonstration_and_unplugging_pauses_without_loss
 
 
 # ------------------------------------------------------------------------------ snapshots
+@pytest.fixture
+def snap(snap_compare, request):
+    """``snap_compare`` that refuses to pass while regenerating: with ``--snapshot-update``
+    the SVG is written and the test then FAILS, so a regenerated snapshot is always looked
+    at (``git diff``) and the suite run again without the flag before it counts."""
+
+    def compare(*args, **kwargs) -> bool:
+        ok = snap_compare(*args, **kwargs)
+        if request.config.getoption("--snapshot-update", default=False):
+            pytest.fail(
+                "snapshot written (--snapshot-update): review it, then run the tests again "
+                "without --snapshot-update",
+                pytrace=False,
+            )
+        return ok
+
+    return compare
+
+
 async def _expert_mid_session(pilot) -> None:
     app = pilot.app
     await pilot.press("e")
@@ -758,21 +1132,19 @@ async def _expert_mid_session(pilot) -> None:
     app.screen.query_one(Input).value = "snapshot"
     await pilot.press("enter")
     await settle(app, pilot)
-    await pilot.press("y")
-    await settle(app, pilot)
-    await type_text(pilot, "wave")
-    await pilot.press("enter")
-    await settle(app, pilot)
+    await answer(app, pilot, "y")
+    await answer(app, pilot, "wave")
+    await type_text(pilot, "lift")  # typed, not sent: the box shows it
 
 
-async def _novice_playing(pilot) -> None:
+async def _novice_after_practice(pilot) -> None:
     """A new semantic day-1 session on a finished expert session, after the opening
     demonstration, one replay and a keyboard practice attempt (its feedback shown)."""
     app = pilot.app
     screen = await open_new_novice(app, pilot, "P01", proficiency="3")
-    await pilot.press("left", "r")
+    await pilot.press("up", "ctrl+r")
     await settle(app, pilot)
-    await pilot.press("p")
+    await answer(app, pilot, "practice")
     await keyboard_attempt(app, pilot, screen, keys=("8", "8", "i"))
 
 
@@ -782,17 +1154,26 @@ def in_tmp(tmp_path, monkeypatch):
     return Path("sessions")
 
 
-def test_snapshot_home(snap_compare, in_tmp):
-    assert snap_compare(make_app(in_tmp), terminal_size=SIZE)
+def test_snapshot_home(snap, in_tmp):
+    assert snap(make_app(in_tmp), terminal_size=SMALL)
 
 
-def test_snapshot_expert(snap_compare, in_tmp):
-    assert snap_compare(make_app(in_tmp), terminal_size=SIZE, run_before=_expert_mid_session)
+def test_snapshot_expert_80x24(snap, in_tmp):
+    assert snap(make_app(in_tmp), terminal_size=SMALL, run_before=_expert_mid_session)
 
 
-def test_snapshot_novice(snap_compare, in_tmp, oracle_expert):
+def test_snapshot_expert_200x60(snap, in_tmp):
+    assert snap(make_app(in_tmp), terminal_size=LARGE, run_before=_expert_mid_session)
+
+
+def test_snapshot_novice_80x24(snap, in_tmp, oracle_expert):
     shutil.copytree(oracle_expert, in_tmp / oracle_expert.name)
-    assert snap_compare(make_app(in_tmp), terminal_size=SIZE, run_before=_novice_playing)
+    assert snap(make_app(in_tmp), terminal_size=SMALL, run_before=_novice_after_practice)
+
+
+def test_snapshot_novice_200x60(snap, in_tmp, oracle_expert):
+    shutil.copytree(oracle_expert, in_tmp / oracle_expert.name)
+    assert snap(make_app(in_tmp), terminal_size=LARGE, run_before=_novice_after_practice)
 
 
 # ------------------------------------------------------------------------------ cli

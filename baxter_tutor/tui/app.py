@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 from textual.app import App, SystemCommand
+from textual.binding import Binding
 from textual.screen import Screen
 
 from baxter_tutor.robot.ports import Arm
@@ -26,6 +27,9 @@ from baxter_tutor.tui.driver import (
     sessions_root,
 )
 from baxter_tutor.tui.simhost import SimHost
+
+#: The robot view's default frame rate (frames rendered per second during playback).
+DEFAULT_FPS = 30.0
 
 
 class BaxterTutorApp(App[None]):
@@ -50,6 +54,7 @@ class BaxterTutorApp(App[None]):
     CSS_PATH = str(Path(__file__).with_name("styles.tcss"))
     TITLE = "Baxter tutor"
     SUB_TITLE = "home"
+    BINDINGS = [Binding("f1", "help", "help")]
 
     def __init__(
         self,
@@ -58,7 +63,7 @@ class BaxterTutorApp(App[None]):
         demos: Sequence[Trajectory] | None = None,
         playback_speed: float = 1.0,
         realtime: bool = True,
-        fps: float = 20.0,
+        fps: float = DEFAULT_FPS,
         arm_factory: Callable[[], Arm] | None = None,
         gamepad: bool = True,
         task: str = TASK,
@@ -83,6 +88,17 @@ class BaxterTutorApp(App[None]):
         self.pad: Any = None
         self._teleop: Any = None
         self._pad_command: Any = None
+        #: sessions opened in this run, name -> kind (said on exit: how to resume them)
+        self.opened: dict[str, str] = {}
+        #: what was said on exit (printed after the app has given the terminal back)
+        self.said_on_exit = ""
+
+    def run(self, *args: Any, **kwargs: Any) -> Any:
+        """Run in the terminal. The simulator is loaded first, while the terminal is still
+        ours: pybullet prints its build-time banner when it is imported, and inside the app
+        that line would land on the screen."""
+        self.host.preload()
+        return super().run(*args, **kwargs)
 
     # ------------------------------------------------------------------ lifecycle
     def on_mount(self) -> None:
@@ -144,6 +160,43 @@ class BaxterTutorApp(App[None]):
         self.host.close()
 
     # ------------------------------------------------------------------ actions
+    def opened_session(self, name: str, kind: str) -> None:
+        """A screen opened session ``name``: it is named on exit."""
+        self.opened[name] = kind
+
+    def exit_message(self) -> str:
+        """``saved as NAME: baxter-tutor resume NAME`` for each session opened in this run."""
+        lines = []
+        states = {r.name: r for r in list_saved(self.sessions_dir)}
+        for name in self.opened:
+            row = states.get(name)
+            if row is None:
+                continue
+            done = " (finished)" if row.finished else ""
+            lines.append(f"saved as {name}{done}: baxter-tutor resume {name}")
+        return "\n".join(lines)
+
+    def action_quit(self) -> None:  # type: ignore[override]
+        """ctrl+q (and q at home): leave, saying how to resume what was open. The screens
+        are closed first, so their sessions' locks are released and their state is final."""
+        for screen in list(self.screen_stack):
+            close = getattr(screen, "close_session", None)
+            if close is not None:
+                close()
+        self.said_on_exit = self.exit_message()
+        self.exit(message=self.said_on_exit or None)
+
+    def action_help(self) -> None:
+        """F1 (or ``?`` in an empty answer box): every key of this screen, the joint keys
+        and the gamepad mapping."""
+        from baxter_tutor.tui.help import HelpScreen
+
+        if isinstance(self.screen, HelpScreen):
+            self.screen.dismiss(None)
+            return
+        typed = getattr(type(self.screen), "TYPED", None)
+        self.push_screen(HelpScreen(self.screen, typed))
+
     def action_new_expert(self) -> None:
         """Ask for a name, then open the expert screen on a new session."""
         from baxter_tutor.tui.home import NameDialog
@@ -263,7 +316,24 @@ class BaxterTutorApp(App[None]):
 
     # ------------------------------------------------------------------ palette
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
-        yield from super().get_system_commands(screen)
+        for command in super().get_system_commands(screen):
+            if command.title != "Keys":  # its title alone is searched: "hide" found nothing
+                yield command
+        if screen.query("HelpPanel"):
+            yield SystemCommand(
+                "Hide the keys", "Hide the keys and widget help panel", self.action_hide_help_panel
+            )
+        else:
+            yield SystemCommand(
+                "Show the keys",
+                "Show the keys of the focused widget in a side panel",
+                self.action_show_help_panel,
+            )
+        yield SystemCommand(
+            "Help: every key",
+            "The screen's keys, the joint keys and the gamepad (F1)",
+            self.action_help,
+        )
         yield SystemCommand(
             "New expert session", "Learn from the bundled demonstrations", self.action_new_expert
         )

@@ -1,8 +1,14 @@
-"""The dialogue as a chat: the robot's exact phrases, the expert's answers, notes."""
+"""The dialogue as a chat: the robot's exact phrases, the person's answers, notes.
+
+A :class:`~textual.widgets.RichLog` wraps each entry once, at the width it has when the entry
+is written; a chat that stays readable after the terminal is resized has to wrap again. So the
+chat keeps every entry as Rich text and rewrites them all whenever its width changes.
+"""
 
 from __future__ import annotations
 
 from rich.text import Text
+from textual.events import Resize
 from textual.widgets import RichLog
 
 
@@ -14,27 +20,42 @@ class ChatLog(RichLog):
     """
 
     def __init__(self, *, id: str | None = None) -> None:
-        super().__init__(id=id, wrap=True, markup=False, highlight=False, min_width=20)
+        super().__init__(id=id, wrap=True, markup=False, highlight=False, min_width=10)
         self.entries: list[str] = []
+        self._texts: list[Text] = []
+        self._wrapped_at = 0
         self.border_title = "dialogue"
 
-    def _add(self, who: str, text: str, style: str) -> None:
-        line = f"{who}{text}"
-        self.entries.append(line)
-        entry = Text()
-        entry.append(who, style=style)
-        entry.append(text)
+    def _write(self, entry: Text, plain: str) -> None:
+        self.entries.append(plain)
+        self._texts.append(entry)
         self.write(entry)
 
     def robot(self, text: str) -> None:
         """A robot utterance, written exactly as the dialogue said it."""
-        self._add("Baxter: ", text, "bold cyan")
+        self._write(Text.assemble(("Baxter: ", "bold cyan"), text), f"Baxter: {text}")
 
     def expert(self, text: str) -> None:
         """What the person answered."""
-        self._add("You: ", text, "bold yellow")
+        self._write(Text.assemble(("You: ", "bold yellow"), text), f"You: {text}")
 
     def note(self, text: str) -> None:
         """A log line that is not spoken (skipped segments, saves, recordings)."""
-        self.entries.append(f"· {text}")
-        self.write(Text(f"· {text}", style="dim italic"))
+        self._write(Text(f"· {text}", style="dim italic"), f"· {text}")
+
+    def on_resize(self, event: Resize) -> None:
+        """Wrap every entry again at the new width. (Textual also runs RichLog's own
+        handler after this one: on the first size it writes what was written before.)"""
+        width = event.size.width
+        if not width or width == self._wrapped_at:
+            return
+        first = self._wrapped_at == 0
+        self._wrapped_at = width
+        if first:
+            return
+        at_end = self.is_vertical_scroll_end
+        self.clear()
+        for entry in self._texts:
+            self.write(entry, scroll_end=False)
+        if at_end:
+            self.scroll_end(animate=False, immediate=True)

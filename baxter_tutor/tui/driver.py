@@ -319,6 +319,16 @@ class ExpertDriver:
         return int(self.dialogue.current_index)
 
     @property
+    def parts(self) -> tuple[str, ...]:
+        """The task's parts, in order."""
+        return tuple(self.hierarchy.parts)
+
+    @property
+    def current_part(self) -> str:
+        """The part the next name joins (the dialogue's current part)."""
+        return str(getattr(self.dialogue, "current_part", "") or "")
+
+    @property
     def n_segments(self) -> int:
         segs = getattr(self.dialogue, "segments", None)
         if segs is None and self._backend.learned is not None:

@@ -1,17 +1,25 @@
 """The expert screen: the dialogue, the live semantic tree, the robot and its joints.
 
-Keys: ``y`` / ``n`` / ``u`` answer "Is the motion correct?" (yes, no, unimportant); a label
-(or any answer) is typed into the input and sent with Enter; ``l`` jumps to the input;
-``r`` replays the segment under discussion; ``ctrl+z`` undoes the last answer; ``escape``
-leaves the input. During a demonstration the keys of the Baxter SDK's
-``joint_position_keyboard.py`` drive the left arm and Enter ends the recording.
+Answers are typed: while a question is asked the answer box has the focus, so every
+printable key goes into it (``y``, ``n`` or ``u`` then Enter for yes / no / unimportant, or
+a name, or ``Part: name``). Commands are on keys no word contains: ``ctrl+r`` replays the
+segment, ``ctrl+n`` chooses the next part, ``ctrl+z`` undoes the last answer, Escape stops a
+playback, F1 (or ``?`` in the empty box) shows every key, ``ctrl+w`` goes home.
+
+A demonstration is recorded from the first move of the arm (the keys of the Baxter SDK's
+``joint_position_keyboard.py`` or the gamepad) until Enter; Escape cancels it and goes back
+to the question, with nothing recorded. After Enter the recording is played back without its
+still head and tail (the screen says how much was cut), and Enter keeps it, ``ctrl+r``
+records it again, Escape cancels.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from rich.text import Text
 from textual import events, work
 from textual.app import ComposeResult
@@ -19,18 +27,46 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.screen import Screen
-from textual.widgets import Footer, Header, Input, Static
+from textual.widgets import Footer, Header, Static
 
+from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.tui.chat_log import ChatLog
 from baxter_tutor.tui.driver import ExpertDriver
+from baxter_tutor.tui.feeding import Fed, Feeder
+from baxter_tutor.tui.help import joint_key_help
 from baxter_tutor.tui.joint_readout import JointReadout
-from baxter_tutor.tui.motion import Motion, MotionDone, MotionRunner
-from baxter_tutor.tui.recorder import Recorder
-from baxter_tutor.tui.robot_view import RobotPanel
+from baxter_tutor.tui.layout import AnswerBox, SidePanels, side_panels
+from baxter_tutor.tui.motion import Line, Motion, MotionDone, MotionRunner
+from baxter_tutor.tui.recorder import Recorder, Trimmed, trim_still
 from baxter_tutor.tui.tree_view import SemanticTree
 
-KEY_HELP = "9/6 s0 · 8/7 s1 · o/y e0 · i/u e1 · l/h w0 · k/j w1 · ./n w2 · Enter ends"
-JUDGEMENT_HELP = "y yes · n no · u unimportant · or type a label and press Enter"
+JUDGEMENT_HINT = "type y, n or u and Enter (yes, no, unimportant) or the motion's name"
+LABEL_HINT = "type the motion's name and Enter"
+PART_HINT = "ctrl+n next part · ctrl+r replay · F1 keys"
+RECORDING_HINT = "recording starts with your first move · Enter ends · Escape cancels"
+REVIEW_HINT = "Enter keeps it · ctrl+r records again · Escape cancels (back to the question)"
+#: What the typed answers mean (the help screen lists them).
+TYPED_ANSWERS = [
+    ("y / yes", "the motion is correct (then its name is asked)"),
+    ("n / no", "it is not: show it (a demonstration is recorded)"),
+    ("u / unimportant", "leave this segment out"),
+    ("a name", "the motion is correct and this is its name"),
+    ("Part: name", "the name, in that part of the task (e.g. Please: wave)"),
+    ("part Please", "the names from now on go to that part"),
+    ("keep / redo / cancel", "after a demonstration (Enter alone keeps it)"),
+]
+
+#: Which actions each mode offers (the footer shows exactly these).
+MODE_ACTIONS: dict[str, frozenset[str]] = {
+    "asking": frozenset({"replay", "next_part", "undo"}),
+    "playing": frozenset({"stop", "next_part", "undo"}),
+    "recording": frozenset({"end_recording", "cancel_recording"}),
+    "review": frozenset({"review_enter", "redo", "cancel_review"}),
+    "finished": frozenset(),
+    "loading": frozenset(),
+    "error": frozenset(),
+}
+ALWAYS = frozenset({"go_home", "scroll_chat"})
 
 
 class RecordingTick(Message):
@@ -53,18 +89,68 @@ class SessionReady(Message):
         self.error = error
 
 
-class ExpertScreen(MotionRunner, Screen):
+@dataclass
+class Review:
+    """A finished recording waiting to be kept, redone or cancelled."""
+
+    recording: Trajectory
+    trimmed: Trimmed
+    start_pose: np.ndarray
+
+
+def effect_lines(
+    screen: Any, effects: list[Any], *, ask_after: bool
+) -> tuple[list[Motion], list[Line]]:
+    """The motions of a list of effects, each carrying the chat lines said before it, and the
+    lines after the last one (``ask_after`` False: those go with the last playback, so a
+    question about a segment appears as it starts playing)."""
+    motions: list[Motion] = []
+    lines: list[Line] = []
+    for effect in effects:
+        kind = getattr(effect, "kind", "")
+        if kind == "say":
+            lines.append(("robot", effect.text))
+        elif kind == "ask":
+            if screen.ask_line(effect):
+                lines.append(("robot", effect.question))
+        elif kind == "note":
+            lines.append(("note", effect.text))
+        elif kind == "finished":
+            lines.append(("note", effect.summary))
+        elif kind in ("play", "return_to", "request_demonstration"):
+            new = screen.motions_for(effect)
+            if new:
+                new[0].lines, lines = lines, []
+            motions += new
+        elif kind == "save":
+            screen.saved()
+    if lines and not ask_after:
+        plays = [m for m in motions if m.kind == "play"]
+        if plays:
+            plays[-1].lines += lines
+            lines = []
+    return motions, lines
+
+
+class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
     """One expert session. ``create`` a new one named ``name`` or ``resume`` a saved one."""
 
+    AUTO_FOCUS = None
+    TYPED = TYPED_ANSWERS
     BINDINGS = [
-        Binding("y", "judge('yes')", "yes"),
-        Binding("n", "judge('no')", "no"),
-        Binding("u", "judge('unimportant')", "unimportant"),
-        Binding("l", "focus_input", "label"),
-        Binding("r", "replay", "replay"),
+        Binding("ctrl+r", "replay", "replay"),
+        Binding("escape", "stop", "stop playback"),
+        Binding("ctrl+n", "next_part", "next part"),
         Binding("ctrl+z", "undo", "undo"),
-        Binding("escape", "leave_input", "leave input", show=False),
-        Binding("ctrl+w", "go_home", "home"),
+        Binding("enter", "end_recording", "end recording"),
+        Binding("escape", "cancel_recording", "cancel"),
+        Binding("enter", "review_enter", "keep", priority=True),
+        Binding("ctrl+r", "redo", "record again"),
+        Binding("escape", "cancel_review", "cancel"),
+        Binding("ctrl+t", "next_panel", "panel"),
+        Binding("pageup", "scroll_chat(-1)", "scroll up", show=False),
+        Binding("pagedown", "scroll_chat(1)", "scroll down", show=False),
+        Binding("ctrl+w", "go_home", "home", priority=True),
     ]
 
     def __init__(self, name: str, *, resume: bool = False, driver: ExpertDriver | None = None):
@@ -73,24 +159,29 @@ class ExpertScreen(MotionRunner, Screen):
         self.resume = resume
         self.driver: ExpertDriver | None = driver
         self.recorder: Recorder | None = None
+        self.review: Review | None = None
+        self.demo_start: np.ndarray | None = None
         self.last_play: Any = None
         self.state = "loading"
         self.saves = 0
+        self.part_choice: str | None = None
+        self._last_ask = ""
+        self._session_closed = False
         self._init_motion()
+        self._init_feeder()
 
     # ------------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
         yield Header(show_clock=False)
-        with Horizontal(id="expert-body"):
+        with Horizontal(id="body"):
             with Vertical(id="conversation"):
-                yield ChatLog(id="chat")
+                chat = ChatLog(id="chat")
+                chat.can_focus = False
+                yield chat
+                yield Static("", id="status")
                 yield Static("", id="question")
-                yield Static("", id="recording")
-                yield Input(placeholder="type a label or an answer, Enter sends", id="answer")
-            yield SemanticTree(id="tree")
-            with Vertical(id="robot-side"):
-                yield RobotPanel(self.app.host, id="robot")  # type: ignore[attr-defined]
-                yield JointReadout(id="joints")
+                yield AnswerBox(placeholder="type your answer, Enter sends", id="answer")
+            yield from side_panels(self.app.host, SemanticTree(id="tree"))  # type: ignore[attr-defined]
         yield Footer()
 
     def on_mount(self) -> None:
@@ -100,7 +191,7 @@ class ExpertScreen(MotionRunner, Screen):
             if self.resume
             else f"learning from the demonstrations for {self.session_name}…"
         )
-        self.query_one("#question", Static).update("")
+        self.query_one("#answer", AnswerBox).disabled = True
         self.query_one(JointReadout).show(self.app.host.positions())  # type: ignore[attr-defined]
         if self.driver is not None:
             self.post_message(SessionReady(self.driver))
@@ -133,58 +224,64 @@ class ExpertScreen(MotionRunner, Screen):
         if message.driver is None:
             self.state = "error"
             chat.note(f"could not open the session: {message.error}")
-            self.query_one("#question", Static).update(Text(message.error or "", style="red"))
+            self.query_one("#question", Static).update(
+                Text(f"{message.error}\nctrl+w goes home.", style="red")
+            )
+            self.refresh_bindings()
+            return
+        if not self.is_attached or self._session_closed:  # left before it was ready: let go of it
+            message.driver.close()
             return
         self.driver = message.driver
+        self.app.opened_session(self.driver.name, "expert")  # type: ignore[attr-defined]
         if not self.driver.persisted:
             chat.note("the session layer is not available: this session is not saved")
         self.apply(self.driver.start())
 
     # ------------------------------------------------------------------ effects
+    def ask_line(self, ask: Any) -> bool:
+        """Whether an Ask goes into the chat (every question does on this screen)."""
+        self._last_ask = ask.question
+        return True
+
+    def saved(self) -> None:
+        self.saves += 1
+        if self.driver is not None and self.driver.persisted:
+            self.sub_title = f"expert session {self.session_name} · saved"
+
+    def motions_for(self, effect: Any) -> list[Motion]:
+        if effect.kind == "play":
+            self.last_play = effect
+            return [Motion("play", trajectory=effect.trajectory, caption=self._caption(effect))]
+        if effect.kind == "return_to":
+            return [Motion("goto", pose=effect.pose)]
+        return self._record_motions(np.asarray(effect.start_pose, dtype=float))
+
     def apply(self, effects: list[Any]) -> None:
-        """Carry out the dialogue's effects in order (UI thread); motions go to a worker."""
-        chat = self.query_one("#chat", ChatLog)
-        motions: list[Motion] = []
-        for effect in effects:
-            kind = getattr(effect, "kind", "")
-            if kind == "say":
-                chat.robot(effect.text)
-            elif kind == "ask":
-                chat.robot(effect.question)
-            elif kind == "note":
-                chat.note(effect.text)
-            elif kind == "play":
-                self.last_play = effect
-                motions.append(
-                    Motion("play", trajectory=effect.trajectory, caption=self._caption(effect))
-                )
-            elif kind == "return_to":
-                motions.append(Motion("goto", pose=effect.pose))
-            elif kind == "request_demonstration":
-                self.recorder = Recorder(
-                    self.app.host,  # type: ignore[attr-defined]
-                    realtime=bool(self.app.realtime),  # type: ignore[attr-defined]
-                    on_tick=self._recording_tick,
-                    on_pause=self._recording_paused,
-                    fps=float(self.app.fps),  # type: ignore[attr-defined]
-                    pad=self.app.pad_velocities if self.app.pad is not None else None,  # type: ignore[attr-defined]
-                )
-                motions.append(Motion("goto", pose=effect.start_pose))
-                motions.append(
-                    Motion(
-                        "record",
-                        recorder=self.recorder,
-                        caption=f"recording segment {effect.segment_index}",
-                    )
-                )
-            elif kind == "save":
-                self.saves += 1
-                if self.driver is not None and self.driver.persisted:
-                    self.sub_title = f"expert session {self.session_name} · saved"
-            elif kind == "finished":
-                chat.note(effect.summary)
+        """Carry out the dialogue's effects in order (UI thread); motions go to a worker and
+        the lines said before each motion appear when it starts."""
+        motions, rest = effect_lines(self, effects, ask_after=False)
+        if rest:
+            motions.append(Motion("say", lines=rest))
         self.run_motions(motions)
         self._show_state()
+
+    def _record_motions(self, start_pose: np.ndarray) -> list[Motion]:
+        app: Any = self.app
+        self.demo_start = start_pose
+        self.recorder = Recorder(
+            app.host,
+            realtime=bool(app.realtime),
+            on_tick=self._recording_tick,
+            on_pause=self._recording_paused,
+            fps=float(app.fps),
+            pad=app.pad_velocities if app.pad is not None else None,
+            start_on_motion=True,
+        )
+        return [
+            Motion("goto", pose=start_pose),
+            Motion("record", recorder=self.recorder, caption="● recording your demonstration"),
+        ]
 
     def _caption(self, play: Any) -> str:
         if self.driver is None:
@@ -193,59 +290,115 @@ class ExpertScreen(MotionRunner, Screen):
         if play.label:
             head = f"▶ {play.label}"
         elif seg is not None:
-            head = f"▶ segment {seg} of {self.driver.n_segments}"
+            head = f"▶ segment {seg}"
         else:
             head = "▶ motion"
         desc = self.driver.segment_description(seg)
         span = f"{play.start:.2f}–{play.end:.2f} s"
         return f"{head}  ({span})" + (f"\n{desc}" if desc else "")
 
+    # ------------------------------------------------------------------ modes
+    @property
+    def mode(self) -> str:
+        """``loading``, ``error``, ``recording``, ``review``, ``finished``, ``playing`` (a
+        question is asked while the robot moves) or ``asking``."""
+        if self.driver is None:
+            return "error" if self.state == "error" else "loading"
+        if self.recorder is not None:
+            return "recording"
+        if self.review is not None:
+            return "review"
+        if self.driver.finished:
+            return "finished"
+        return "playing" if self.playing else "asking"
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """The footer shows the keys of the mode (and ctrl+t only in the narrow layout)."""
+        if action == "next_panel":
+            return self.narrow
+        if action in ALWAYS or action not in _SCREEN_ACTIONS:
+            return True
+        return action in MODE_ACTIONS.get(self.mode, frozenset())
+
+    def batch_finished(self) -> None:
+        self._show_state()
+
+    def _status_text(self) -> Text:
+        driver = self.driver
+        text = Text()
+        if driver is None:
+            return text
+        if self.recorder is not None:
+            text.append("● REC waiting for your first move", style="bold red")
+            return text
+        if driver.finished:
+            return text
+        part = driver.current_part
+        text.append("part ", style="dim")
+        text.append(part, style="bold")
+        if self.part_choice and self.part_choice != part:
+            text.append(" → next name joins ", style="dim")
+            text.append(self.part_choice, style="bold yellow")
+        seg = getattr(driver.dialogue, "current_segment", None)
+        if seg is not None:
+            text.append(f" · segment {seg.index} ({driver.n_segments} in all)", style="dim")
+        return text
+
     def _show_state(self) -> None:
         question = self.query_one("#question", Static)
-        answer = self.query_one("#answer", Input)
-        tree = self.query_one(SemanticTree)
-        rec = self.query_one("#recording", Static)
+        answer = self.query_one("#answer", AnswerBox)
         driver = self.driver
         if driver is None:
             return
         pending = driver.pending
-        if self.recorder is not None:
-            self.state = "recording"
-        elif driver.finished:
-            self.state = "finished"
-        elif pending is not None:
-            self.state = pending.awaiting
-        else:
-            self.state = "waiting"
+        tree = self.query_one(SemanticTree)
         if driver.finished:
             tree.show_hierarchy(driver.hierarchy, None)
         else:
             tree.show_hierarchy(driver.hierarchy, driver.current_index, pending=True)
-        if self.state == "recording":
-            q = Text()
-            q.append("Please show me the demonstration?", style="bold")
-            q.append(f"\n{KEY_HELP}", style="dim")
-            question.update(q)
-            rec.update(Text("● REC  0.0 s", style="bold red"))
-            answer.disabled = True
-            self.set_focus(None)
-        elif self.state == "finished":
-            question.update(Text("Session finished. ctrl+w goes home.", style="bold green"))
-            rec.update("")
-            answer.disabled = True
-            self.set_focus(None)
+        mode = self.mode
+        if mode == "recording":
+            self.state = "recording"
+        elif mode == "review":
+            self.state = "review"
+        elif driver.finished:
+            self.state = "finished"
         elif pending is not None:
-            hint = JUDGEMENT_HELP if pending.awaiting == "judgement" else "type the name, Enter"
-            q = Text()
+            self.state = str(pending.awaiting)
+        else:
+            self.state = "waiting"
+        self.query_one("#status", Static).update(self._status_text())
+        q = Text()
+        if mode == "recording":
+            q.append("Please show me the demonstration?", style="bold")
+            q.append(f"\n{joint_key_help()}", style="dim")
+            q.append(f"\n{RECORDING_HINT}", style="dim")
+        elif mode == "review":
+            assert self.review is not None
+            t = self.review.trimmed
+            if t.trajectory is None:
+                q.append("Nothing was recorded: the arm did not move.", style="bold")
+                q.append("\nctrl+r records again · Escape cancels", style="dim")
+            else:
+                q.append(f"Keep this demonstration ({t.trajectory.duration:.1f} s)?", style="bold")
+                q.append(f"\n{t.describe()}", style="yellow")
+                q.append(f"\n{REVIEW_HINT}", style="dim")
+        elif mode == "finished":
+            q.append(f"Session finished and saved as {self.session_name}.", style="bold green")
+            q.append("\nctrl+w goes home · ctrl+q quits", style="dim")
+        elif pending is not None:
+            hint = JUDGEMENT_HINT if pending.awaiting == "judgement" else LABEL_HINT
             q.append(pending.question, style="bold")
             q.append(f"\n{hint}", style="dim")
-            question.update(q)
-            rec.update("")
-            answer.disabled = False
-            if pending.awaiting == "label":
-                answer.focus()
-            else:
-                self.query_one("#chat", ChatLog).focus()
+            q.append(f"\n{PART_HINT}" + (" · Escape stops" if self.playing else ""), style="dim")
+        question.update(q)
+        typing = mode in ("asking", "playing", "review")
+        answer.disabled = not typing
+        if typing:
+            answer.focus()
+        elif self.focused is answer:
+            self.set_focus(None)
+        self.refresh_bindings()
 
     # ------------------------------------------------------------------ recording
     def _recording_tick(self, q: Any, limited: tuple[str, ...], seconds: float) -> None:
@@ -271,81 +424,193 @@ class ExpertScreen(MotionRunner, Screen):
     def on_recording_tick(self, message: RecordingTick) -> None:
         message.stop()
         if self.recorder is not None:
-            self.query_one("#recording", Static).update(
+            self.query_one("#status", Static).update(
                 Text(f"● REC {message.seconds:4.1f} s   (Enter ends)", style="bold red")
             )
 
     def on_key(self, event: events.Key) -> None:
-        if self.recorder is None:
-            return
-        if event.key == "enter":
-            event.stop()
-            event.prevent_default()
-            self.recorder.stop()
+        """While recording, the joint keys drive the arm (other keys go to the bindings)."""
+        if self.recorder is None or event.key in ("enter", "escape"):
             return
         key = event.character if event.character and event.character.isprintable() else event.key
         if self.recorder.press(key):
             event.stop()
             event.prevent_default()
 
-    def on_motion_done(self, message: MotionDone) -> None:
-        message.stop()
+    def action_end_recording(self) -> None:
+        if self.recorder is not None:
+            self.recorder.stop()
+
+    def motion_done(self, message: MotionDone) -> None:
         motion = message.motion
-        chat = self.query_one("#chat", ChatLog)
         if message.stopped:
-            chat.note(message.stopped)
-        if motion.kind == "record" and message.result is not None and self.driver is not None:
-            traj = message.result
-            self.recorder = None
-            self.query_one("#recording", Static).update("")
-            chat.note(f"demonstration recorded: {traj.duration:.2f} s, {traj.n_steps} samples")
-            self._feed(self.driver.demonstration, traj)
-
-    # ------------------------------------------------------------------ answering
-    def _feed(self, call: Any, *args: Any) -> None:
-        """Give the session an input; a refused input is shown, never a crash."""
-        from baxter_tutor.common.errors import BaxterTutorError
-
-        try:
-            effects = call(*args)
-        except BaxterTutorError as err:
-            self.query_one("#chat", ChatLog).note(f"not accepted: {err}")
+            self._note(message.stopped)
+        if motion.kind != "record" or motion.recorder is not self.recorder:
+            return
+        self.recorder = None
+        traj = message.result
+        if traj is None:
             self._show_state()
             return
-        self.apply(effects)
+        trimmed = trim_still(traj)
+        start = self.demo_start if self.demo_start is not None else traj.positions[0]
+        self.review = Review(traj, trimmed, start)
+        if trimmed.trajectory is None:
+            self._note("nothing was recorded: the arm did not move")
+            self._show_state()
+            return
+        cut = trimmed.trajectory
+        self._note(
+            f"demonstration recorded: {traj.duration:.2f} s; {trimmed.describe()}; "
+            f"previewing the {cut.duration:.2f} s that remain"
+        )
+        self.run_motions(
+            [
+                Motion("goto", pose=cut.positions[0]),
+                Motion(
+                    "play",
+                    trajectory=cut,
+                    caption=f"▶ preview: your demonstration, {cut.duration:.1f} s "
+                    f"({trimmed.describe()})",
+                ),
+            ]
+        )
+        self._show_state()
+
+    # ------------------------------------------------------------------ review
+    def action_review_enter(self) -> None:
+        """Enter after a demonstration: the typed word (keep, redo, cancel; none keeps)."""
+        box = self.query_one("#answer", AnswerBox)
+        word = box.value.strip().lower()
+        box.value = ""
+        if word in ("", "keep", "k", "y", "yes"):
+            self._keep()
+        elif word in ("redo", "r", "again"):
+            self.action_redo()
+        elif word in ("cancel", "c", "no", "n"):
+            self.action_cancel_review()
+        else:
+            self.notify(f"{word!r}: type keep, redo or cancel (Enter alone keeps)", timeout=5)
+
+    def _keep(self) -> None:
+        review = self.review
+        if review is None or self.driver is None:
+            return
+        if review.trimmed.trajectory is None:
+            self.notify("nothing to keep: ctrl+r records again, Escape cancels", timeout=5)
+            return
+        self.review = None
+        self.cancel_motions()
+        self._note("demonstration kept")
+        self.feed(self.driver.demonstration, review.trimmed.trajectory, what="demonstration")
+        self._show_state()
+
+    def action_redo(self) -> None:
+        if self.review is None:
+            return
+        start = self.review.start_pose
+        self.review = None
+        self.cancel_motions()
+        self._note("recording the demonstration again")
+        self.run_motions(self._record_motions(start))
+        self._show_state()
+
+    def _cancel_demonstration(self) -> None:
+        """Back to the question, nothing recorded: the "no" that asked for it is undone."""
+        if self.driver is None:
+            return
+        self.review = None
+        self.cancel_motions()  # first, so the abandoned recording is never delivered
+        if self.recorder is not None:
+            recorder, self.recorder = self.recorder, None
+            recorder.stop()
+        self._note("demonstration cancelled: nothing was recorded")
+        self.feed(self.driver.undo, what="cancel")
+        self._show_state()
+
+    def action_cancel_recording(self) -> None:
+        self._cancel_demonstration()
+
+    def action_cancel_review(self) -> None:
+        self._cancel_demonstration()
+
+    # ------------------------------------------------------------------ answering
+    def fed(self, message: Fed) -> None:
+        if message.error is not None:
+            self._note(f"not accepted: {message.error}")
+            if message.what == "demonstration" and self.demo_start is not None:
+                self.run_motions(self._record_motions(self.demo_start))  # asked for again
+            self._show_state()
+            return
+        driver = self.driver
+        if driver is not None and self.part_choice == driver.current_part:
+            self.part_choice = None
+        self.apply(message.effects)
 
     def _answer(self, text: str) -> None:
-        if self.driver is None or self.recorder is not None or self.driver.finished:
+        driver = self.driver
+        if driver is None or driver.finished:
             return
+        part = self._part_command(text)
+        if part is not None:
+            self._choose_part(part)
+            return
+        pending = driver.pending
+        if (
+            self.part_choice
+            and pending is not None
+            and pending.awaiting in ("judgement", "label")
+            and ":" not in text
+            and not _is_judgement(text)
+        ):
+            text = f"{self.part_choice}: {text.strip()}"
         self.query_one("#chat", ChatLog).expert(text)
-        self._feed(self.driver.answer, text)
+        self.feed(driver.answer, text, what="answer")
 
-    def action_judge(self, word: str) -> None:
-        pending = self.driver.pending if self.driver is not None else None
-        if pending is None or pending.awaiting != "judgement":
-            self.notify("there is no yes/no question now", severity="warning")
-            return
-        self._answer(word)
-
-    def on_input_submitted(self, event: Input.Submitted) -> None:
+    def on_input_submitted(self, event: AnswerBox.Submitted) -> None:
         event.stop()
         text = event.value
         event.input.value = ""
+        if self.mode == "review":
+            event.input.value = text
+            self.action_review_enter()
+            return
+        if self.mode not in ("asking", "playing"):
+            return
         if not text.strip():
-            self.notify("type an answer first", severity="warning")
+            self.notify("type an answer first: y, n, u or the motion's name", timeout=4)
             return
         self._answer(text)
 
-    def action_focus_input(self) -> None:
-        answer = self.query_one("#answer", Input)
-        if not answer.disabled:
-            answer.focus()
+    def _part_command(self, text: str) -> str | None:
+        """``part NAME`` with NAME one of the task's parts: that part's name, else None."""
+        words = text.strip().split(None, 1)
+        if self.driver is None or len(words) != 2 or words[0].lower() != "part":
+            return None
+        wanted = words[1].strip().casefold()
+        for part in self.driver.parts:
+            if part.casefold() == wanted:
+                return part
+        return None
 
-    def action_leave_input(self) -> None:
-        self.query_one("#chat", ChatLog).focus()
+    def _choose_part(self, part: str) -> None:
+        assert self.driver is not None
+        self.part_choice = None if part == self.driver.current_part else part
+        self._note(f"the next name joins part {part}")
+        self._show_state()
+
+    def action_next_part(self) -> None:
+        """ctrl+n: the part after the one the next name would join (cycling)."""
+        driver = self.driver
+        if driver is None or not driver.parts:
+            return
+        parts = driver.parts
+        now = self.part_choice or driver.current_part
+        k = parts.index(now) if now in parts else 0
+        self._choose_part(parts[(k + 1) % len(parts)])
 
     def action_replay(self) -> None:
-        if self.last_play is not None and self.recorder is None:
+        if self.last_play is not None and self.mode == "asking":
             self.run_motions(
                 [
                     Motion(
@@ -355,23 +620,53 @@ class ExpertScreen(MotionRunner, Screen):
                     )
                 ]
             )
+            self._show_state()
+
+    def action_stop(self) -> None:
+        """Escape while the robot plays: stop it where it is (the question stays)."""
+        if self.mode == "playing":
+            self.cancel_motions()
+            self._note("playback stopped")
+            self._show_state()
 
     def action_undo(self) -> None:
-        if self.driver is None or self.recorder is not None:
+        if self.driver is None or self.mode not in ("asking", "playing"):
             return
-        self._feed(self.driver.undo)
+        self.cancel_motions()
+        self.feed(self.driver.undo, what="undo")
+
+    def action_scroll_chat(self, direction: int) -> None:
+        chat = self.query_one("#chat", ChatLog)
+        (chat.scroll_page_down if direction > 0 else chat.scroll_page_up)()
 
     def action_go_home(self) -> None:
+        self.close_session()
         self.app.pop_screen()
+
+    def close_session(self) -> None:
+        """Stop the arm and release the session's lock (after an input being written)."""
+        if self._session_closed:
+            return
+        self._session_closed = True
+        if self.recorder is not None:
+            self.recorder.stop()
+        self.cancel_motions(flush=False)
+        if self.driver is not None:
+            self.close_when_idle(self.driver.close)
 
     def on_unmount(self) -> None:
         """Leaving the screen (or the app): stop the arm and release the session's lock."""
-        if self.recorder is not None:
-            self.recorder.stop()
-        self.cancel_motions()
-        if self.driver is not None:
-            self.driver.close()
+        self.close_session()
 
     @property
     def sessions_path(self) -> Path | None:
         return getattr(self.app, "sessions_dir", None)
+
+
+_SCREEN_ACTIONS = frozenset().union(*MODE_ACTIONS.values())
+
+
+def _is_judgement(text: str) -> bool:
+    from baxter_tutor.dialogue.answers import parse_judgement
+
+    return parse_judgement(text) is not None

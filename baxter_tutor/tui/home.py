@@ -256,8 +256,9 @@ class HomeScreen(Screen):
             note.update(f"no saved sessions in {where}")
         else:
             bad = [r for r in self._rows if r.problem]
+            n = len(self._rows)
             note.update(
-                f"{len(self._rows)} sessions in {where}"
+                f"{n} {'session' if n == 1 else 'sessions'} in {where}"
                 + (f"; {len(bad)} unreadable" if bad else "")
                 + " · Enter or r resumes"
             )
@@ -296,7 +297,7 @@ class HomeScreen(Screen):
         elif action == "retention":
             self.action_retention()
         elif action == "quit":
-            self.app.exit()
+            self.app.action_quit()
         else:
             getattr(self.app, f"action_{action}")()
 

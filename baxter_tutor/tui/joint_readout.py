@@ -16,11 +16,26 @@ from baxter_tutor.robot.joints import LOWER, SHORT_NAMES, UPPER
 BAR = 18
 
 
-def readout_text(q: np.ndarray, limited: tuple[str, ...] = (), bar: int = BAR) -> Text:
+#: Characters of a line besides the bar: with the limits printed, and without.
+WITH_LIMITS = 23
+WITHOUT_LIMITS = 11
+
+
+def fit(width: int) -> tuple[int, bool]:
+    """The bar length and whether the limits are printed, for ``width`` characters (so a
+    line never wraps): the limits go first, the bar keeps at least 4 cells."""
+    if width - WITH_LIMITS >= 8:
+        return min(BAR, width - WITH_LIMITS), True
+    return max(4, min(BAR, width - WITHOUT_LIMITS)), False
+
+
+def readout_text(
+    q: np.ndarray, limited: tuple[str, ...] = (), bar: int = BAR, *, limits: bool = True
+) -> Text:
     """One line per joint: name, a bar from lower to upper limit with a marker, the angle.
 
     ``q`` shape ``(7,)`` rad, in ``joints.SHORT_NAMES`` order. Joints in ``limited`` (at a
-    limit this step) are shown in red.
+    limit this step) are shown in red. ``limits`` False leaves out the printed limits.
     """
     q = np.asarray(q, dtype=float)
     text = Text()
@@ -34,12 +49,13 @@ def readout_text(q: np.ndarray, limited: tuple[str, ...] = (), bar: int = BAR) -
         cells[pos] = "█"
         colour = "red" if name in limited else "green"
         text.append(f"{name} ", style="bold")
-        text.append(f"{LOWER[i]:+5.2f} ", style="dim")
+        if limits:
+            text.append(f"{LOWER[i]:+5.2f} ", style="dim")
         left, right = "".join(cells[:pos]), "".join(cells[pos + 1 :])
         text.append(left, style="dim")
         text.append(cells[pos], style=colour)
         text.append(right, style="dim")
-        text.append(f" {UPPER[i]:+5.2f} ", style="dim")
+        text.append(f" {UPPER[i]:+5.2f} " if limits else " ", style="dim")
         text.append(f"{q[i]:+6.3f}", style=colour)
         if i < len(SHORT_NAMES) - 1:
             text.append("\n")
@@ -69,15 +85,26 @@ class JointReadout(Static):
         self.positions = np.zeros(7)
         self.limited: tuple[str, ...] = ()
         self.border_title = "joints (rad)"
+        self._fit = (BAR, True)
 
     def on_mount(self) -> None:
-        self.update(readout_text(self.positions))
+        self._draw()
+
+    def on_resize(self) -> None:
+        fitted = fit(self.content_size.width)
+        if fitted != self._fit:
+            self._fit = fitted
+            self._draw()
+
+    def _draw(self) -> None:
+        bar, limits = self._fit
+        self.update(readout_text(self.positions, self.limited, bar, limits=limits))
 
     def show(self, positions: np.ndarray, limited: tuple[str, ...] = ()) -> None:
         """Draw ``positions`` (shape ``(7,)``); UI thread only."""
         self.positions = np.asarray(positions, dtype=float).copy()
         self.limited = tuple(limited)
-        self.update(readout_text(self.positions, self.limited))
+        self._draw()
 
     def push(self, positions: np.ndarray, limited: tuple[str, ...] = ()) -> None:
         """Thread-safe: post the new angles to the readout."""

@@ -1,9 +1,15 @@
-"""Moving the arm off the UI loop: playback, jumps to a pose, recordings.
+"""Moving the arm off the UI loop: playback, jumps to a pose, recordings, paced lines.
 
 A screen hands a batch of :class:`Motion` items to :meth:`MotionRunner.run_motions`; one
 thread worker carries them out in order. A new batch cancels the previous one (answering
 while the robot still plays stops that playback); a lock makes the new worker wait the few
 milliseconds until the old one has let go of the arm.
+
+Each motion may carry chat ``lines`` that are written when the worker reaches it, so what
+the robot says keeps pace with what it shows ("Subtask 3 of 12: ..." appears as subtask 3
+starts, not with the other eleven at once). A ``say`` motion is only lines. Lines of a batch
+that is cancelled before reaching them are written at once, so the chat still holds
+everything the robot said.
 
 Frames are rendered at ``fps`` from the worker and posted as coalescing messages, so the
 UI shows the newest picture and the worker never waits for the UI. With ``realtime=False``
@@ -13,6 +19,7 @@ simulated time, so the same batch always ends in the same picture.
 
 from __future__ import annotations
 
+import itertools
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -25,16 +32,21 @@ from textual.message import Message
 from textual.worker import get_current_worker
 
 from baxter_tutor.robot.trajectory import Trajectory
+from baxter_tutor.tui.chat_log import ChatLog
 from baxter_tutor.tui.joint_readout import JointReadout
 from baxter_tutor.tui.recorder import Recorder
 from baxter_tutor.tui.robot_view import RobotPanel
+
+#: (who, text) of one chat line: who is ``robot``, ``you`` or ``note``.
+Line = tuple[str, str]
 
 
 @dataclass
 class Motion:
     """One thing for the arm to do: ``kind`` is ``"play"`` (``trajectory``), ``"goto"``
-    (``pose``, shape ``(7,)``) or ``"record"`` (``recorder``). ``caption`` is shown beside the
-    robot view while it runs; ``tag`` is handed back in :class:`MotionDone`."""
+    (``pose``, shape ``(7,)``), ``"record"`` (``recorder``) or ``"say"`` (nothing: only its
+    ``lines``). ``caption`` is shown beside the robot view while it runs; ``lines`` are
+    written to the chat when it starts; ``tag`` is handed back in :class:`MotionDone`."""
 
     kind: str
     trajectory: Trajectory | None = None
@@ -42,7 +54,11 @@ class Motion:
     recorder: Recorder | None = None
     caption: str = ""
     tag: Any = None
+    lines: list[Line] = field(default_factory=list)
     extra: dict[str, Any] = field(default_factory=dict)
+    #: set on the UI thread once its lines are in the chat
+    shown: bool = False
+    batch: int = 0
 
 
 @dataclass
@@ -82,10 +98,17 @@ class CaptionChanged(Message):
         self.text = text
 
 
+_BATCHES = itertools.count(1)
+
+
 class MotionRunner:
-    """Mixin for a Screen with a :class:`RobotPanel` and a :class:`JointReadout`.
+    """Mixin for a Screen with a :class:`RobotPanel`, a :class:`JointReadout` and a
+    :class:`ChatLog`.
 
     Needs the app to provide ``host`` (SimHost), ``playback_speed``, ``realtime``, ``fps``.
+    Screens override the hooks :meth:`motion_started`, :meth:`motion_done` and
+    :meth:`batch_finished` (all on the UI thread). ``playing`` is True while a batch that
+    plays something runs.
     """
 
     _motion_lock: threading.Lock
@@ -94,6 +117,36 @@ class MotionRunner:
     def _init_motion(self) -> None:
         self._motion_lock = threading.Lock()
         self.last_playback = PlaybackStats()
+        self._batch: list[Motion] = []
+        self._batch_id = 0
+        self.playing = False
+
+    # ---- hooks (UI thread)
+    def motion_started(self, motion: Motion) -> None:
+        """A motion of the current batch begins (its lines are already written)."""
+
+    def motion_done(self, message: MotionDone) -> None:
+        """A motion finished (``message.result`` is the recording of a ``record``)."""
+
+    def batch_finished(self) -> None:
+        """The last motion of the current batch is done (not called when it is cancelled)."""
+
+    def write_lines(self, lines: Sequence[Line]) -> None:
+        chat = self.query_one(ChatLog)  # type: ignore[attr-defined]
+        for who, text in lines:
+            {"robot": chat.robot, "you": chat.expert}.get(who, chat.note)(text)
+
+    def _show_lines(self, motion: Motion) -> None:
+        if not motion.shown:
+            motion.shown = True
+            self.write_lines(motion.lines)
+
+    def _flush_batch(self) -> None:
+        """Write the lines of the motions the current batch has not reached yet."""
+        for motion in self._batch:
+            self._show_lines(motion)
+        self._batch = []
+        self.playing = False
 
     @property
     def busy(self) -> bool:
@@ -105,18 +158,56 @@ class MotionRunner:
 
     # ---- UI thread
     def run_motions(self, motions: Sequence[Motion]) -> None:
-        """Carry out ``motions`` in order in a thread worker (cancels the previous batch)."""
-        if motions:
-            panel = self.query_one(RobotPanel)  # type: ignore[attr-defined]
-            readout = self.query_one(JointReadout)  # type: ignore[attr-defined]
-            self._motion_worker(list(motions), panel.view, readout)
+        """Carry out ``motions`` in order in a thread worker (cancels the previous batch,
+        whose lines not reached yet are written first). Lines before the first motion that
+        moves the arm are written at once."""
+        self._flush_batch()
+        batch = list(motions)
+        while batch and batch[0].kind == "say":
+            self._show_lines(batch.pop(0))
+        if not batch:
+            return
+        self._batch_id = next(_BATCHES)
+        for motion in batch:
+            motion.batch = self._batch_id
+        batch.append(Motion("say", tag="end", batch=self._batch_id))
+        self._batch = batch
+        self.playing = any(m.kind == "play" for m in batch)
+        panel = self.query_one(RobotPanel)  # type: ignore[attr-defined]
+        readout = self.query_one(JointReadout)  # type: ignore[attr-defined]
+        self._motion_worker(batch, panel.view, readout)
 
-    def cancel_motions(self) -> None:
+    def cancel_motions(self, *, flush: bool = True) -> None:
+        """Stop the batch (the arm stays where it is); its remaining lines are written
+        (unless ``flush`` is False: the screen is closing)."""
+        if flush:
+            self._flush_batch()
+        else:
+            self._batch, self.playing = [], False
         self.workers.cancel_group(self, "motion")  # type: ignore[attr-defined]
 
     def on_caption_changed(self, message: CaptionChanged) -> None:
         message.stop()
         self.query_one(RobotPanel).show_label(message.text)  # type: ignore[attr-defined]
+
+    def on_motion_started(self, message: MotionStarted) -> None:
+        message.stop()
+        motion = message.motion
+        if motion.batch != self._batch_id or motion.shown:
+            return  # a cancelled batch's, or already written when it was cancelled
+        self._show_lines(motion)
+        if motion.kind == "say" and motion.tag == "end":
+            self._batch = []
+            self.playing = False
+            self.batch_finished()
+            return
+        self.motion_started(motion)
+
+    def on_motion_done(self, message: MotionDone) -> None:
+        message.stop()
+        if message.motion.kind == "say":
+            return
+        self.motion_done(message)
 
     # ---- worker thread
     @work(thread=True, exclusive=True, group="motion", exit_on_error=False)
@@ -134,6 +225,8 @@ class MotionRunner:
                     self.post_message(CaptionChanged(motion.caption))  # type: ignore[attr-defined]
                 result: Trajectory | None = None
                 stopped: str | None = None
+                if motion.kind == "say":
+                    continue
                 if motion.kind == "play" and motion.trajectory is not None:
                     stopped = self._play(motion.trajectory, lambda: worker.is_cancelled)
                 elif motion.kind == "goto" and motion.pose is not None:

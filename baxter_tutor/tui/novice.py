@@ -1,19 +1,20 @@
 """The novice screen: a real novice session (``baxter_tutor.session.novice.NoviceSession``).
 
-The session's effects drive the screen, as the expert dialogue's drive the expert screen:
-``Say`` and ``Ask`` become chat lines (the question also fills the question panel), each
-``Play`` becomes a playback whose ``Say`` line is its caption beside the robot view, while
-the subtask being played is highlighted in the tree (semantic condition) or in the list of
-joint instructions (control condition); ``RequestDemonstration`` starts a recording of the
-novice's attempt (keyboard mapping or gamepad); ``Finished`` shows the result.
+The screen shows what the tutoring machine emits and nothing else: ``Say`` and ``Ask``
+become chat lines, each ``Play`` a playback captioned with the ``Say`` line before it, and
+those lines appear as their playback starts, so on day 1 the chat keeps pace with the robot
+(a repeated prompt is not written again: the question panel holds it).
+``RequestDemonstration`` starts a recording of the novice's attempt (keyboard mapping or
+gamepad, from the first move); ``Finished`` shows the result. In the semantic condition the
+tree of the task's parts and subtask labels is beside the robot, and the subtask being
+played is highlighted in it.
 
-Keys (day 1): ``left``/``right`` choose a subtask, ``r`` replays it (journalled and counted
-by the session), ``p`` starts a practice attempt, ``f`` replays the subtask the last feedback
-named, ``g`` starts the final, recorded performance, ``c`` goes to the command input (any
-command of docs/tutoring.md: ``replay 3``, ``replay all``, ``help``...), ``1``-``5`` answer
-the proficiency question when the robot asks it. During an attempt the keys of the Baxter
-SDK's ``joint_position_keyboard.py`` (or the gamepad) drive the left arm; Enter ends it,
-Escape cancels it. Retention: the instructions only, one performance.
+Typing: while the robot waits for a command (or the proficiency) the answer box has the
+focus and every printable key is typed: ``replay 3``, ``practice``, ``perform``, ``help``,
+``3`` then Enter. Keys no word contains do the rest: up/down choose a subtask (semantic
+condition), ``ctrl+r`` replays it, ``ctrl+f`` replays the subtask the last feedback named,
+Escape stops a playback or cancels an attempt, Enter ends an attempt, F1 lists every key.
+Retention: one performance, no replay.
 
 Nothing slow runs on the UI loop: opening or creating the session (which may replay and
 re-score a journal), playback, recording and scoring are thread workers.
@@ -21,7 +22,6 @@ re-score a journal), playback, recording and scoring are thread workers.
 
 from __future__ import annotations
 
-import threading
 from typing import Any
 
 from rich.text import Text
@@ -31,25 +31,43 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.screen import Screen
-from textual.widgets import Footer, Header, Input, Static
+from textual.widgets import Footer, Header, Static
 
 from baxter_tutor.tui.chat_log import ChatLog
-from baxter_tutor.tui.expert import KEY_HELP, RecordingTick
+from baxter_tutor.tui.expert import RecordingTick, effect_lines
+from baxter_tutor.tui.feeding import Fed, Feeder
+from baxter_tutor.tui.help import joint_key_help
 from baxter_tutor.tui.joint_readout import JointReadout
-from baxter_tutor.tui.motion import Motion, MotionDone, MotionRunner, MotionStarted
+from baxter_tutor.tui.layout import AnswerBox, SidePanels, side_panels
+from baxter_tutor.tui.motion import Motion, MotionDone, MotionRunner
 from baxter_tutor.tui.recorder import Recorder
 from baxter_tutor.tui.robot_view import RobotPanel
 from baxter_tutor.tui.tree_view import SemanticTree, TreeItem
 
-COMMAND_HELP = (
-    "←/→ choose a subtask · r replay it · f replay the one the feedback named · "
-    "p practice · g perform (recorded) · c type a command"
-)
-RATING_HELP = "press 1 to 5 (1: never used one, 5: very well)"
-RETENTION_HIDDEN = frozenset(
-    {"replay", "replay_named", "practice", "perform", "select", "focus_command"}
-)
+COMMAND_HINT = "type replay N, practice or perform and Enter (help lists more)"
+SELECT_HINT = "↑/↓ choose a subtask · ctrl+r replay it · F1 keys"
+RATING_HINT = "type a number from 1 (never used one) to 5 (very well) and Enter"
 PHASE_TEXT = {"day1": "day 1", "retention": "retention test"}
+TYPED_COMMANDS = [
+    ("replay N", "watch subtask N again (replay alone: the last one; replay all)"),
+    ("replay NAME", "the subtask of that name (semantic condition)"),
+    ("practice", "try the whole task; Baxter says what was furthest off"),
+    ("perform", "the recorded performance (the session then ends)"),
+    ("help", "what Baxter understands"),
+    ("1 to 5", "the gamepad proficiency, when Baxter asks for it"),
+]
+
+MODE_ACTIONS: dict[str, frozenset[str]] = {
+    "asking": frozenset({"select", "replay", "replay_named"}),
+    "playing": frozenset({"select", "stop"}),
+    "recording": frozenset({"end_attempt", "cancel_attempt"}),
+    "scoring": frozenset(),
+    "finished": frozenset(),
+    "loading": frozenset(),
+    "error": frozenset(),
+}
+_SCREEN_ACTIONS = frozenset().union(*MODE_ACTIONS.values())
+RETENTION_HIDDEN = frozenset({"select", "replay", "replay_named", "cancel_attempt"})
 
 
 def novice_tree(session: Any, counts: dict[int, int] | None = None) -> TreeItem:
@@ -76,16 +94,6 @@ def novice_tree(session: Any, counts: dict[int, int] | None = None) -> TreeItem:
     return root
 
 
-def instruction_lines(session: Any, current: int | None, counts: dict[int, int]) -> Text:
-    """The control condition's guide: the joints to move, subtask by subtask (no labels)."""
-    text = Text()
-    for sub in session.subtasks:
-        n = counts.get(sub.index, 0)
-        line = f"{sub.number}. {sub.caption('control')}" + (f"  ↻{n}" if n else "")
-        text.append(line + "\n", style="reverse bold" if sub.index == current else "")
-    return text
-
-
 class NoviceReady(Message):
     """The session is open (created, reopened or the retention test made), or failed."""
 
@@ -96,17 +104,7 @@ class NoviceReady(Message):
         self.notes = notes or []
 
 
-class AttemptScored(Message):
-    """The recorded attempt was journalled and scored: the session's effects, or the reason
-    it was refused."""
-
-    def __init__(self, effects: list[Any], error: str | None = None) -> None:
-        super().__init__()
-        self.effects = effects
-        self.error = error
-
-
-class NoviceScreen(MotionRunner, Screen):
+class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
     """One novice session named ``name``.
 
     ``mode``: ``"open"`` a saved session; ``"create"`` a new day-1 session with ``options``
@@ -117,18 +115,19 @@ class NoviceScreen(MotionRunner, Screen):
     """
 
     AUTO_FOCUS = None
+    TYPED = TYPED_COMMANDS
     BINDINGS = [
-        Binding("r", "replay", "replay"),
-        Binding("left", "select(-1)", "previous"),
-        Binding("right", "select(1)", "next"),
         Binding("up", "select(-1)", "previous", show=False),
-        Binding("down", "select(1)", "next", show=False),
-        Binding("f", "replay_named", "replay named"),
-        Binding("p", "practice", "practice"),
-        Binding("g", "perform", "perform"),
-        Binding("c", "focus_command", "command"),
-        Binding("escape", "escape", "cancel", show=False),
-        Binding("ctrl+w", "go_home", "home"),
+        Binding("down", "select(1)", "next subtask"),
+        Binding("ctrl+r", "replay", "replay it"),
+        Binding("ctrl+f", "replay_named", "replay named"),
+        Binding("escape", "stop", "stop playback"),
+        Binding("enter", "end_attempt", "end attempt"),
+        Binding("escape", "cancel_attempt", "cancel attempt"),
+        Binding("ctrl+t", "next_panel", "panel"),
+        Binding("pageup", "scroll_chat(-1)", "scroll up", show=False),
+        Binding("pagedown", "scroll_chat(1)", "scroll down", show=False),
+        Binding("ctrl+w", "go_home", "home", priority=True),
     ]
 
     def __init__(
@@ -141,7 +140,7 @@ class NoviceScreen(MotionRunner, Screen):
     ) -> None:
         super().__init__()
         self.session_name = name
-        self.mode = mode
+        self.open_mode = mode
         self.options = dict(options or {})
         self.session: Any = session
         self.current = -1
@@ -151,58 +150,44 @@ class NoviceScreen(MotionRunner, Screen):
         self.state = "loading"
         self.feedback = ""
         self.saves = 0
-        self._close_lock = threading.Lock()
-        self._closing = False
+        self._last_ask = ""
+        self._session_closed = False
+        self.tree_wanted = self.options.get("condition", "semantic") == "semantic"
         self._init_motion()
+        self._init_feeder()
 
     # ------------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
         yield Header(show_clock=False)
-        with Horizontal(id="novice-body"):
+        with Horizontal(id="body"):
             with Vertical(id="conversation"):
                 chat = ChatLog(id="chat")
                 chat.can_focus = False
                 yield chat
+                yield Static("", id="status")
                 yield Static("", id="question")
                 yield Static("", id="feedback")
-                yield Input(
-                    placeholder="c: type a command (replay 3, practice, help)", id="command"
-                )
+                yield AnswerBox(placeholder="type a command, Enter sends", id="answer")
             tree = SemanticTree(id="tree")
-            tree.can_focus = False
             tree.border_title = "the task"
-            yield tree
-            instructions = Static("", id="instructions")
-            instructions.border_title = "joints to move"
-            yield instructions
-            with Vertical(id="robot-side"):
-                yield RobotPanel(self.app.host, id="robot")  # type: ignore[attr-defined]
-                yield JointReadout(id="joints")
-        yield Static("", id="novice-status")
+            yield from side_panels(self.app.host, tree)  # type: ignore[attr-defined]
         yield Footer()
 
     def on_mount(self) -> None:
         self.sub_title = f"novice session {self.session_name}"
         self.query_one(JointReadout).show(self.app.host.positions())  # type: ignore[attr-defined]
-        self.query_one("#command", Input).disabled = True
-        condition = self.options.get("condition")
-        self._show_guide_for(condition or "semantic")
+        self.query_one("#answer", AnswerBox).disabled = True
         chat = self.query_one("#chat", ChatLog)
         if self.session is not None:
             self.post_message(NoviceReady(self.session))
             return
-        if self.mode == "open":
+        if self.open_mode == "open":
             chat.note(f"opening saved session {self.session_name}…")
-        elif self.mode == "retention":
+        elif self.open_mode == "retention":
             chat.note(f"preparing the retention test of {self.options.get('participant')}…")
         else:
             chat.note(f"preparing session {self.session_name}…")
         self._open_session()
-
-    def _show_guide_for(self, condition: str) -> None:
-        semantic = condition == "semantic"
-        self.query_one("#tree").display = semantic
-        self.query_one("#instructions").display = not semantic
 
     @work(thread=True, exclusive=True, group="session", exit_on_error=False)
     def _open_session(self) -> None:
@@ -214,9 +199,9 @@ class NoviceScreen(MotionRunner, Screen):
         root, clock = app.sessions_dir, getattr(app, "clock", None)
         notes: list[str] = []
         try:
-            if self.mode == "open":
+            if self.open_mode == "open":
                 session = driver.open_novice(self.session_name, root=root, clock=clock)
-            elif self.mode == "retention":
+            elif self.open_mode == "retention":
                 session = driver.create_retention(
                     str(self.options["participant"]),
                     day1=self.options.get("day1"),
@@ -255,18 +240,20 @@ class NoviceScreen(MotionRunner, Screen):
             self.query_one("#question", Static).update(
                 Text(f"{message.error}\nctrl+w goes home.", style="red")
             )
+            self.refresh_bindings()
             return
-        if not self.is_attached:  # left before it was ready: let go of it
+        if not self.is_attached or self._session_closed:  # left before it was ready: let go of it
             message.session.close()
             return
         s = self.session = message.session
         self.session_name = s.name
+        self.app.opened_session(s.name, "novice")  # type: ignore[attr-defined]
         self.sub_title = (
             f"novice {s.participant} · {s.condition} condition · "
             f"{PHASE_TEXT.get(s.phase, s.phase)} · session {s.name}"
         )
-        self._show_guide_for(s.condition)
-        self.refresh_bindings()
+        self.tree_wanted = bool(s.semantic)
+        self._show_panels()
         for note in message.notes:
             chat.note(note)
         for warning in getattr(s, "warnings", []):
@@ -275,47 +262,43 @@ class NoviceScreen(MotionRunner, Screen):
         self.apply(s.start())
 
     # ------------------------------------------------------------------ effects
+    def ask_line(self, ask: Any) -> bool:
+        """An Ask goes into the chat unless it repeats the last one word for word (the
+        command prompt after every replay): the question panel shows it anyway."""
+        repeated = ask.question == self._last_ask
+        self._last_ask = ask.question
+        return not repeated
+
+    def saved(self) -> None:
+        self.saves += 1
+        self.sub_title = self.sub_title.removesuffix(" · saved") + " · saved"
+
+    def motions_for(self, effect: Any) -> list[Motion]:
+        if effect.kind == "play":
+            traj = effect.trajectory
+            return [
+                Motion("goto", pose=traj.positions[0]),
+                Motion("play", trajectory=traj, tag=("subtask", effect.segment_index)),
+            ]
+        if effect.kind == "request_demonstration":
+            return self._start_attempt(effect.start_pose)
+        return [Motion("goto", pose=effect.pose)]
+
     def apply(self, effects: list[Any]) -> None:
-        """Carry out the session's effects in order (UI thread); motions go to a worker."""
-        chat = self.query_one("#chat", ChatLog)
-        motions: list[Motion] = []
-        last_say = ""
-        for effect in effects:
-            kind = getattr(effect, "kind", "")
-            if kind == "say":
-                chat.robot(effect.text)
-                last_say = effect.text
-            elif kind == "ask":
-                chat.robot(effect.question)
-            elif kind == "note":
-                chat.note(effect.text)
-            elif kind == "play":
-                traj = effect.trajectory
-                index = effect.segment_index
-                motions.append(Motion("goto", pose=traj.positions[0]))
-                motions.append(
-                    Motion(
-                        "play",
-                        trajectory=traj,
-                        caption=f"▶ {last_say or self._caption(index)}",
-                        tag=("subtask", index),
-                    )
-                )
-            elif kind == "request_demonstration":
-                motions += self._start_attempt(effect.start_pose)
-            elif kind == "save":
-                self.saves += 1
-                self.sub_title = self.sub_title.removesuffix(" · saved") + " · saved"
-            elif kind == "finished":
-                chat.note(effect.summary)
+        """Carry out the session's effects in order (UI thread). The lines said before a
+        playback appear as it starts (the last one is its caption); the lines after the
+        last playback, the prompt among them, when it has ended."""
+        motions, rest = effect_lines(self, effects, ask_after=True)
+        for k, motion in enumerate(motions):
+            if motion.kind == "play":
+                said = [text for who, text in motions[k - 1].lines if who == "robot"] if k else []
+                said += [text for who, text in motion.lines if who == "robot"]
+                motion.caption = f"▶ {said[-1]}" if said else "▶ demonstration"
+        if rest:
+            motions.append(Motion("say", lines=rest))
         self._update_feedback()
         self.run_motions(motions)
         self._show_state()
-
-    def _caption(self, index: int | None) -> str:
-        if self.session is None or index is None:
-            return ""
-        return str(self.session.caption(index))
 
     def _start_attempt(self, start_pose: Any) -> list[Motion]:
         app: Any = self.app
@@ -338,86 +321,137 @@ class NoviceScreen(MotionRunner, Screen):
             Motion("record", recorder=self.recorder, caption=f"● {what} (from the start pose)"),
         ]
 
+    # ------------------------------------------------------------------ modes
+    @property
+    def mode(self) -> str:
+        """``loading``, ``error``, ``recording``, ``scoring``, ``finished``, ``playing``
+        (the robot shows something; typing works) or ``asking``."""
+        s = self.session
+        if s is None:
+            return "error" if self.state == "error" else "loading"
+        if self.recorder is not None:
+            return "recording"
+        if self.scoring:
+            return "scoring"
+        if s.finished:
+            return "finished"
+        return "playing" if self.playing else "asking"
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """The footer shows the keys of the mode; the retention test has no replay and no
+        cancel; choosing a subtask needs the semantic condition's tree."""
+        if action == "next_panel":
+            return self.narrow
+        if action not in _SCREEN_ACTIONS:
+            return True
+        s = self.session
+        if s is not None and s.phase == "retention" and action in RETENTION_HIDDEN:
+            return False
+        if action == "select" and (s is None or not s.semantic or not s.subtasks):
+            return False
+        if action == "replay_named" and (s is None or s.tutoring.offered_replay is None):
+            return False
+        return action in MODE_ACTIONS.get(self.mode, frozenset())
+
+    def batch_finished(self) -> None:
+        self._show_state()
+
+    def motion_started(self, motion: Motion) -> None:
+        tag = motion.tag
+        if isinstance(tag, tuple) and tag and tag[0] == "subtask" and tag[1] is not None:
+            self.current = int(tag[1])
+            self._refresh_guide()
+            self._update_status()
+
     # ------------------------------------------------------------------ showing state
     def _counts(self) -> dict[int, int]:
         return dict(self.session.replays) if self.session is not None else {}
 
     def _refresh_guide(self) -> None:
         s = self.session
-        if s is None:
+        if s is None or not s.semantic:
             return
         current = self.current if self.current >= 0 else None
-        if s.semantic:
-            self.query_one(SemanticTree).show_items(novice_tree(s, self._counts()), current)
-        else:
-            self.query_one("#instructions", Static).update(
-                instruction_lines(s, current, self._counts())
-            )
+        self.query_one(SemanticTree).show_items(novice_tree(s, self._counts()), current)
 
     def _show_state(self) -> None:
         s = self.session
         if s is None:
             return
         question = self.query_one("#question", Static)
-        command = self.query_one("#command", Input)
+        answer = self.query_one("#answer", AnswerBox)
         pending = s.pending
-        if self.recorder is not None:
-            self.state = "recording"
-        elif self.scoring:
-            self.state = "scoring"
-        elif s.finished:
-            self.state = "finished"
+        mode = self.mode
+        if mode in ("recording", "scoring", "finished"):
+            self.state = mode
         elif pending is not None:
             self.state = str(pending.awaiting)
         else:
             self.state = "waiting"
         q = Text()
-        if self.state == "recording":
+        if mode == "recording":
             q.append(pending.question if pending is not None else "", style="bold")
+            q.append(f"\n{joint_key_help()}", style="dim")
             cancel = "" if s.phase == "retention" else " · Escape cancels"
-            q.append(f"\n{KEY_HELP}{cancel}", style="dim")
-            q.append("\nthe recording starts with your first move", style="dim")
-        elif self.state == "scoring":
+            q.append(
+                f"\nthe recording starts with your first move · Enter ends{cancel}", style="dim"
+            )
+        elif mode == "scoring":
             q.append("Scoring your attempt…", style="bold")
-        elif self.state == "finished":
-            q.append("Session finished. ctrl+w goes home.", style="bold green")
+        elif mode == "finished":
+            q.append("Session finished and saved.", style="bold green")
+            q.append("\nctrl+w goes home · ctrl+q quits", style="dim")
+        elif mode == "playing":
+            q.append("Watch the robot.", style="bold")
+            q.append("\nEscape stops the playback · you can type a command meanwhile", style="dim")
         elif pending is not None and pending.awaiting == "command":
-            # the whole question is the chat's last line; here its gist and the keys
+            # the whole question is in the chat; here its gist and how to answer
             q.append(pending.question.split("?", 1)[0] + "?", style="bold")
-            q.append(f"\n{COMMAND_HELP}", style="dim")
+            q.append(f"\n{COMMAND_HINT}", style="dim")
+            if s.semantic and s.subtasks and s.phase == "day1":
+                q.append(f"\n{SELECT_HINT}", style="dim")
         elif pending is not None:
             q.append(pending.question, style="bold")
-            q.append(f"\n{RATING_HELP}", style="dim")
+            q.append(f"\n{RATING_HINT}", style="dim")
         question.update(q)
-        command.disabled = self.state not in ("command", "rating")
-        if command.disabled and self.focused is command:
+        typing = mode in ("asking", "playing") and pending is not None
+        typing = typing and pending.awaiting in ("command", "rating")
+        answer.disabled = not typing
+        if typing:
+            answer.focus()
+        elif self.focused is answer:
             self.set_focus(None)
         self._refresh_guide()
         self._update_status()
+        self.refresh_bindings()
 
     def _update_status(self, seconds: float | None = None) -> None:
         s = self.session
         if s is None:
             return
+        status = self.query_one("#status", Static)
         if self.recorder is not None:
-            rec = f"● REC {seconds or 0.0:4.1f} s  {self.attempt_kind}"
+            if self.recorder.started:
+                rec = f"● REC {seconds or 0.0:4.1f} s  {self.attempt_kind}"
+            else:
+                rec = f"● REC waiting for your first move ({self.attempt_kind})"
             if self.recorder.paused:
                 rec += " (paused: gamepad unplugged)"
-            self.query_one("#novice-status", Static).update(
-                Text(f"{rec}   {KEY_HELP}", style="bold red")
-            )
+            status.update(Text(rec, style="bold red"))
             return
-        n = len(s.subtasks)
-        parts = [f"{n} subtasks"]
-        if self.current >= 0:
-            parts[0] = f"subtask {self.current + 1} of {n} selected"
+        parts = []
+        if s.semantic and s.subtasks:
+            n = len(s.subtasks)
+            parts.append(
+                f"subtask {self.current + 1} of {n}" if self.current >= 0 else f"{n} subtasks"
+            )
         if s.phase == "day1":
-            parts.append(f"replays asked: {s.total_replays}")
-            parts.append(f"practice attempts: {len(s.tutoring.practice_attempts)}")
+            parts.append(_count(s.total_replays, "replay"))
+            parts.append(_count(len(s.tutoring.practice_attempts), "practice attempt"))
         prof = s.tutoring.proficiency
         if prof is not None:
             parts.append(f"gamepad proficiency {prof}/5")
-        self.query_one("#novice-status", Static).update(" · ".join(parts))
+        status.update(Text(" · ".join(parts), style="dim"))
 
     def _update_feedback(self) -> None:
         s = self.session
@@ -436,13 +470,14 @@ class NoviceScreen(MotionRunner, Screen):
         elif t.practice_attempts:
             last = t.practice_attempts[-1]
             self.feedback = last.feedback or ""
-            text.append(f"Practice {last.number}: ", style="bold")
-            text.append(self.feedback, style="bold yellow")
+            text.append(f"Practice {last.number}", style="bold")
             offered = t.offered_replay
             if offered is not None and not s.finished:
                 name = s.subtasks[offered].name(s.condition)
                 shown = f"'{name}'" if s.semantic else name
-                text.append(f"\nf: watch {shown} again", style="dim")
+                text.append(f" (ctrl+f: watch {shown} again)", style="dim")
+            text.append(": ", style="bold")
+            text.append(self.feedback, style="bold yellow")
         self.query_one("#feedback", Static).update(text)
 
     # ------------------------------------------------------------------ recording
@@ -468,129 +503,75 @@ class NoviceScreen(MotionRunner, Screen):
         self._update_status(message.seconds)
 
     def on_key(self, event: events.Key) -> None:
-        if self.recorder is not None:
-            if event.key == "enter":
-                event.stop()
-                event.prevent_default()
-                self.recorder.stop()
-                return
-            key = (
-                event.character if event.character and event.character.isprintable() else event.key
-            )
-            if self.recorder.press(key):
-                event.stop()
-                event.prevent_default()
+        """While recording, the joint keys drive the arm (other keys go to the bindings)."""
+        if self.recorder is None or event.key in ("enter", "escape"):
             return
-        pending = self.session.pending if self.session is not None else None
-        if (
-            pending is not None
-            and pending.awaiting == "rating"
-            and event.character in ("1", "2", "3", "4", "5")
-        ):
+        key = event.character if event.character and event.character.isprintable() else event.key
+        if self.recorder.press(key):
             event.stop()
             event.prevent_default()
-            self._command(event.character)
 
-    def on_motion_started(self, message: MotionStarted) -> None:
-        message.stop()
-        tag = message.motion.tag
-        if isinstance(tag, tuple) and tag and tag[0] == "subtask":
-            self.current = int(tag[1])
-            self._refresh_guide()
-            self._update_status()
+    def action_end_attempt(self) -> None:
+        if self.recorder is not None:
+            self.recorder.stop()
 
-    def on_motion_done(self, message: MotionDone) -> None:
-        message.stop()
+    def motion_done(self, message: MotionDone) -> None:
         motion = message.motion
-        chat = self.query_one("#chat", ChatLog)
         if message.stopped:
-            chat.note(message.stopped)
+            self.query_one("#chat", ChatLog).note(message.stopped)
         if motion.kind != "record" or motion.recorder is not self.recorder:
             return
         traj = message.result
         self.recorder = None
         if traj is None:
             return
-        chat.note(f"attempt recorded: {traj.duration:.2f} s, {traj.n_steps} samples")
+        self.query_one("#chat", ChatLog).note(
+            f"attempt recorded: {traj.duration:.2f} s, {traj.n_steps} samples"
+        )
         self.query_one(RobotPanel).show_label(
             f"your {self.attempt_kind}: {traj.duration:.1f} s recorded, scored against the "
             "gold standard"
         )
         self.scoring = True
+        self.feed(self.session.feed_demonstration, traj, what="attempt")
         self._show_state()
-        self._score(traj)
 
-    @work(thread=True, exclusive=True, group="scoring", exit_on_error=False)
-    def _score(self, traj: Any) -> None:
-        """Journal the attempt (its file first) and score it against the gold standard."""
-        from baxter_tutor.common.errors import BaxterTutorError
-
-        try:
-            effects = self.session.feed_demonstration(traj)
-        except BaxterTutorError as err:
-            self.post_message(AttemptScored([], str(err)))
-        else:
-            self.post_message(AttemptScored(effects))
-        finally:
-            with self._close_lock:
-                self.scoring = False
-                if self._closing:
-                    self.session.close()
-
-    def on_attempt_scored(self, message: AttemptScored) -> None:
-        message.stop()
-        self.scoring = False
+    # ------------------------------------------------------------------ inputs
+    def fed(self, message: Fed) -> None:
+        if message.what == "attempt":
+            self.scoring = False
         if message.error is not None:
             self.query_one("#chat", ChatLog).note(f"not accepted: {message.error}")
-            self.apply(self.session.prompt_effects())  # the attempt is asked for again
+            if message.what == "attempt":  # the attempt is asked for again
+                self.apply(self.session.prompt_effects())
+            else:
+                self._show_state()
             return
         self.apply(message.effects)
 
-    # ------------------------------------------------------------------ inputs
-    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        """The retention test has no replay, practice or command: its keys are hidden."""
-        s = self.session
-        if s is not None and s.phase == "retention" and action in RETENTION_HIDDEN:
-            return False
-        return True
-
-    def _ready_for(self, *awaiting: str) -> bool:
-        s = self.session
-        if s is None or self.recorder is not None or self.scoring:
-            return False
-        pending = s.pending
-        return pending is not None and pending.awaiting in awaiting
-
     def _command(self, text: str) -> None:
-        """Give the session a typed line (shown as the novice's); refusals are shown."""
-        from baxter_tutor.common.errors import BaxterTutorError
-
+        """Give the session a typed line (shown as the novice's)."""
         self.query_one("#chat", ChatLog).expert(text)
-        try:
-            effects = self.session.feed_answer(text)
-        except BaxterTutorError as err:
-            self.query_one("#chat", ChatLog).note(f"not accepted: {err}")
-            self._show_state()
-            return
-        self.apply(effects)
+        self.feed(self.session.feed_answer, text, what="answer")
 
-    def _no_command(self) -> None:
+    def _ready_for_command(self) -> bool:
         s = self.session
-        if s is not None and s.phase == "retention" and not s.finished:
-            self.notify("today there is no demonstration: perform the task from memory")
-        elif s is not None and not s.finished and self.recorder is None:
-            self.notify("answer the question first", severity="warning")
+        if s is None or self.recorder is not None or self.scoring or s.finished:
+            return False
+        return s.pending is not None and s.pending.awaiting == "command"
 
     def action_replay(self) -> None:
-        if not self._ready_for("command"):
-            self._no_command()
+        """ctrl+r: the chosen subtask again (semantic), or the last one shown."""
+        if not self._ready_for_command():
             return
-        index = max(self.current, 0)
-        self._command(f"replay {index + 1}")
+        s = self.session
+        if s.semantic and s.subtasks:
+            self._command(f"replay {max(self.current, 0) + 1}")
+        else:
+            self._command("replay")
 
     def action_replay_named(self) -> None:
-        if not self._ready_for("command"):
-            self._no_command()
+        if not self._ready_for_command():
             return
         offered = self.session.tutoring.offered_replay
         if offered is None:
@@ -600,44 +581,40 @@ class NoviceScreen(MotionRunner, Screen):
 
     def action_select(self, step: int) -> None:
         s = self.session
-        if s is None or self.recorder is not None or not s.subtasks:
+        if s is None or self.recorder is not None or not s.subtasks or not s.semantic:
             return
         self.current = max(0, min(self.current + step, len(s.subtasks) - 1))
         self._refresh_guide()
         self._update_status()
-        self.query_one(RobotPanel).show_label(f"selected: {s.caption(self.current)}")
+        self.query_one(RobotPanel).show_label(
+            f"chosen: {s.subtasks[self.current].label} (ctrl+r replays it)"
+        )
 
-    def action_practice(self) -> None:
-        if not self._ready_for("command"):
-            self._no_command()
-            return
-        self._command("practice")
-
-    def action_perform(self) -> None:
-        if not self._ready_for("command"):
-            self._no_command()
-            return
-        self._command("perform")
-
-    def action_focus_command(self) -> None:
-        command = self.query_one("#command", Input)
-        if not command.disabled:
-            command.focus()
-
-    def on_input_submitted(self, event: Input.Submitted) -> None:
+    def on_input_submitted(self, event: AnswerBox.Submitted) -> None:
         event.stop()
         text = event.value
         event.input.value = ""
         if not text.strip():
             return
-        if not self._ready_for("command", "rating"):
+        s = self.session
+        pending = s.pending if s is not None else None
+        if (
+            pending is None
+            or pending.awaiting not in ("command", "rating")
+            or self.mode not in ("asking", "playing")
+        ):
             self.notify("the robot is not waiting for a command now", severity="warning")
             return
         self._command(text.strip())
 
-    def action_escape(self) -> None:
+    def action_stop(self) -> None:
+        if self.mode == "playing":
+            self.cancel_motions()
+            self.query_one("#chat", ChatLog).note("playback stopped")
+            self._show_state()
+
+    def action_cancel_attempt(self) -> None:
         if self.recorder is None:
-            self.set_focus(None)
             return
         if self.session.phase == "retention":
             self.notify("the retention test needs one performance: move the arm, then Enter")
@@ -647,19 +624,30 @@ class NoviceScreen(MotionRunner, Screen):
         recorder.stop()
         self._command("cancel")
 
+    def action_scroll_chat(self, direction: int) -> None:
+        chat = self.query_one("#chat", ChatLog)
+        (chat.scroll_page_down if direction > 0 else chat.scroll_page_up)()
+
     def action_go_home(self) -> None:
+        self.close_session()
         self.app.pop_screen()
 
-    def on_unmount(self) -> None:
-        """Leaving the screen (or the app): stop the arm and release the session's lock
-        (after a scoring still running has written its files)."""
+    def close_session(self) -> None:
+        """Stop the arm and release the session's lock (after a scoring still running has
+        written its files)."""
+        if self._session_closed:
+            return
+        self._session_closed = True
         if self.recorder is not None:
             self.recorder.stop()
-        self.cancel_motions()
-        if self.session is None:
-            return
-        with self._close_lock:
-            if self.scoring:
-                self._closing = True
-            else:
-                self.session.close()
+        self.cancel_motions(flush=False)
+        if self.session is not None:
+            self.close_when_idle(self.session.close)
+
+    def on_unmount(self) -> None:
+        self.close_session()
+
+
+def _count(n: int, noun: str) -> str:
+    """``1 replay``, ``2 replays``."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"

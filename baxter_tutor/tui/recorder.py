@@ -19,6 +19,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -26,6 +27,50 @@ import numpy as np
 from baxter_tutor.robot.joints import CONTROL_DT, joint_names
 from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.tui.simhost import SimHost
+
+#: A sample counts as still when no joint moved more than this (rad) since the one before.
+STILL_TOLERANCE = 1e-4
+
+
+@dataclass(frozen=True)
+class Trimmed:
+    """A recording without its still head and tail.
+
+    ``trajectory`` starts at t = 0 at the last still sample before the first move and ends at
+    the first still sample after the last one (None when the arm never moved); ``head`` and
+    ``tail`` are the seconds cut off at each end.
+    """
+
+    trajectory: Trajectory | None
+    head: float
+    tail: float
+
+    def describe(self) -> str:
+        """``trimmed 3.1 s still at the start, 2.0 s at the end`` (what the preview says)."""
+        return f"trimmed {self.head:.1f} s still at the start, {self.tail:.1f} s at the end"
+
+
+def trim_still(traj: Trajectory, tolerance: float = STILL_TOLERANCE) -> Trimmed:
+    """Cut the still stretches off both ends of a recording (shape ``(n, 7)``).
+
+    A demonstration is recorded from the first move until Enter, so its end holds the time the
+    person took to reach for the key, and a gamepad's start the time to reach for the stick;
+    neither is part of the motion that will replace a segment. Pauses inside it are kept.
+    """
+    q = np.asarray(traj.positions, dtype=float)
+    steps = np.any(np.abs(np.diff(q, axis=0)) > tolerance, axis=1)  # (n - 1,)
+    if not steps.any():
+        return Trimmed(None, float(traj.duration), 0.0)
+    first = int(np.argmax(steps))  # sample `first` is the last still one before the move
+    last = len(steps) - int(np.argmax(steps[::-1]))  # the first still sample after it
+    times = traj.times[first : last + 1]
+    grippers = {k: v[first : last + 1] for k, v in traj.grippers.items()}
+    cut = Trajectory(times - times[0], q[first : last + 1], traj.joint_names, grippers)
+    return Trimmed(
+        cut,
+        head=float(traj.times[first] - traj.times[0]),
+        tail=float(traj.times[-1] - traj.times[last]),
+    )
 
 
 class _MapperKeys:
@@ -58,8 +103,8 @@ class Recorder:
     a pad that goes away mid-recording pauses it (``on_pause(True)``; nothing recorded is
     lost, time does not advance) until it is back or a key moves the arm.
 
-    ``start_on_motion`` (novice attempts): nothing is recorded before the first key or stick
-    movement, so the time the novice takes to get ready is not part of the attempt.
+    ``start_on_motion`` (demonstrations and novice attempts): nothing is recorded before the
+    first key or stick movement, so the time the person takes to get ready is not part of it.
     """
 
     def __init__(

@@ -7,6 +7,8 @@ arm is created on first use: the home screen never pays for PyBullet.
 
 from __future__ import annotations
 
+import os
+import sys
 import threading
 from collections.abc import Callable, Iterator
 
@@ -22,6 +24,39 @@ def _default_arm() -> Arm:
     return PyBulletArm("left")
 
 
+def quiet_import_sim() -> None:
+    """Import the PyBullet backend with stdout and stderr pointed at /dev/null: pybullet's C
+    code prints "pybullet build time: ..." on import, which would land on the app's screen
+    (Textual draws on stderr). Call it before the app takes the terminal; later imports of
+    the module are free and print nothing."""
+    if "baxter_tutor.robot.sim.pybullet_arm" in sys.modules:
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        os.dup2(null, 2)
+        import baxter_tutor.robot.sim.pybullet_arm  # noqa: F401
+
+        _flush_c_streams()  # /dev/null is not a terminal, so C stdio buffered the banner
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, null):
+            os.close(fd)
+
+
+def _flush_c_streams() -> None:
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # no C library to ask: nothing was buffered by it
+        pass
+
+
 class SimHost:
     """A lock around one :class:`baxter_tutor.robot.ports.Arm` (the PyBullet one by default)."""
 
@@ -29,6 +64,11 @@ class SimHost:
         self._factory = arm_factory or _default_arm
         self._arm: Arm | None = None
         self.lock = threading.RLock()
+
+    def preload(self) -> None:
+        """Load the default (PyBullet) backend now, quietly (see :func:`quiet_import_sim`)."""
+        if self._factory is _default_arm:
+            quiet_import_sim()
 
     @property
     def arm(self) -> Arm:
