@@ -147,7 +147,7 @@ def _still_threshold(dialogue: ExpertDialogue) -> float:
     value = getattr(dialogue, "still_threshold", None)
     if value is None:
         value = getattr(dialogue, "_still_threshold", DEFAULT_STILL_THRESHOLD)
-    return float(value)
+    return float(value if value is not None else DEFAULT_STILL_THRESHOLD)
 
 
 def _seg_key(segments: Sequence[SegmentLike]) -> tuple[tuple[int, float, float], ...]:
@@ -537,6 +537,7 @@ class OracleExpert:
 
         - ``Ask`` awaiting a judgement: ``unimportant``, ``no``, ``yes`` or the label itself;
         - ``Ask`` awaiting a label: the label (``Part: label`` when the part changes);
+        - ``Ask`` awaiting a confirmation (docs/dialogue.md): ``yes``;
         - ``Ask`` awaiting a demonstration: ``[]`` — the demonstration answers the
           ``RequestDemonstration`` that the dialogue emits with it;
         - ``RequestDemonstration``: the ``script`` .. ``end`` lines (started from its pose).
@@ -548,6 +549,10 @@ class OracleExpert:
             return []
         if effect.awaiting == "label":
             return [self._label_text(decision, dialogue)]
+        if effect.awaiting == "confirmation":
+            # A gold label given again to a motion that does not match the first (or a new
+            # part): the gold names it so, so keep it under that name.
+            return ["yes"]
         if decision.verdict == "unimportant":
             return ["unimportant"]
         if decision.verdict == "redo":
@@ -645,7 +650,7 @@ class OracleExpert:
         return self._run(learned, segments, task, parts, comments)[1]
 
 
-def default_oracle(learned: Trajectory, arm: Side = "left", **kwargs: float) -> OracleExpert:
+def default_oracle(learned: Trajectory, arm: Side = "left", **kwargs: Any) -> OracleExpert:
     """An oracle for the bundled gold standard "Hello, please"."""
     from baxter_tutor.data import gold_trajectory, load_gold_script
 

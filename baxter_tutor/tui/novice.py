@@ -271,7 +271,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
 
     def saved(self) -> None:
         self.saves += 1
-        self.sub_title = self.sub_title.removesuffix(" · saved") + " · saved"
+        self.sub_title = (self.sub_title or "").removesuffix(" · saved") + " · saved"
 
     def motions_for(self, effect: Any) -> list[Motion]:
         if effect.kind == "play":
