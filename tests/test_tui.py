@@ -97,6 +97,36 @@ async def open_new_expert(app: BaxterTutorApp, pilot, name: str) -> ExpertScreen
     return app.screen
 
 
+@pytest.fixture(scope="module")
+def learned_session(tmp_path_factory) -> Path:
+    """A new expert session on the bundled demonstrations, learned once for the module and
+    not answered yet; :func:`fresh_sessions` copies it for a test, which then opens it with
+    ``start=("resume", "fresh")`` (reading the learned files, no learning again)."""
+    from baxter_tutor.session.expert import ExpertSession
+
+    root = tmp_path_factory.mktemp("learned")
+    ExpertSession.create("fresh", root=root).close()
+    return root / "fresh"
+
+
+@pytest.fixture
+def fresh_sessions(tmp_path, learned_session) -> Path:
+    root = tmp_path / "sessions"
+    root.mkdir()
+    shutil.copytree(learned_session, root / "fresh")
+    return root
+
+
+async def open_fresh(app: BaxterTutorApp, pilot) -> ExpertScreen:
+    """The app was made with ``start=("resume", "fresh")``: wait for its first question."""
+    await pilot.pause()
+    screen = app.screen
+    assert isinstance(screen, ExpertScreen)
+    await settle(app, pilot)
+    assert screen.driver is not None and screen.driver.pending is not None
+    return screen
+
+
 async def type_text(pilot, text: str) -> None:
     await pilot.press(*[c if c != " " else "space" for c in text])
 
@@ -283,8 +313,8 @@ async def answer_whole_session(app: BaxterTutorApp, pilot, screen: ExpertScreen)
                 # ctrl+n: the next name joins "Please"; a name typed at the first question
                 # means "yes" plus that name
                 await pilot.press("ctrl+n")
-                await pilot.pause()
-                assert "next name joins Please" in shown(screen, "#status")
+                await settle(app, pilot)
+                assert shown(screen, "#status").startswith("part Please")
                 await answer(app, pilot, "tap")
                 plan["labelled"] += 1
             else:
@@ -352,14 +382,14 @@ async def test_whole_expert_session_typed(tmp_path):
 
 
 @sync
-async def test_typing_at_the_first_question_runs_nothing(tmp_path):
+async def test_typing_at_the_first_question_runs_nothing(fresh_sessions):
     """Item 1: every printable key goes to the answer box; words made of the screen's old
-    command letters (r replay, n no, y yes, u unimportant, l label) run nothing until Enter,
-    and ``?`` opens the help only in an empty box."""
-    app = make_app(tmp_path / "sessions")
+    command letters (r replay, n no, y yes, u unimportant, l label) run nothing, not even
+    after Enter beyond being the answer typed, and ``?`` opens the help only in an empty
+    box."""
+    app = make_app(fresh_sessions, start=("resume", "fresh"))
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
-        screen = await open_new_expert(app, pilot, "typing")
+        screen = await open_fresh(app, pilot)
         box = screen.query_one("#answer", AnswerBox)
         before = chat_lines(screen)
         question = screen.driver.pending.question_id
@@ -383,18 +413,21 @@ async def test_typing_at_the_first_question_runs_nothing(tmp_path):
         await pilot.press("escape")
         await pilot.pause()
         assert app.screen is screen and screen.focused is box
-        # Enter sends what was typed: "nod" is not an answer, so the robot asks again
+        # Enter sends what was typed: "nod" is a name (only exact words are commands)
         await answer(app, pilot, "nod")
-        assert chat_lines(screen)[len(before)] == "You: nod"
-        assert screen.driver.pending.awaiting == "judgement" and screen.recorder is None
+        assert chat_lines(screen)[len(before) : len(before) + 2] == [
+            "You: nod",
+            "Baxter: Sorry, this is new to me",
+        ]
+        assert [h["text"] for h in screen.driver.dialogue.history] == ["nod"]
+        assert screen.recorder is None
 
 
 @sync
-async def test_undo_takes_back_the_last_answer(tmp_path):
-    app = make_app(tmp_path / "sessions")
+async def test_undo_takes_back_the_last_answer(fresh_sessions):
+    app = make_app(fresh_sessions, start=("resume", "fresh"))
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
-        screen = await open_new_expert(app, pilot, "undo-me")
+        screen = await open_fresh(app, pilot)
         qid = screen.driver.pending.question_id
         await answer(app, pilot, "y")
         assert screen.driver.pending.awaiting == "label"
@@ -405,16 +438,15 @@ async def test_undo_takes_back_the_last_answer(tmp_path):
 
 
 @sync
-async def test_demonstration_escape_cancels_preview_trims_redo_keep(tmp_path):
+async def test_demonstration_escape_cancels_preview_trims_redo_keep(fresh_sessions):
     """Item 2: Escape during a recording goes back to the question with nothing recorded;
     after Enter the recording is previewed without its still tail (and says so); ctrl+r
     records again; Enter keeps the trimmed recording. Real time here, so that the arm
     really stands still between the last key and Enter."""
-    sessions = tmp_path / "sessions"
-    app = make_app(sessions, realtime=True, playback_speed=1000.0)
+    sessions = fresh_sessions
+    app = make_app(sessions, start=("resume", "fresh"), realtime=True, playback_speed=1000.0)
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
-        screen = await open_new_expert(app, pilot, "demo-me")
+        screen = await open_fresh(app, pilot)
         qid = screen.driver.pending.question_id
         await answer(app, pilot, "n")
         assert screen.state == "recording" and screen.driver.pending.awaiting == "demonstration"
@@ -429,7 +461,7 @@ async def test_demonstration_escape_cancels_preview_trims_redo_keep(tmp_path):
         assert screen.driver.pending.question_id == qid
         assert screen.driver.dialogue.history == []  # the "no" is taken back, nothing recorded
         assert "· demonstration cancelled: nothing was recorded" in chat_lines(screen)
-        journal = [json.loads(x) for x in (sessions / "demo-me" / "journal.jsonl").open()]
+        journal = [json.loads(x) for x in (sessions / "fresh" / "journal.jsonl").open()]
         assert not any(r.get("type") == "demonstration" for r in journal)
 
         await answer(app, pilot, "n")
@@ -466,42 +498,50 @@ async def test_demonstration_escape_cancels_preview_trims_redo_keep(tmp_path):
 
 
 @sync
-async def test_parts_are_shown_and_chosen_by_key_or_by_name(tmp_path):
-    """Item 3: the screen shows the part the next name joins; ctrl+n moves to the next part,
-    ``part NAME`` names one, ``Part: name`` puts one name there."""
-    app = make_app(tmp_path / "sessions")
+async def test_parts_are_shown_and_chosen_by_key_or_by_name(fresh_sessions):
+    """Item 3: the screen shows the part the next name joins; ctrl+n moves to the next part
+    (the dialogue's own ``Part:`` answer, so it is journalled and undone like any answer),
+    ``Hello:`` names one, ``Part: name`` puts a name there."""
+    app = make_app(fresh_sessions, start=("resume", "fresh"))
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
-        screen = await open_new_expert(app, pilot, "parts")
+        screen = await open_fresh(app, pilot)
         assert shown(screen, "#status").startswith("part Hello")
         assert "ctrl+n next part" in shown(screen, "#question")
+        qid = screen.driver.pending.question_id
         await pilot.press("ctrl+n")
-        await pilot.pause()
-        assert "next name joins Please" in shown(screen, "#status")
-        await pilot.press("ctrl+n")  # back round to the current part
-        await pilot.pause()
-        assert "next name joins" not in shown(screen, "#status")
-        await answer(app, pilot, "part Please")
-        assert "next name joins Please" in shown(screen, "#status")
-        assert screen.driver.dialogue.history == []  # choosing a part answers nothing
+        await settle(app, pilot)
+        assert shown(screen, "#status").startswith("part Please")
+        assert chat_lines(screen)[-3:-1] == [
+            "You: Please:",
+            "Baxter: Part 'Please': the next motions belong to it.",
+        ]
+        assert screen.driver.pending.question_id == qid  # the same question again
+        await pilot.press("ctrl+n")  # round to the first part
+        await settle(app, pilot)
+        assert screen.driver.current_part == "Hello"
         await answer(app, pilot, "y")
+        await answer(app, pilot, "Please:")  # at the name question too
         await answer(app, pilot, "wave")
         [node] = screen.driver.hierarchy.motions_in_order()
         assert node["label"] == "wave" and node["part"] == "Please"
-        assert screen.driver.current_part == "Please"
         assert shown(screen, "#status").startswith("part Please")
-        assert "You: Please: wave" in chat_lines(screen)
+        await answer(app, pilot, "Hello: lift")  # one name into another part
+        labels = {m["label"]: m["part"] for m in screen.driver.hierarchy.motions_in_order()}
+        assert labels == {"wave": "Please", "lift": "Hello"}
+        assert screen.driver.current_part == "Hello"
+        await pilot.press("ctrl+z")  # undoes the last answer (the name "Hello: lift")
+        await settle(app, pilot)
+        assert screen.driver.current_part == "Please"
 
 
 @sync
-async def test_layout_at_80x24_keeps_the_question_and_reflows_when_grown(tmp_path):
+async def test_layout_at_80x24_keeps_the_question_and_reflows_when_grown(fresh_sessions):
     """Item 4: at 80 x 24 the question, its hint and the answer box are on screen, the side
     panels are tabs (ctrl+t switches); grown to 200 x 60 the side panels stand side by side
     and the old dialogue lines are wrapped again at the new width."""
-    app = make_app(tmp_path / "sessions")
+    app = make_app(fresh_sessions, start=("resume", "fresh"))
     async with app.run_test(size=SMALL) as pilot:
-        await pilot.pause()
-        screen = await open_new_expert(app, pilot, "small")
+        screen = await open_fresh(app, pilot)
         await answer(app, pilot, "y")
         await answer(app, pilot, "a rather long name for the first motion of all")
         for selector in ("#question", "#answer", "#status", "#chat", "#robot"):
@@ -532,11 +572,11 @@ async def test_layout_at_80x24_keeps_the_question_and_reflows_when_grown(tmp_pat
 
 
 @sync
-async def test_footer_follows_the_mode_and_help_lists_every_key(tmp_path):
+async def test_footer_follows_the_mode_and_help_lists_every_key(fresh_sessions):
     """Items 5-7: asking, playing and finished footers (recording and review are in the
     demonstration test); F1 shows the screen's keys, the joint keys and the gamepad; the
     palette finds "hide" once the keys panel is shown."""
-    app = make_app(tmp_path / "sessions", realtime=True, playback_speed=0.02)
+    app = make_app(fresh_sessions, start=("resume", "fresh"), realtime=True, playback_speed=0.02)
     ready = asyncio.Event()
 
     def hook(message) -> None:
@@ -544,8 +584,6 @@ async def test_footer_follows_the_mode_and_help_lists_every_key(tmp_path):
             ready.set()
 
     async with app.run_test(size=SIZE, message_hook=hook) as pilot:
-        await pilot.pause()
-        await pilot.press("e", "enter")
         await asyncio.wait_for(ready.wait(), timeout=120)
         screen = app.screen
         await pilot.pause()
@@ -591,9 +629,9 @@ async def test_footer_follows_the_mode_and_help_lists_every_key(tmp_path):
 
 
 @sync
-async def test_typing_stays_live_during_a_long_playback(tmp_path):
+async def test_typing_stays_live_during_a_long_playback(fresh_sessions):
     """Playback paced in real time at a slow speed: the answer box still takes keys."""
-    app = make_app(tmp_path / "sessions", realtime=True, playback_speed=0.05)
+    app = make_app(fresh_sessions, start=("resume", "fresh"), realtime=True, playback_speed=0.05)
     ready = asyncio.Event()
 
     def hook(message) -> None:  # learning done: the screen got its session
@@ -601,10 +639,6 @@ async def test_typing_stays_live_during_a_long_playback(tmp_path):
             ready.set()
 
     async with app.run_test(size=SIZE, message_hook=hook) as pilot:
-        await pilot.pause()
-        await pilot.press("e")
-        await pilot.pause()
-        await pilot.press("enter")
         await asyncio.wait_for(ready.wait(), timeout=120)
         screen = app.screen
         assert isinstance(screen, ExpertScreen)
@@ -1035,7 +1069,7 @@ async def until(predicate_wait, *args) -> None:
 
 @sync
 async def test_gamepad_drives_a_demonstration_and_unplugging_pauses_without_loss(
-    tmp_path, sdl_pads
+    fresh_sessions, sdl_pads
 ):
     """An SDL virtual Xbox pad, read by the app's GamepadReader thread, drives the expert
     screen's demonstration: right stick up lowers s1 (the arm rises), right stick right
@@ -1053,7 +1087,8 @@ async def test_gamepad_drives_a_demonstration_and_unplugging_pauses_without_loss
             recorded.append(message.result)
 
     app = PadApp(
-        sessions_dir=tmp_path / "sessions",
+        sessions_dir=fresh_sessions,
+        start=("resume", "fresh"),
         realtime=True,
         playback_speed=500.0,
         fps=5.0,
@@ -1062,7 +1097,7 @@ async def test_gamepad_drives_a_demonstration_and_unplugging_pauses_without_loss
     async with app.run_test(size=SIZE, message_hook=hook) as pilot:
         await pilot.pause()
         assert app.pad is not None
-        screen = await open_new_expert(app, pilot, "pad-demo")
+        screen = await open_fresh(app, pilot)
         await answer(app, pilot, "n")  # "no": the robot asks for a demonstration
         assert screen.state == "recording"
         rec = screen.recorder

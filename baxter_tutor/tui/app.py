@@ -6,7 +6,9 @@ The app owns the one simulated arm (:class:`SimHost`) that every screen shows.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
@@ -92,6 +94,7 @@ class BaxterTutorApp(App[None]):
         self.opened: dict[str, str] = {}
         #: what was said on exit (printed after the app has given the terminal back)
         self.said_on_exit = ""
+        self._prepared: Future[Any] | None = None
 
     def run(self, *args: Any, **kwargs: Any) -> Any:
         """Run in the terminal. The simulator is loaded first, while the terminal is still
@@ -101,13 +104,46 @@ class BaxterTutorApp(App[None]):
         return super().run(*args, **kwargs)
 
     # ------------------------------------------------------------------ lifecycle
+    def on_load(self) -> None:
+        """Opened on a new expert session: start learning now, before any screen is built,
+        so that the app's own start runs beside the learning instead of before it."""
+        if self._start is not None and self._start[0] == "expert":
+            name = self._start[1] or next_free_name("expert", self.sessions_dir)
+            self._start = ("expert", name)
+            self._prepared = self._prepare_expert(name)
+
+    def _prepare_expert(self, name: str) -> Future[Any]:
+        """``ExpertDriver.create`` for session ``name`` in a thread of its own; the expert
+        screen's worker waits for the result and posts it to the screen."""
+        from baxter_tutor.tui.driver import ExpertDriver
+
+        future: Future[Any] = Future()
+
+        def create() -> None:
+            try:
+                future.set_result(
+                    ExpertDriver.create(
+                        name,
+                        demos=self.demos,
+                        task=self.session_task,
+                        parts=self.session_parts,
+                        root=self.sessions_dir,
+                    )
+                )
+            except BaseException as err:  # noqa: BLE001 - handed to the screen, shown there
+                future.set_exception(err)
+
+        threading.Thread(target=create, name=f"learn {name}", daemon=True).start()
+        return future
+
     def on_mount(self) -> None:
         from baxter_tutor.tui.home import HomeScreen
 
-        self.push_screen(HomeScreen())
         if self.use_gamepad:
             self._start_gamepad()
-        if self._start is not None:
+        if self._start is None:
+            self.push_screen(HomeScreen())
+        else:  # straight to the session: the home screen is made when it is first wanted
             what, name = self._start
             if what == "resume" and name:
                 self.resume_name(name)
@@ -116,7 +152,10 @@ class BaxterTutorApp(App[None]):
             elif what == "retention" and name:
                 self.open_retention(name, self._start_options.get("day1"))
             else:
-                self.open_expert(name or next_free_name("expert", self.sessions_dir))
+                prepared, self._prepared = self._prepared, None
+                self.open_expert(name or next_free_name("expert", self.sessions_dir), prepared)
+            if len(self.screen_stack) < 2:  # it could not be opened: say so at home
+                self.push_screen(HomeScreen())
 
     def _start_gamepad(self) -> None:
         """Start the background pygame reader (hot-plug: it runs with no pad attached too).
@@ -160,6 +199,16 @@ class BaxterTutorApp(App[None]):
         self.host.close()
 
     # ------------------------------------------------------------------ actions
+    def go_home(self) -> None:
+        """Back to the home screen (ctrl+w): the one below, or a new one when the app was
+        opened straight on a session."""
+        if self._home() is not None:
+            self.pop_screen()
+        else:
+            from baxter_tutor.tui.home import HomeScreen
+
+            self.switch_screen(HomeScreen())
+
     def opened_session(self, name: str, kind: str) -> None:
         """A screen opened session ``name``: it is named on exit."""
         self.opened[name] = kind
@@ -209,11 +258,14 @@ class BaxterTutorApp(App[None]):
             NameDialog("New expert session", next_free_name("expert", self.sessions_dir)), chosen
         )
 
-    def open_expert(self, name: str, *, resume: bool = False) -> Screen:
-        """Push the expert screen for session ``name`` (new, or ``resume``)."""
+    def open_expert(
+        self, name: str, prepared: Future[Any] | None = None, *, resume: bool = False
+    ) -> Screen:
+        """Push the expert screen for session ``name`` (new, or ``resume``; ``prepared``:
+        the driver already being created)."""
         from baxter_tutor.tui.expert import ExpertScreen
 
-        screen = ExpertScreen(name, resume=resume)
+        screen = ExpertScreen(name, resume=resume, prepared=prepared)
         self.push_screen(screen)
         return screen
 

@@ -6,10 +6,11 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from baxter_tutor.tui.joint_readout import JointReadout
-from baxter_tutor.tui.motion import Motion, MotionDone, MotionRunner
+from baxter_tutor.tui.layout import KeyBar
+from baxter_tutor.tui.motion import Motion, MotionRunner
 from baxter_tutor.tui.robot_view import RobotPanel
 
 ABOUT = (
@@ -36,7 +37,7 @@ class DemoScreen(MotionRunner, Screen):
             with Vertical(id="robot-side"):
                 yield RobotPanel(self.app.host, id="robot")  # type: ignore[attr-defined]
                 yield JointReadout(id="joints")
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.sub_title = "bundled demo"
@@ -54,9 +55,6 @@ class DemoScreen(MotionRunner, Screen):
             ]
         )
 
-    def on_motion_done(self, message: MotionDone) -> None:
-        message.stop()
-
     def action_go_home(self) -> None:
         self.cancel_motions()
-        self.app.pop_screen()
+        self.app.go_home()  # type: ignore[attr-defined]

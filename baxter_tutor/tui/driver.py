@@ -320,8 +320,9 @@ class ExpertDriver:
 
     @property
     def parts(self) -> tuple[str, ...]:
-        """The task's parts, in order."""
-        return tuple(self.hierarchy.parts)
+        """The task's parts so far, in order (declared, then started in the dialogue)."""
+        parts = getattr(self.dialogue, "parts", None)
+        return tuple(parts if parts is not None else self.hierarchy.parts)
 
     @property
     def current_part(self) -> str:

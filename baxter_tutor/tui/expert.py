@@ -2,9 +2,10 @@
 
 Answers are typed: while a question is asked the answer box has the focus, so every
 printable key goes into it (``y``, ``n`` or ``u`` then Enter for yes / no / unimportant, or
-a name, or ``Part: name``). Commands are on keys no word contains: ``ctrl+r`` replays the
-segment, ``ctrl+n`` chooses the next part, ``ctrl+z`` undoes the last answer, Escape stops a
-playback, F1 (or ``?`` in the empty box) shows every key, ``ctrl+w`` goes home.
+a name, ``Part: name``, ``Part:`` or ``continue``: docs/dialogue.md). Commands are on keys
+no word contains: ``ctrl+r`` replays the segment, ``ctrl+n`` moves to the next part (the
+dialogue's own ``Part:`` answer), ``ctrl+z`` undoes the last answer, Escape stops a playback,
+F1 (or ``?`` in the empty box) shows every key, ``ctrl+w`` goes home.
 
 A demonstration is recorded from the first move of the arm (the keys of the Baxter SDK's
 ``joint_position_keyboard.py`` or the gamepad) until Enter; Escape cancels it and goes back
@@ -15,6 +16,7 @@ records it again, Escape cancels.
 
 from __future__ import annotations
 
+from concurrent.futures import Future
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,7 +29,7 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.screen import Screen
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from baxter_tutor.robot.trajectory import Trajectory
 from baxter_tutor.tui.chat_log import ChatLog
@@ -35,14 +37,15 @@ from baxter_tutor.tui.driver import ExpertDriver
 from baxter_tutor.tui.feeding import Fed, Feeder
 from baxter_tutor.tui.help import joint_key_help
 from baxter_tutor.tui.joint_readout import JointReadout
-from baxter_tutor.tui.layout import AnswerBox, SidePanels, side_panels
+from baxter_tutor.tui.layout import AnswerBox, KeyBar, SidePanels, side_panels
 from baxter_tutor.tui.motion import Line, Motion, MotionDone, MotionRunner
 from baxter_tutor.tui.recorder import Recorder, Trimmed, trim_still
 from baxter_tutor.tui.tree_view import SemanticTree
 
-JUDGEMENT_HINT = "type y, n or u and Enter (yes, no, unimportant) or the motion's name"
-LABEL_HINT = "type the motion's name and Enter"
-PART_HINT = "ctrl+n next part · ctrl+r replay · F1 keys"
+JUDGEMENT_HINT = "type y, n, u or continue and Enter, or the motion's name"
+LABEL_HINT = "type the motion's name (or Part: name) and Enter"
+CONFIRM_HINT = "type y or n and Enter"
+PART_HINT = "ctrl+n next part (or type {part}:) · ctrl+r replay · F1 keys"
 RECORDING_HINT = "recording starts with your first move · Enter ends · Escape cancels"
 REVIEW_HINT = "Enter keeps it · ctrl+r records again · Escape cancels (back to the question)"
 #: What the typed answers mean (the help screen lists them).
@@ -50,9 +53,10 @@ TYPED_ANSWERS = [
     ("y / yes", "the motion is correct (then its name is asked)"),
     ("n / no", "it is not: show it (a demonstration is recorded)"),
     ("u / unimportant", "leave this segment out"),
+    ("continue", "the same motion as the one before, continued"),
     ("a name", "the motion is correct and this is its name"),
     ("Part: name", "the name, in that part of the task (e.g. Please: wave)"),
-    ("part Please", "the names from now on go to that part"),
+    ("Part:", "the next names go to that part (ctrl+n: the next part)"),
     ("keep / redo / cancel", "after a demonstration (Enter alone keeps it)"),
 ]
 
@@ -153,8 +157,16 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
         Binding("ctrl+w", "go_home", "home", priority=True),
     ]
 
-    def __init__(self, name: str, *, resume: bool = False, driver: ExpertDriver | None = None):
+    def __init__(
+        self,
+        name: str,
+        *,
+        resume: bool = False,
+        driver: ExpertDriver | None = None,
+        prepared: Future[Any] | None = None,
+    ):
         super().__init__()
+        self.prepared = prepared
         self.session_name = name
         self.resume = resume
         self.driver: ExpertDriver | None = driver
@@ -164,7 +176,6 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
         self.last_play: Any = None
         self.state = "loading"
         self.saves = 0
-        self.part_choice: str | None = None
         self._last_ask = ""
         self._session_closed = False
         self._init_motion()
@@ -182,7 +193,7 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
                 yield Static("", id="question")
                 yield AnswerBox(placeholder="type your answer, Enter sends", id="answer")
             yield from side_panels(self.app.host, SemanticTree(id="tree"))  # type: ignore[attr-defined]
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.sub_title = f"expert session {self.session_name}"
@@ -203,7 +214,9 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
         """Learning (or replaying the journal) runs here, off the UI loop."""
         app: Any = self.app
         try:
-            if self.resume:
+            if self.prepared is not None:  # being created since the app started
+                driver = self.prepared.result()
+            elif self.resume:
                 driver = ExpertDriver.open(self.session_name, root=app.sessions_dir)
             else:
                 driver = ExpertDriver.create(
@@ -333,15 +346,14 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
             return text
         if driver.finished:
             return text
-        part = driver.current_part
         text.append("part ", style="dim")
-        text.append(part, style="bold")
-        if self.part_choice and self.part_choice != part:
-            text.append(" → next name joins ", style="dim")
-            text.append(self.part_choice, style="bold yellow")
+        text.append(driver.current_part, style="bold")
         seg = getattr(driver.dialogue, "current_segment", None)
         if seg is not None:
             text.append(f" · segment {seg.index} ({driver.n_segments} in all)", style="dim")
+        continues = getattr(driver.dialogue, "continues", None)
+        if continues and driver.pending is not None and driver.pending.awaiting == "judgement":
+            text.append(f" · continue joins '{continues}'", style="dim")
         return text
 
     def _show_state(self) -> None:
@@ -387,10 +399,15 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
             q.append(f"Session finished and saved as {self.session_name}.", style="bold green")
             q.append("\nctrl+w goes home · ctrl+q quits", style="dim")
         elif pending is not None:
-            hint = JUDGEMENT_HINT if pending.awaiting == "judgement" else LABEL_HINT
+            hint = {"judgement": JUDGEMENT_HINT, "confirmation": CONFIRM_HINT}.get(
+                str(pending.awaiting), LABEL_HINT
+            )
             q.append(pending.question, style="bold")
             q.append(f"\n{hint}", style="dim")
-            q.append(f"\n{PART_HINT}" + (" · Escape stops" if self.playing else ""), style="dim")
+            parts = driver.parts
+            now = parts.index(driver.current_part) if driver.current_part in parts else -1
+            hint = PART_HINT.format(part=parts[(now + 1) % len(parts)] if parts else "Part")
+            q.append(f"\n{hint}" + (" · Escape stops" if self.playing else ""), style="dim")
         question.update(q)
         typing = mode in ("asking", "playing", "review")
         answer.disabled = not typing
@@ -398,7 +415,7 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
             answer.focus()
         elif self.focused is answer:
             self.set_focus(None)
-        self.refresh_bindings()
+        self._refresh_footer()
 
     # ------------------------------------------------------------------ recording
     def _recording_tick(self, q: Any, limited: tuple[str, ...], seconds: float) -> None:
@@ -542,28 +559,12 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
                 self.run_motions(self._record_motions(self.demo_start))  # asked for again
             self._show_state()
             return
-        driver = self.driver
-        if driver is not None and self.part_choice == driver.current_part:
-            self.part_choice = None
         self.apply(message.effects)
 
     def _answer(self, text: str) -> None:
         driver = self.driver
         if driver is None or driver.finished:
             return
-        part = self._part_command(text)
-        if part is not None:
-            self._choose_part(part)
-            return
-        pending = driver.pending
-        if (
-            self.part_choice
-            and pending is not None
-            and pending.awaiting in ("judgement", "label")
-            and ":" not in text
-            and not _is_judgement(text)
-        ):
-            text = f"{self.part_choice}: {text.strip()}"
         self.query_one("#chat", ChatLog).expert(text)
         self.feed(driver.answer, text, what="answer")
 
@@ -582,32 +583,16 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
             return
         self._answer(text)
 
-    def _part_command(self, text: str) -> str | None:
-        """``part NAME`` with NAME one of the task's parts: that part's name, else None."""
-        words = text.strip().split(None, 1)
-        if self.driver is None or len(words) != 2 or words[0].lower() != "part":
-            return None
-        wanted = words[1].strip().casefold()
-        for part in self.driver.parts:
-            if part.casefold() == wanted:
-                return part
-        return None
-
-    def _choose_part(self, part: str) -> None:
-        assert self.driver is not None
-        self.part_choice = None if part == self.driver.current_part else part
-        self._note(f"the next name joins part {part}")
-        self._show_state()
-
     def action_next_part(self) -> None:
-        """ctrl+n: the part after the one the next name would join (cycling)."""
+        """ctrl+n: move to the part after the current one (cycling), with the dialogue's
+        own answer ``Part:`` (journalled like any answer, undone by ctrl+z)."""
         driver = self.driver
-        if driver is None or not driver.parts:
+        if driver is None or not driver.parts or self.mode not in ("asking", "playing"):
             return
         parts = driver.parts
-        now = self.part_choice or driver.current_part
-        k = parts.index(now) if now in parts else 0
-        self._choose_part(parts[(k + 1) % len(parts)])
+        now = driver.current_part
+        k = parts.index(now) if now in parts else -1
+        self._answer(f"{parts[(k + 1) % len(parts)]}:")
 
     def action_replay(self) -> None:
         if self.last_play is not None and self.mode == "asking":
@@ -641,7 +626,7 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
 
     def action_go_home(self) -> None:
         self.close_session()
-        self.app.pop_screen()
+        self.app.go_home()  # type: ignore[attr-defined]
 
     def close_session(self) -> None:
         """Stop the arm and release the session's lock (after an input being written)."""
@@ -664,9 +649,3 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
 
 
 _SCREEN_ACTIONS = frozenset().union(*MODE_ACTIONS.values())
-
-
-def _is_judgement(text: str) -> bool:
-    from baxter_tutor.dialogue.answers import parse_judgement
-
-    return parse_judgement(text) is not None

@@ -10,10 +10,11 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen, Screen
-from textual.widgets import DataTable, Footer, Header, Input, Label, OptionList, Select, Static
+from textual.widgets import DataTable, Header, Input, Label, OptionList, Select, Static
 from textual.widgets.option_list import Option
 
 from baxter_tutor.tui.driver import SessionRow, check_name, list_saved
+from baxter_tutor.tui.layout import KeyBar
 
 WELCOME = (
     'A simulated Baxter learns the sign "Hello, please" from an expert\'s demonstrations, '
@@ -226,7 +227,7 @@ class HomeScreen(Screen):
                 yield Label("Saved sessions", id="sessions-title")
                 yield DataTable(id="sessions", cursor_type="row", zebra_stripes=True)
                 yield Static("", id="sessions-note")
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         table = self.query_one("#sessions", DataTable)
@@ -297,7 +298,8 @@ class HomeScreen(Screen):
         elif action == "retention":
             self.action_retention()
         elif action == "quit":
-            self.app.action_quit()
+            app: Any = self.app  # BaxterTutorApp: its quit says how to resume
+            app.action_quit()
         else:
             getattr(self.app, f"action_{action}")()
 

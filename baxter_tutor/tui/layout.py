@@ -18,8 +18,9 @@ from typing import Any
 from textual import events
 from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
+from textual.screen import Screen
 from textual.widget import Widget
-from textual.widgets import Input, Tab, Tabs
+from textual.widgets import Footer, Input, Tab, Tabs
 
 from baxter_tutor.tui.joint_readout import JointReadout
 from baxter_tutor.tui.robot_view import RobotPanel
@@ -40,6 +41,25 @@ class AnswerBox(Input):
         await super()._on_key(event)
 
 
+class KeyBar(Footer):
+    """Textual's footer, rebuilt only when the keys it shows change. (The stock footer makes
+    a widget per key again at every focus change; at start-up that is most of the screen's
+    own cost.)"""
+
+    _shown: tuple[tuple[str, str, bool], ...] | None = None
+
+    def bindings_changed(self, screen: Screen) -> None:
+        shown = tuple(
+            (key, active.binding.description, active.enabled)
+            for key, active in screen.active_bindings.items()
+            if active.binding.show
+        )
+        if shown == self._shown:
+            return
+        self._shown = shown
+        super().bindings_changed(screen)
+
+
 def side_panels(host: Any, tree: Widget | None) -> ComposeResult:
     """The side: tabs (narrow only), the tree (when given), the robot view and joints."""
     names = (["tree"] if tree is not None else []) + ["robot", "joints"]
@@ -57,15 +77,30 @@ def side_panels(host: Any, tree: Widget | None) -> ComposeResult:
 
 
 class SidePanels:
-    """Mixin for a screen composed with :func:`side_panels`: the wide/narrow switch."""
+    """Mixin for a screen composed with :func:`side_panels`: the wide/narrow switch, and the
+    footer's refresh when the keys on offer change."""
 
     narrow = False
+    _footer_for: tuple[Any, ...] = ()
+
+    def footer_key(self) -> tuple[Any, ...]:
+        """What the footer's keys depend on (the screen's mode)."""
+        return (getattr(self, "mode", ""), self.narrow)
+
+    def _refresh_footer(self) -> None:
+        """Rebuild the footer only when the keys on offer change: a rebuild makes a widget
+        per key, and answering must not pay for that every time."""
+        key = self.footer_key()
+        if key != self._footer_for:
+            self._footer_for = key
+            self.refresh_bindings()  # type: ignore[attr-defined]
 
     def on_resize(self, event: events.Resize) -> None:
         narrow = event.size.width < NARROW
         if narrow != self.narrow:
             self.narrow = narrow
             self.set_class(narrow, "-narrow")  # type: ignore[attr-defined]
+            self._refresh_footer()
         self._show_panels()
 
     def on_tabs_tab_activated(self, event: Tabs.TabActivated) -> None:

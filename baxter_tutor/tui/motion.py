@@ -139,7 +139,8 @@ class MotionRunner:
     def _show_lines(self, motion: Motion) -> None:
         if not motion.shown:
             motion.shown = True
-            self.write_lines(motion.lines)
+            if motion.lines:
+                self.write_lines(motion.lines)
 
     def _flush_batch(self) -> None:
         """Write the lines of the motions the current batch has not reached yet."""

@@ -31,22 +31,22 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.screen import Screen
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from baxter_tutor.tui.chat_log import ChatLog
 from baxter_tutor.tui.expert import RecordingTick, effect_lines
 from baxter_tutor.tui.feeding import Fed, Feeder
 from baxter_tutor.tui.help import joint_key_help
 from baxter_tutor.tui.joint_readout import JointReadout
-from baxter_tutor.tui.layout import AnswerBox, SidePanels, side_panels
+from baxter_tutor.tui.layout import AnswerBox, KeyBar, SidePanels, side_panels
 from baxter_tutor.tui.motion import Motion, MotionDone, MotionRunner
 from baxter_tutor.tui.recorder import Recorder
 from baxter_tutor.tui.robot_view import RobotPanel
 from baxter_tutor.tui.tree_view import SemanticTree, TreeItem
 
-COMMAND_HINT = "type replay N, practice or perform and Enter (help lists more)"
-SELECT_HINT = "↑/↓ choose a subtask · ctrl+r replay it · F1 keys"
-RATING_HINT = "type a number from 1 (never used one) to 5 (very well) and Enter"
+COMMAND_HINT = "type replay N, practice or perform, Enter"
+SELECT_HINT = "↑/↓ choose · ctrl+r replay it · F1 keys"
+RATING_HINT = "type a number from 1 to 5, Enter"
 PHASE_TEXT = {"day1": "day 1", "retention": "retention test"}
 TYPED_COMMANDS = [
     ("replay N", "watch subtask N again (replay alone: the last one; replay all)"),
@@ -171,7 +171,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             tree = SemanticTree(id="tree")
             tree.border_title = "the task"
             yield from side_panels(self.app.host, tree)  # type: ignore[attr-defined]
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.sub_title = f"novice session {self.session_name}"
@@ -337,6 +337,11 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             return "finished"
         return "playing" if self.playing else "asking"
 
+    def footer_key(self) -> tuple[Any, ...]:
+        s = self.session
+        offered = s is not None and s.tutoring.offered_replay is not None
+        return (self.mode, self.narrow, offered, getattr(s, "phase", None))
+
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         """The footer shows the keys of the mode; the retention test has no replay and no
         cancel; choosing a subtask needs the semantic condition's tree."""
@@ -423,7 +428,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             self.set_focus(None)
         self._refresh_guide()
         self._update_status()
-        self.refresh_bindings()
+        self._refresh_footer()
 
     def _update_status(self, seconds: float | None = None) -> None:
         s = self.session
@@ -630,7 +635,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
 
     def action_go_home(self) -> None:
         self.close_session()
-        self.app.pop_screen()
+        self.app.go_home()  # type: ignore[attr-defined]
 
     def close_session(self) -> None:
         """Stop the arm and release the session's lock (after a scoring still running has

@@ -39,13 +39,31 @@ def _style(key: int) -> Style:
     )
 
 
+#: Cell rows already converted, by the bytes of their two pixel rows. While the arm moves,
+#: most rows of a picture (background, torso, the other arm) are the same as in the picture
+#: before, so most rows are found here instead of being converted again.
+_ROW_CACHE: dict[bytes, Strip] = {}
+ROW_CACHE_SIZE = 2048
+
+
+def _row_strip(row: np.ndarray, w: int) -> Strip:
+    """One cell row (packed top/bottom colours, shape ``(w,)``) as a Strip of merged runs."""
+    cuts = np.flatnonzero(np.diff(row)) + 1
+    starts = np.concatenate(([0], cuts))
+    ends = np.concatenate((cuts, [w]))
+    segments = [
+        Segment(HALF * int(e - b), _style(int(row[b]))) for b, e in zip(starts, ends, strict=True)
+    ]
+    return Strip(segments, w)
+
+
 def image_to_strips(image: np.ndarray) -> list[Strip]:
     """Half-block strips of an RGB picture, shape ``(h, w, 3)`` uint8: ``ceil(h / 2)`` strips
     of ``w`` cells each (an odd last row is paired with black).
 
     Colours are lightly quantised (2 low bits dropped) so neighbouring cells share a style;
-    runs of equal cells become one segment. Pure function of the picture, safe to call in a
-    worker thread (strips are immutable).
+    runs of equal cells become one segment; rows seen recently come from a cache. Pure
+    function of the picture, safe to call in a worker thread (strips are immutable).
     """
     img = np.asarray(image, dtype=np.uint8)
     h, w, _ = img.shape
@@ -55,15 +73,15 @@ def image_to_strips(image: np.ndarray) -> list[Strip]:
     rgb = (q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]  # (h, w)
     keys = (rgb[0::2] << 24) | rgb[1::2]  # (rows, w): top and bottom pixel of each cell
     strips: list[Strip] = []
+    cache = _ROW_CACHE
     for row in keys:
-        cuts = np.flatnonzero(np.diff(row)) + 1
-        starts = np.concatenate(([0], cuts))
-        ends = np.concatenate((cuts, [w]))
-        segments = [
-            Segment(HALF * int(e - b), _style(int(row[b])))
-            for b, e in zip(starts, ends, strict=True)
-        ]
-        strips.append(Strip(segments, w))
+        k = row.tobytes()
+        strip = cache.get(k)
+        if strip is None:
+            if len(cache) >= ROW_CACHE_SIZE:
+                cache.clear()
+            strip = cache[k] = _row_strip(row, w)
+        strips.append(strip)
     return strips
 
 
