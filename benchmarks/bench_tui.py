@@ -45,6 +45,7 @@ import numpy as np  # noqa: E402
 from _report import PERF, command, load, machine, write_section  # noqa: E402
 from textual import events  # noqa: E402
 
+from baxter_tutor.tui import robot_view  # noqa: E402
 from baxter_tutor.tui.app import DEFAULT_FPS, BaxterTutorApp  # noqa: E402
 from baxter_tutor.tui.demo import DemoScreen  # noqa: E402
 from baxter_tutor.tui.expert import ExpertScreen, SessionReady  # noqa: E402
@@ -112,15 +113,23 @@ async def playback_fps(root: Path, fps: float) -> dict[str, float | str]:
         shown = view.frames_shown - shown0
         w, h = view.pixel_size()
         host = app.host
-        n = 40
+        # the pictures of a playback: the gold standard every 40 ms, rendered and then
+        # converted in order from an empty row cache, as the playback worker does
+        from baxter_tutor.data import gold_trajectory
+
+        gold = gold_trajectory().arm("left")
+        poses = gold.positions[:: max(1, round(1.0 / (fps * 0.01)))][:80]
+        images = []
         t = time.perf_counter()
-        for _ in range(n):
-            img = host.render(w, h)
-        render_s = (time.perf_counter() - t) / n
+        for q in poses:
+            host.set_positions(q)
+            images.append(host.render(w, h))
+        render_s = (time.perf_counter() - t) / len(poses)
+        robot_view._ROW_CACHE.clear()
         t = time.perf_counter()
-        for _ in range(n):
+        for img in images:
             image_to_strips(img)
-        strips_s = (time.perf_counter() - t) / n
+        strips_s = (time.perf_counter() - t) / len(images)
     return {
         "wall": wall,
         "sim": stats.frames * 0.01,
@@ -234,7 +243,8 @@ async def main_async(args: argparse.Namespace) -> str:
         f"| {float(fps['fps_posted']) / float(fps['capacity']):.2f} | |",
         f"| one render ({fps['pixels']} pixels, tiny renderer, worker thread) "
         f"| {fps['render_ms']:.2f} ms | | | |",
-        f"| one half-block conversion (worker thread) | {fps['strips_ms']:.2f} ms | | | |",
+        f"| one half-block conversion (worker thread; consecutive playback pictures, the "
+        f"row cache starting empty) | {fps['strips_ms']:.2f} ms | | | |",
         "",
         f"Launch: App() on a new expert session at {LAUNCH_SIZE[0]} x {LAUNCH_SIZE[1]} cells "
         'to "Is the motion correct?" in the question panel. Learning on the 4 bundled '
@@ -242,8 +252,7 @@ async def main_async(args: argparse.Namespace) -> str:
         "so the app's own start (Textual, the expert screen, the simulator for the robot "
         "view) runs beside it: a launch cannot be shorter than the session's creation, and "
         "the ratio is what the app adds to it. CPU time counts the work whatever the "
-        "machine's load; wall time grows with the load. The row cache of the half-block "
-        "conversion is warm after the first pictures. Frames: the demo "
+        "machine's load; wall time grows with the load. Frames: the demo "
         f"screen at {FPS_SIZE[0]} x {FPS_SIZE[1]} cells (its robot view is {fps['pixels']} "
         f"pixels), {fps['shown']} pictures drawn over a {fps['sim']:.1f} s real-time playback "
         "of the gold standard; each picture is rendered and converted to half-block strips "

@@ -201,6 +201,21 @@ def test_half_block_strips_carry_both_pixel_rows():
     assert seg.style.bgcolor.triplet == (0, 0, 200)
 
 
+def test_cached_rows_give_the_same_strips_as_a_fresh_conversion():
+    from baxter_tutor.tui import robot_view
+
+    rng = np.random.default_rng(0)
+    a = (rng.integers(0, 3, (12, 9, 3)) * 100).astype(np.uint8)
+    b = a.copy()
+    b[4:7] = 255 - b[4:7]  # rows 2 and 3 of cells change, the others are seen before
+    plain = lambda strips: [[(s.text, s.style) for s in strip] for strip in strips]  # noqa: E731
+    image_to_strips(a)
+    cached = plain(image_to_strips(b))
+    robot_view._ROW_CACHE.clear()
+    assert cached == plain(image_to_strips(b))
+    assert cached != plain(image_to_strips(a))
+
+
 def test_frame_messages_coalesce_but_others_do_not():
     a = RobotView.FrameReady(np.zeros((2, 2, 3), np.uint8))
     b = RobotView.FrameReady(np.zeros((2, 2, 3), np.uint8))
@@ -1170,6 +1185,7 @@ async def _expert_mid_session(pilot) -> None:
     await answer(app, pilot, "y")
     await answer(app, pilot, "wave")
     await type_text(pilot, "lift")  # typed, not sent: the box shows it
+    steady_cursor(app)
 
 
 async def _novice_after_practice(pilot) -> None:
@@ -1181,6 +1197,14 @@ async def _novice_after_practice(pilot) -> None:
     await settle(app, pilot)
     await answer(app, pilot, "practice")
     await keyboard_attempt(app, pilot, screen, keys=("8", "8", "i"))
+    steady_cursor(app)
+
+
+def steady_cursor(app) -> None:
+    """The answer box's cursor stops blinking, so a snapshot does not depend on when in
+    the blink it was taken."""
+    box = app.screen.query_one("#answer", AnswerBox)
+    box.cursor_blink = False
 
 
 @pytest.fixture

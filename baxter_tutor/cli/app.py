@@ -44,7 +44,7 @@ def _run_transcript(sessions_dir: Path | None) -> int:
     help="Folder of saved sessions (default: $BAXTER_TUTOR_SESSIONS or ./sessions).",
 )
 @click.option("--speed", type=float, default=1.0, show_default=True, help="Playback speed.")
-@click.option("--fps", type=float, default=20.0, show_default=True, help="Robot view frame rate.")
+@click.option("--fps", type=float, default=30.0, show_default=True, help="Robot view frame rate.")
 @click.option("--no-gamepad", is_flag=True, help="Do not look for a gamepad.")
 @click.option(
     "--tui/--transcript",

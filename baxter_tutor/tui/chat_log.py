@@ -53,9 +53,7 @@ class ChatLog(RichLog):
         self._wrapped_at = width
         if first:
             return
-        at_end = self.is_vertical_scroll_end
         self.clear()
         for entry in self._texts:
             self.write(entry, scroll_end=False)
-        if at_end:
-            self.scroll_end(animate=False, immediate=True)
+        self.scroll_end(animate=False)  # the newest lines are the ones that matter

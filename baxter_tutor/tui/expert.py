@@ -203,6 +203,15 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
             else f"learning from the demonstrations for {self.session_name}…"
         )
         self.query_one("#answer", AnswerBox).disabled = True
+        self.query_one("#question", Static).update(
+            Text(
+                "Opening the saved session…"
+                if self.resume
+                else "Learning the motion from the demonstrations: the first question "
+                "comes in a few seconds.",
+                style="dim",
+            )
+        )
         self.query_one(JointReadout).show(self.app.host.positions())  # type: ignore[attr-defined]
         if self.driver is not None:
             self.post_message(SessionReady(self.driver))

@@ -82,23 +82,21 @@ def other_keys() -> list[tuple[str, str]]:
     return out
 
 
-def _bindings_table(screen: Screen) -> Table:
-    """Every binding of ``screen`` and the app, active or not, with what it does."""
-    app = screen.app
+def _bindings_table(bindings: Any, app: Any) -> Table:
+    """Keys (``Binding`` objects) with what each does in every mode (one key can do one
+    thing while asking and another while recording)."""
     table = Table(box=None, show_header=False, padding=(0, 2, 0, 0))
     table.add_column(style="bold")
     table.add_column()
-    seen: set[tuple[str, str]] = set()
-    for _namespace, bindings in screen._binding_chain:
-        for _key, binding in bindings:
-            if not binding.description or binding.action.endswith("help_quit"):
-                continue
-            shown = app.get_key_display(binding)
-            row = (shown, binding.description)
-            if row in seen:
-                continue
-            seen.add(row)
-            table.add_row(*row)
+    rows: dict[str, list[str]] = {}
+    for binding in bindings:
+        if not binding.description or binding.action.endswith("help_quit"):
+            continue
+        said = rows.setdefault(app.get_key_display(binding), [])
+        if binding.description not in said:
+            said.append(binding.description)
+    for key, said in rows.items():
+        table.add_row(key, " / ".join(said))
     return table
 
 
@@ -131,16 +129,24 @@ class HelpScreen(ModalScreen[None]):
     def text(self) -> Any:
         from rich.console import Group
 
-        parts: list[Any] = [Text("Keys on this screen", style="bold underline")]
-        parts.append(_bindings_table(self.under))
+        parts: list[Any] = []
         if self.typed:
-            parts.append(Text("\nTyped into the answer box (Enter sends)", style="bold underline"))
+            parts.append(Text("Answers: type them, then Enter", style="bold underline"))
             table = Table(box=None, show_header=False, padding=(0, 2, 0, 0))
             table.add_column(style="bold")
             table.add_column()
             for what, meaning in self.typed:
                 table.add_row(what, meaning)
             parts.append(table)
+            parts.append(Text("(? in an empty answer box opens this help)\n", style="dim"))
+        # the screen's own keys (not Textual's focus and copy keys, nor the answer box's
+        # editing keys), then the app's
+        parts.append(Text("Keys on this screen", style="bold underline"))
+        own = [b for b in type(self.under).BINDINGS if isinstance(b, Binding)]
+        parts.append(_bindings_table(own, self.app))
+        parts.append(Text("\nEverywhere", style="bold underline"))
+        app_keys = [b for _k, bs in self.app._bindings.key_to_bindings.items() for b in bs]
+        parts.append(_bindings_table(app_keys, self.app))
         parts.append(
             Text("\nJoint keys while recording (Baxter SDK keyboard)", style="bold underline")
         )

@@ -25,7 +25,7 @@ MENU = [
     ("new_expert", "New expert session", "e"),
     ("new_novice", "New novice session", "n"),
     ("resume", "Resume the selected session", "r"),
-    ("retention", "Retention test (selected day 1)", "t"),
+    ("retention", "Retention test (selected row)", "t"),
     ("demo", "Watch the bundled demo", "d"),
     ("quit", "Quit", "q"),
 ]

@@ -117,8 +117,9 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
     AUTO_FOCUS = None
     TYPED = TYPED_COMMANDS
     BINDINGS = [
-        Binding("up", "select(-1)", "previous", show=False),
-        Binding("down", "select(1)", "next subtask"),
+        # priority: the answer box's own up/down (scrolling) would hide them otherwise
+        Binding("up", "select(-1)", "previous", show=False, priority=True),
+        Binding("down", "select(1)", "next subtask", priority=True),
         Binding("ctrl+r", "replay", "replay it"),
         Binding("ctrl+f", "replay_named", "replay named"),
         Binding("escape", "stop", "stop playback"),

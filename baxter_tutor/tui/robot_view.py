@@ -46,24 +46,15 @@ _ROW_CACHE: dict[bytes, Strip] = {}
 ROW_CACHE_SIZE = 2048
 
 
-def _row_strip(row: np.ndarray, w: int) -> Strip:
-    """One cell row (packed top/bottom colours, shape ``(w,)``) as a Strip of merged runs."""
-    cuts = np.flatnonzero(np.diff(row)) + 1
-    starts = np.concatenate(([0], cuts))
-    ends = np.concatenate((cuts, [w]))
-    segments = [
-        Segment(HALF * int(e - b), _style(int(row[b]))) for b, e in zip(starts, ends, strict=True)
-    ]
-    return Strip(segments, w)
-
-
 def image_to_strips(image: np.ndarray) -> list[Strip]:
     """Half-block strips of an RGB picture, shape ``(h, w, 3)`` uint8: ``ceil(h / 2)`` strips
     of ``w`` cells each (an odd last row is paired with black).
 
     Colours are lightly quantised (2 low bits dropped) so neighbouring cells share a style;
-    runs of equal cells become one segment; rows seen recently come from a cache. Pure
-    function of the picture, safe to call in a worker thread (strips are immutable).
+    runs of equal cells become one segment; rows seen recently come from a cache. The runs of
+    the whole picture are found in one pass of array operations, so the Python work is one
+    segment per run of a row not in the cache. Pure function of the picture, safe to call in
+    a worker thread (strips are immutable).
     """
     img = np.asarray(image, dtype=np.uint8)
     h, w, _ = img.shape
@@ -72,17 +63,33 @@ def image_to_strips(image: np.ndarray) -> list[Strip]:
     q = (img >> 2).astype(np.int64) << 2
     rgb = (q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]  # (h, w)
     keys = (rgb[0::2] << 24) | rgb[1::2]  # (rows, w): top and bottom pixel of each cell
-    strips: list[Strip] = []
+    rows = keys.shape[0]
     cache = _ROW_CACHE
-    for row in keys:
-        k = row.tobytes()
-        strip = cache.get(k)
-        if strip is None:
-            if len(cache) >= ROW_CACHE_SIZE:
-                cache.clear()
-            strip = cache[k] = _row_strip(row, w)
-        strips.append(strip)
-    return strips
+    raw = keys.tobytes()
+    step = w * keys.itemsize
+    found = [cache.get(raw[r * step : (r + 1) * step]) for r in range(rows)]
+    missing = [r for r in range(rows) if found[r] is None]
+    if missing:
+        sub = keys[missing]  # (m, w)
+        starts = np.ones(sub.shape, dtype=bool)
+        starts[:, 1:] = sub[:, 1:] != sub[:, :-1]
+        r_idx, c_idx = np.nonzero(starts)  # row-major: the runs of each row in order
+        ends = np.empty_like(c_idx)
+        ends[:-1] = c_idx[1:]
+        ends[-1] = w
+        ends[:-1][r_idx[1:] != r_idx[:-1]] = w  # a row's last run ends at the edge
+        values = sub[r_idx, c_idx].tolist()
+        lengths = (ends - c_idx).tolist()
+        bounds = np.searchsorted(r_idx, np.arange(len(missing) + 1)).tolist()
+        if len(cache) + len(missing) > ROW_CACHE_SIZE:
+            cache.clear()
+        for k, r in enumerate(missing):
+            lo, hi = bounds[k], bounds[k + 1]
+            runs = zip(values[lo:hi], lengths[lo:hi], strict=True)
+            strip = Strip([Segment(HALF * n, _style(v)) for v, n in runs], w)
+            cache[raw[r * step : (r + 1) * step]] = strip
+            found[r] = strip
+    return [strip for strip in found if strip is not None]
 
 
 class RobotView(Widget):
@@ -155,7 +162,10 @@ class RobotView(Widget):
     def render_line(self, y: int) -> Strip:
         width = self.content_size.width
         if y < len(self._strips):
-            return self._strips[y].crop_extend(0, width, self.rich_style)
+            strip = self._strips[y]
+            if strip.cell_length == width:  # the usual case: drawn at this size
+                return strip
+            return strip.crop_extend(0, width, self.rich_style)
         return Strip.blank(width, self.rich_style)
 
 
