@@ -33,9 +33,11 @@ from baxter_tutor.dialogue import (
     ReturnTo,
     Save,
     Say,
+    SemanticHierarchy,
 )
 from baxter_tutor.dialogue import phrases as P
 from baxter_tutor.dialogue.answers import normalize_label, parse_answer, parse_judgement
+from baxter_tutor.dialogue.matching import DEFAULT_SPREAD, MATCH_FACTOR, match_motion
 from baxter_tutor.dialogue.phrases import REASK_JUDGEMENT, REASK_NAME
 from baxter_tutor.robot.joints import POSES, VELOCITY, joint_names
 from baxter_tutor.robot.trajectory import Trajectory
@@ -195,6 +197,28 @@ def test_control_characters_are_refused_with_a_clear_re_ask(text, code):
     assert parse_answer("wave\u200dhand", ("Hello",)).kind == "label"  # a joiner is fine
 
 
+@pytest.mark.parametrize(
+    "task, parts, what, code",
+    [
+        ("Hello, please", ("He\u202ello", "Please"), "part 1", "U+202E"),
+        ("Hello, please", ("Hello", "Plea\x1bse"), "part 2", "U+001B"),
+        ("Hello,\u2028please", ("Hello",), "the task's name", "U+2028"),
+        ("Hello\x85", ("Hello",), "the task's name", "U+0085"),  # \s would eat it
+        ("Hello", ("Hel\x1flo",), "part 1", "U+001F"),  # and this
+    ],
+)
+def test_control_characters_in_the_task_or_parts_are_refused(task, parts, what, code):
+    traj, segs = learned_motion()
+    with pytest.raises(DialogueError) as err:
+        ExpertDialogue(traj, segs, task=task, parts=parts)
+    text = str(err.value)
+    assert text.startswith(f"{what} contains control characters ({code})") and err.value.hint
+    assert chr(int(code[2:], 16)) not in text  # named, never echoed
+    assert ExpertDialogue(traj, segs, task="Hello,\tplease", parts=("Hel\u200dlo",)).parts == (
+        "Hel\u200dlo",
+    )  # a tab is a space, a joiner is fine (as in answers)
+
+
 # ---------------------------------------------------------------------- the protocol
 def test_start_plays_first_segment_and_asks():
     d = make()
@@ -233,7 +257,7 @@ def test_yes_then_new_label_stores_segment():
 
 
 #: A motion with a repeat: s1 up, back down, up again from the same pose, then up further
-#: (same shape, another start pose) and e1 (another shape from the same pose as segment 4).
+#: (same shape, another start pose) and e1 (another shape, from where 5 ended).
 REPEAT_PLAN = [
     (0.0, 1.0, {1: 0.3}),  # 0: s1 up from P
     (1.0, 1.5, {}),  # 1: skipped
@@ -242,6 +266,17 @@ REPEAT_PLAN = [
     (3.0, 4.0, {1: 0.3}),  # 4: s1 up from P: the same motion as 0
     (4.0, 5.0, {1: 0.3}),  # 5: s1 up again, from higher up: same shape, another start
     (5.0, 6.0, {3: 0.3}),  # 6: e1 from where 5 ended: another shape
+]
+#: Shape and start pose apart: s1 up from P and back to P exactly, then e1 from P (another
+#: shape from exactly segment 0's start pose), e1 back to 0.04 rad short of P, then s1 up
+#: from there (segment 0's shape, its start pose 0.04 rad off on e1: within the tolerance
+#: 2 * sqrt(2) * DEFAULT_SPREAD = 0.057 rad of segments without a spread).
+SHAPE_PLAN = [
+    (0.0, 1.0, {1: 0.3}),  # 0: s1 up from P
+    (1.0, 2.0, {1: -0.3}),  # 1: s1 down, back to P
+    (2.0, 3.0, {3: 0.3}),  # 2: e1 bends from P: another shape, the same start pose
+    (3.0, 4.0, {3: -0.26}),  # 3: e1 back, to P + 0.04 rad on e1
+    (4.0, 5.0, {1: 0.3}),  # 4: s1 up from P + 0.04 on e1: the same shape, offset
 ]
 
 
@@ -273,20 +308,29 @@ def test_known_label_on_the_same_motion_says_i_know_plays_stored_and_records_rep
 
 
 @pytest.mark.parametrize(
-    "segment, why", [(5, "same shape, another start pose"), (6, "another shape, same pose")]
+    "plan, before, segment, why",
+    [
+        (REPEAT_PLAN, ["wave", "down", "up"], 5, "the same shape from another start pose"),
+        (SHAPE_PLAN, ["wave", "down"], 2, "another shape from exactly the same start pose"),
+    ],
+    ids=["same-shape-other-pose", "other-shape-same-pose"],
 )
-def test_known_label_on_a_different_motion_is_asked_about(segment, why):
-    d = make_repeat()
+def test_known_label_on_a_different_motion_is_asked_about(plan, before, segment, why):
+    """Shape and start pose are each enough to make another motion of a known label."""
+    learned, segs = learned_motion(plan)
+    d = ExpertDialogue(learned, segs)
     d.start()
-    for a in ["wave", "down", "up"]:  # segments 0, 2, 4 (4 named "up": a new motion)
+    for a in before:
         d.answer(a)
-    if segment == 6:
-        d.answer("continue")  # 5 joins "up", so 6 starts where "up" ended: not wave's pose
-        d = make_repeat()
-        d.start()
-        for a in ["wave", "down", "u", "u"]:  # 4 and 5 discarded: 6 starts after 5
-            d.answer(a)
     assert d.current_segment.index == segment
+    seg = segs[segment]
+    piece, known = learned.slice(seg.start, seg.end), learned.slice(0.0, 1.0)
+    match = match_motion(piece, known, None, None)
+    if plan is SHAPE_PLAN:  # the premise: nothing but the shape differs
+        assert np.allclose(piece.positions[0], known.positions[0], rtol=0, atol=1e-12)
+        assert match.pose_ratio < 1e-9 and match.shape_ratio > 1.0
+    else:
+        assert match.shape_ratio < 1e-9 and match.pose_ratio > 1.0
     eff = d.answer("Wave")
     [ask] = eff
     assert (
@@ -307,6 +351,26 @@ def test_known_label_on_a_different_motion_is_asked_about(segment, why):
     assert node["kind"] == "motion" and node["label"] == "Wave"
     assert d.hierarchy.motions_named("wave") == ["motion:0", f"motion:{segment}"]
     assert not [m for m in d.hierarchy.motions_in_order() if m["kind"] == "repeat"]
+
+
+def test_the_same_shape_from_a_start_pose_within_tolerance_is_the_known_motion():
+    """Segment 4 of SHAPE_PLAN does what segment 0 did, from 0.04 rad off on e1: shapes are
+    compared relative to their own first pose, so the offset counts once (as the start pose,
+    within tolerance), not along the whole motion too."""
+    learned, segs = learned_motion(SHAPE_PLAN)
+    piece, known = learned.slice(4.0, 5.0), learned.slice(0.0, 1.0)
+    offset = piece.positions[0] - known.positions[0]
+    assert np.allclose(offset, [0, 0, 0, 0.04, 0, 0, 0])  # the premise
+    match = match_motion(piece, known, None, None)
+    tol = MATCH_FACTOR * np.sqrt(2) * DEFAULT_SPREAD
+    assert match.shape_ratio < 1e-9, "the shape, taken relative to the start, is the same"
+    assert match.pose_ratio == pytest.approx(0.04 / tol) and match.same
+    d = ExpertDialogue(learned, segs)
+    d.start()
+    for a in ["wave", "down", "bend", "straighten"]:
+        d.answer(a)
+    eff = d.answer("wave")  # segment 4
+    assert texts(eff) == [SAY_KNOWN] and d.hierarchy.node("repeat:4")["repeats"] == "motion:0"
 
 
 def test_no_to_the_same_name_question_asks_for_another_name():
@@ -413,7 +477,8 @@ def test_a_part_name_alone_moves_to_that_part_at_any_question():
     assert d.pending.question == Q_CORRECT and d.pending.question_id == "segment-0/judgement"
     assert d.current_part == "Please" and d.hierarchy.motions_in_order() == []
     d.answer("yes")
-    eff = d.answer("Goodbye:")  # at the name question: a new part, no question asked
+    d.answer("Goodbye:")  # at the name question: a new part, asked first ...
+    eff = d.answer("yes")  # ... and started
     assert texts(eff) == [P.say_new_part("Goodbye")] and of(eff, Save)
     assert d.pending.question == Q_NAME and d.current_part == "Goodbye"
     d.answer("wave")
@@ -423,11 +488,53 @@ def test_a_part_name_alone_moves_to_that_part_at_any_question():
     assert d.parts == ("Hello", "Please", "Goodbye") and d.current_part == "Hello"
     assert d.hierarchy.node("motion:0")["part"] == "Goodbye"
     # undo takes a new part back like any answer
-    d.undo()
-    d.undo()
-    d.undo()
-    d.undo()
+    for _ in range(4):
+        d.undo()
     assert d.parts == ("Hello", "Please") and d.hierarchy.parts == ("Hello", "Please")
+    assert d.pending.question_id == "segment-0/confirmation/new_part"
+
+
+@pytest.mark.parametrize("stage", ["judgement", "label", "demonstration", "confirmation"])
+def test_an_unknown_part_name_alone_asks_first_like_part_and_label(stage):
+    """``Goodbye:`` alone, at any question, asks before it starts a part, as ``Goodbye: wave``
+    does: a typo never grows the task silently. ``yes`` starts the part and puts the question
+    before it again; ``no`` puts that question again and starts nothing."""
+    for answer in ("yes", "no"):
+        d = make_repeat()
+        d.start()
+        if stage == "label":
+            d.answer("yes")
+        elif stage == "demonstration":
+            d.answer("no")
+        elif stage == "confirmation":
+            d.answer("wave")
+            d.answer("down")
+            d.answer("up")
+            d.answer("wave")  # segment 5: the same-name question
+        before = d.pending
+        assert before.awaiting == stage
+        eff = d.answer(" goodbye :")
+        [ask] = eff
+        assert (
+            ask.question
+            == P.q_new_part("goodbye")
+            == ("There is no part 'goodbye' yet: start a new part 'goodbye'?")
+        )
+        assert ask.question_id == before.question_id.split("/")[0] + "/confirmation/new_part"
+        assert d.confirmation == Confirmation("new_part", None, "goodbye")
+        assert d.parts == ("Hello", "Please") and d.hierarchy.parts == ("Hello", "Please")
+        [again] = d.answer("maybe")  # re-asked like any yes/no question
+        assert again.question == f"{P.REASK_YES_NO} {ask.question}"
+        eff = d.answer(answer)
+        assert eff[-1] == before and d.pending == before and d.awaiting == stage
+        if answer == "yes":
+            assert texts(eff) == [P.say_new_part("goodbye")] and of(eff, Save)
+            assert d.parts == ("Hello", "Please", "goodbye") and d.current_part == "goodbye"
+        else:
+            assert eff == [before] and d.parts == ("Hello", "Please")
+            assert d.current_part == "Hello"
+        if stage == "confirmation":  # the question it interrupted is still pending
+            assert d.confirmation == Confirmation("same_name", "wave", None, ("motion:0",))
 
 
 @pytest.mark.parametrize("bad", ["maybe", "???", "42", "", "   ", "help"])
@@ -586,6 +693,7 @@ SCRIPT = [
     "DEMO",
     "twist",
     "Goodbye:",
+    "yes",
     "continue",
     "wave",
     "yes",
@@ -812,3 +920,81 @@ def test_continue_is_replayed_and_undone_like_any_answer():
     a.undo()
     assert a.hierarchy.joined == () and a.pending.question_id == "segment-2/judgement"
     assert a.hierarchy.node("motion:0")["end"] == 2.0
+
+
+# ---------------------------------------------------------------------- one home for phrases
+def test_the_dialogue_phrases_are_not_copied_elsewhere():
+    """Every sentence of ``phrases.py`` is written there only: a copy elsewhere (the session
+    layer's "nothing to undo" was one) drifts apart when the wording changes. The scan
+    covers the package except the TUI, whose own copy (tui/expert.py, Q_DEMO) belongs to the
+    TUI's engineer."""
+    import ast
+    from pathlib import Path
+
+    import baxter_tutor
+
+    sentences = {v: k for k, v in vars(P).items() if k.isupper() and isinstance(v, str)}
+    package = Path(baxter_tutor.__file__).parent
+    copies = []
+    for path in sorted(package.rglob("*.py")):
+        rel = path.relative_to(package).as_posix()
+        if rel == "dialogue/phrases.py" or rel.startswith("tui/"):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Constant) and node.value in sentences:
+                copies.append(f"{rel}:{node.lineno} copies phrases.{sentences[node.value]}")
+    assert copies == []
+
+
+def test_continue_after_a_repeat_makes_it_a_motion_of_its_own():
+    """A repeat extended by ``continue`` is no longer the motion it repeated (it is longer,
+    and goes on elsewhere): it becomes a new motion with the same name, and a note says so,
+    instead of a repeat of 'wave' (1 s) that holds 2 s of motion."""
+    learned, _ = learned_motion(REPEAT_PLAN)
+    d = make_repeat()
+    d.start()
+    for a in ["wave", "down", "wave"]:  # segment 4 repeats segment 0
+        d.answer(a)
+    assert d.hierarchy.node("repeat:4")["repeats"] == "motion:0" and d.continues == "wave"
+    eff = d.answer("continue")  # segment 5 continues it
+    assert texts(eff) == [P.say_continued("wave")]
+    assert [n.text for n in of(eff, Note)] == [P.note_repeat_continued(4, "wave")]
+    h = d.hierarchy
+    assert "repeat:4" not in h.graph and h.holds_segment(5) == "motion:4"
+    node = h.node("motion:4")
+    assert node["kind"] == "motion" and "repeats" not in node and node["joined"] == [5]
+    assert node["label"] == "wave" and node["end"] == 5.0 and node["duration"] == 2.0
+    assert h.motions_named("wave") == ["motion:0", "motion:4"]
+    assert h.children("part:0") == ["motion:0", "motion:2", "motion:4", "endpoint:0"]
+    assert d.trajectory_of("motion:4").allclose(learned.slice(3.0, 5.0), atol=1e-9)
+    assert SemanticHierarchy.from_json(h.to_json()).to_json() == h.to_json()  # still valid
+    eff = d.answer("u")  # segment 6, and the end
+    assert "3 subtasks kept (3 new, 0 repeated, 0 demonstrated)" in of(eff, Finished)[0].summary
+    # undo brings the repeat back
+    d.undo()
+    d.undo()
+    assert d.hierarchy.node("repeat:4")["repeats"] == "motion:0"
+    assert d.trajectory_of("repeat:4").duration == pytest.approx(1.0)
+
+
+def test_continue_after_a_discarded_segment_joins_the_last_kept_subtask():
+    """``continue`` right after an unimportant segment joins the subtask kept before it: the
+    discarded segment stays discarded and is bridged by a velocity-limited transition, as
+    in the semantic motion."""
+    learned, _ = learned_motion()
+    d = make()
+    d.start()
+    d.answer("lift")  # segment 0 (s1 up, 0..2 s)
+    d.answer("u")  # segment 2 (e1 bends 0.64 rad) discarded
+    assert d.current_segment.index == 3 and d.continues == "lift"
+    eff = d.answer("continue")  # segment 3 (a hold, where segment 2 ended) joins "lift"
+    assert texts(eff) == [P.say_continued("lift")]
+    h = d.hierarchy
+    assert h.discarded == (2,) and h.joined == (3,) and h.node("motion:0")["joined"] == [3]
+    traj = d.trajectory_of("motion:0")
+    assert np.allclose(traj.positions[0], learned.at(0.0))
+    assert np.allclose(traj.positions[-1], learned.at(5.5))
+    steps = np.abs(np.diff(traj.positions, axis=0))
+    assert np.all(steps <= VELOCITY * 0.01 + 1e-12)  # the 0.64 rad gap is bridged ...
+    assert traj.duration > 2.0 + 1.5 + 0.2  # ... by a transition between the two pieces
+    assert h.node("motion:0")["duration"] == pytest.approx(traj.duration)

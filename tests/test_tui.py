@@ -755,6 +755,20 @@ def oracle_expert(tmp_path_factory) -> Path:
 
 
 @pytest.fixture
+def practice_feedback(monkeypatch) -> None:
+    """Practice feedback is a teaching strategy, off by default (the paper gave none): on
+    for the tests that show it."""
+    from baxter_tutor.session.novice import NoviceSession
+
+    create = NoviceSession.create.__func__  # type: ignore[attr-defined]
+    monkeypatch.setattr(
+        NoviceSession,
+        "create",
+        classmethod(lambda cls, *a, **k: create(cls, *a, **k, strategies=("practice-feedback",))),
+    )
+
+
+@pytest.fixture
 def sessions(tmp_path, oracle_expert) -> Path:
     root = tmp_path / "sessions"
     root.mkdir()
@@ -800,7 +814,9 @@ def read_journal(folder: Path) -> list[dict]:
 
 @pytest.mark.slow
 @sync
-async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(sessions):
+async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
+    sessions, practice_feedback
+):
     """A semantic day-1 session on the finished expert session (item 8): each subtask's
     line appears as its playback starts, the prompt after the last one, and a replay does
     not write the prompt again; commands are typed (words of the old command letters run
@@ -1225,12 +1241,12 @@ def test_snapshot_expert_200x60(snap, in_tmp):
     assert snap(make_app(in_tmp), terminal_size=LARGE, run_before=_expert_mid_session)
 
 
-def test_snapshot_novice_80x24(snap, in_tmp, oracle_expert):
+def test_snapshot_novice_80x24(snap, in_tmp, oracle_expert, practice_feedback):
     shutil.copytree(oracle_expert, in_tmp / oracle_expert.name)
     assert snap(make_app(in_tmp), terminal_size=SMALL, run_before=_novice_after_practice)
 
 
-def test_snapshot_novice_200x60(snap, in_tmp, oracle_expert):
+def test_snapshot_novice_200x60(snap, in_tmp, oracle_expert, practice_feedback):
     shutil.copytree(oracle_expert, in_tmp / oracle_expert.name)
     assert snap(make_app(in_tmp), terminal_size=LARGE, run_before=_novice_after_practice)
 
