@@ -32,12 +32,13 @@ def _rms(path) -> tuple[float, float]:
     return math.sqrt(sum(s * s for s in samples) / max(1, len(samples))), seconds
 
 
-@pytest.mark.skipif(
-    not voice.available(),
-    reason="espeak-ng is not installed (apt-get install "
-    "espeak-ng); the fallback tests below still run",
-)
 def test_espeak_ng_writes_audible_speech(tmp_path, capsys):
+    """The real speech. It fails (never skips) without espeak-ng: .ci/run installs it and
+    says so loudly when it cannot, so a run without speech is never counted as passing."""
+    assert voice.available(), (
+        "espeak-ng is not installed: install it (apt-get install espeak-ng); "
+        "--voice cannot be tested without it"
+    )
     v = Voice(True)
     assert v.active
     out = v.to_wav("In 'circle down', the shoulder s1 stayed too low.", tmp_path / "line.wav")

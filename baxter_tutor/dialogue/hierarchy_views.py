@@ -258,9 +258,12 @@ def rich_tree(h: SemanticHierarchy) -> Any:
     from rich.markup import escape
     from rich.tree import Tree
 
+    from baxter_tutor.common.text import safe_line
+
     def text(n: str) -> str:
         d = h.node(n)
-        kind, label = d["kind"], escape(str(d["label"]))
+        # a label is what someone typed: control and direction characters shown escaped
+        kind, label = d["kind"], escape(safe_line(str(d["label"])))
         if kind == "task":
             return f"[bold blue]{label}[/]"
         if kind == "part":
