@@ -755,20 +755,6 @@ def oracle_expert(tmp_path_factory) -> Path:
 
 
 @pytest.fixture
-def practice_feedback(monkeypatch) -> None:
-    """Practice feedback is a teaching strategy, off by default (the paper gave none): on
-    for the tests that show it."""
-    from baxter_tutor.session.novice import NoviceSession
-
-    create = NoviceSession.create.__func__  # type: ignore[attr-defined]
-    monkeypatch.setattr(
-        NoviceSession,
-        "create",
-        classmethod(lambda cls, *a, **k: create(cls, *a, **k, strategies=("practice-feedback",))),
-    )
-
-
-@pytest.fixture
 def sessions(tmp_path, oracle_expert) -> Path:
     root = tmp_path / "sessions"
     root.mkdir()
@@ -777,7 +763,13 @@ def sessions(tmp_path, oracle_expert) -> Path:
 
 
 async def open_new_novice(
-    app: BaxterTutorApp, pilot, participant: str, *, condition="semantic", proficiency="3"
+    app: BaxterTutorApp,
+    pilot,
+    participant: str,
+    *,
+    condition="semantic",
+    proficiency="3",
+    strategy="practice-feedback",
 ) -> NoviceScreen:
     await pilot.press("n")
     await pilot.pause()
@@ -786,6 +778,7 @@ async def open_new_novice(
     dialog.query_one("#participant", Input).value = participant
     dialog.query_one("#condition", Select).value = condition
     dialog.query_one("#proficiency", Select).value = proficiency
+    dialog.query_one("#strategies", Select).value = strategy
     await pilot.press("enter")  # in the participant field
     await pilot.pause()
     assert isinstance(app.screen, NoviceScreen)
@@ -814,9 +807,7 @@ def read_journal(folder: Path) -> list[dict]:
 
 @pytest.mark.slow
 @sync
-async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
-    sessions, practice_feedback
-):
+async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(sessions):
     """A semantic day-1 session on the finished expert session (item 8): each subtask's
     line appears as its playback starts, the prompt after the last one, and a replay does
     not write the prompt again; commands are typed (words of the old command letters run
@@ -847,6 +838,8 @@ async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
         dialog = app.screen
         dialog.query_one("#participant", Input).value = "P07"
         dialog.query_one("#proficiency", Select).value = "3"
+        # practice feedback, a teaching strategy (off by default, as in the paper): on
+        dialog.query_one("#strategies", Select).value = "practice-feedback"
         await pilot.press("enter")
         await pilot.pause()
         screen = app.screen
@@ -943,6 +936,31 @@ async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
     assert perf["score"]["rmse_dtw"] > 0 and perf["score"]["rmse_time"] > 0
     assert perf["recorded_at"].startswith("2025-03-03T09:00")
     assert json.loads((folder / "meta.json").read_text())["state"] == "finished"
+
+
+@sync
+async def test_novice_control_day1_shows_only_what_the_tutoring_says(sessions):
+    """The control condition (the paper's: the whole motion on request, no subtasks, no
+    labels): no tree, no subtask count, no label anywhere on the screen; ctrl+r asks for
+    the whole motion again."""
+    from baxter_tutor.session.novice import load_expert_subtasks
+
+    labels = [s.label for s in load_expert_subtasks("expert-oracle", sessions)[0]]
+    app = make_app(sessions, clock=lambda: T0)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        screen = await open_new_novice(app, pilot, "P11", condition="control", strategy="")
+        assert screen.state == "command" and not screen.session.semantic
+        assert not screen.query_one("#tree").display
+        await pilot.press("ctrl+r")
+        await settle(app, pilot)
+        on_screen = "\n".join(
+            [*chat_lines(screen), shown(screen, "#status"), shown(screen, "#segment-label")]
+        )
+        assert not any(label in on_screen for label in labels)
+        assert "subtask" not in shown(screen, "#status")
+        assert [r["text"] for r in read_journal(sessions / "novice-P11")] == ["replay"]
+        assert robot_lines(screen).count(screen.session.pending.question) == 1
 
 
 @sync
@@ -1241,12 +1259,12 @@ def test_snapshot_expert_200x60(snap, in_tmp):
     assert snap(make_app(in_tmp), terminal_size=LARGE, run_before=_expert_mid_session)
 
 
-def test_snapshot_novice_80x24(snap, in_tmp, oracle_expert, practice_feedback):
+def test_snapshot_novice_80x24(snap, in_tmp, oracle_expert):
     shutil.copytree(oracle_expert, in_tmp / oracle_expert.name)
     assert snap(make_app(in_tmp), terminal_size=SMALL, run_before=_novice_after_practice)
 
 
-def test_snapshot_novice_200x60(snap, in_tmp, oracle_expert, practice_feedback):
+def test_snapshot_novice_200x60(snap, in_tmp, oracle_expert):
     shutil.copytree(oracle_expert, in_tmp / oracle_expert.name)
     assert snap(make_app(in_tmp), terminal_size=LARGE, run_before=_novice_after_practice)
 

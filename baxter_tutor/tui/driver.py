@@ -422,11 +422,13 @@ def create_novice(
     participant: str,
     condition: str,
     proficiency: int | None,
+    strategies: Sequence[str] = (),
     root: Path | None = None,
     clock: Clock | None = None,
 ) -> Any:
     """A new day-1 ``NoviceSession`` taught from the finished expert session ``expert``
-    (reads the expert's files, may replay its journal: call it from a thread worker).
+    (reads the expert's files, may replay its journal: call it from a thread worker), with
+    the teaching ``strategies`` on (docs/tutoring.md; none by default, as in the paper).
     The options are checked by the one novice opener, as ``baxter-tutor novice`` does."""
     from baxter_tutor.session.opener import open_novice, plan_novice
 
@@ -436,6 +438,7 @@ def create_novice(
         participant=participant,
         condition=condition,
         proficiency=proficiency,
+        strategies=tuple(strategies),
         root=root,
     )
     if plan.action != "create":

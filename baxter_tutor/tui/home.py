@@ -79,7 +79,8 @@ PROFICIENCY = [
 
 class NoviceDialog(ModalScreen[dict[str, Any] | None]):
     """A new day-1 novice session: the finished expert session it teaches from, the
-    participant id, the condition and the self-reported gamepad proficiency (1-5)."""
+    participant id, the condition, the self-reported gamepad proficiency (1-5) and whether
+    practice attempts get feedback (a teaching strategy, off as in the paper)."""
 
     BINDINGS = [Binding("escape", "cancel", "cancel")]
 
@@ -106,6 +107,15 @@ class NoviceDialog(ModalScreen[dict[str, Any] | None]):
             )
             yield Select(
                 PROFICIENCY, prompt="self-reported gamepad proficiency (1-5)", id="proficiency"
+            )
+            yield Select(
+                [
+                    ("no feedback after practice (the paper's protocol)", ""),
+                    ("feedback after practice: what was furthest off", "practice-feedback"),
+                ],
+                value="",
+                allow_blank=False,
+                id="strategies",
             )
             yield Static(
                 "Tab moves between fields · Enter in the id field starts · Escape cancels",
@@ -138,6 +148,7 @@ class NoviceDialog(ModalScreen[dict[str, Any] | None]):
             "condition": str(self.query_one("#condition", Select).value),
             "expert": str(self.query_one("#expert", Select).value),
             "proficiency": None if prof == "ask" else int(str(prof)),
+            "strategies": tuple(x for x in [str(self.query_one("#strategies", Select).value)] if x),
         }
 
     def on_input_submitted(self, event: Input.Submitted) -> None:

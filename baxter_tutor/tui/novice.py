@@ -108,7 +108,8 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
     """One novice session named ``name``.
 
     ``mode``: ``"open"`` a saved session; ``"create"`` a new day-1 session with ``options``
-    (``expert``, ``participant``, ``condition``, ``proficiency``; ``expert`` ``"+oracle"``
+    (``expert``, ``participant``, ``condition``, ``proficiency``, ``strategies``; ``expert``
+    ``"+oracle"``
     first makes a finished expert session with the simulated expert); ``"retention"`` the
     retention test of ``options["participant"]`` (``options["day1"]`` the day-1 session).
     ``session`` hands in an open ``NoviceSession`` directly.
@@ -224,6 +225,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
                     participant=str(self.options["participant"]),
                     condition=str(self.options["condition"]),
                     proficiency=self.options.get("proficiency"),
+                    strategies=tuple(self.options.get("strategies") or ()),
                     root=root,
                     clock=clock,
                 )
@@ -413,7 +415,8 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
         elif pending is not None and pending.awaiting == "command":
             # the whole question is in the chat; here its gist and how to answer
             q.append(pending.question.split("?", 1)[0] + "?", style="bold")
-            q.append(f"\n{COMMAND_HINT}", style="dim")
+            hint = COMMAND_HINT if s.semantic else COMMAND_HINT.replace("replay N", "replay")
+            q.append(f"\n{hint}", style="dim")
             if s.semantic and s.subtasks and s.phase == "day1":
                 q.append(f"\n{SELECT_HINT}", style="dim")
         elif pending is not None:
@@ -535,8 +538,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             f"attempt recorded: {traj.duration:.2f} s, {traj.n_steps} samples"
         )
         self.query_one(RobotPanel).show_label(
-            f"your {self.attempt_kind}: {traj.duration:.1f} s recorded, scored against the "
-            "gold standard"
+            f"your {self.attempt_kind}: {traj.duration:.1f} s recorded and scored"
         )
         self.scoring = True
         self.feed(self.session.feed_demonstration, traj, what="attempt")
