@@ -98,7 +98,9 @@ class JointReadout(Static):
 
     def _draw(self) -> None:
         bar, limits = self._fit
-        self.update(readout_text(self.positions, self.limited, bar, limits=limits))
+        # seven lines whatever the angles: no layout pass (it would be one per frame)
+        text = readout_text(self.positions, self.limited, bar, limits=limits)
+        self.update(text, layout=False)
 
     def show(self, positions: np.ndarray, limited: tuple[str, ...] = ()) -> None:
         """Draw ``positions`` (shape ``(7,)``); UI thread only."""
