@@ -214,18 +214,10 @@ def learn_both(demos: Sequence[Trajectory], arm: Side = "left") -> tuple[Traject
     """DBA alone (the average, shape ``(n, 7)``) and the learned motion projected onto its
     primitives (a :class:`~baxter_tutor.learning.pipeline.LearnedMotion`, as
     ``learn_motion()`` returns it), from one DBA run."""
-    from dataclasses import replace
-
-    from baxter_tutor.learning.pipeline import MIN_DURATION, learn_motion
-    from baxter_tutor.learning.projection import fit_primitives
-    from baxter_tutor.robot.joints import CONTROL_HZ
+    from baxter_tutor.learning.pipeline import learn_motion, project_motion
 
     raw = learn_motion(list(demos), arm=arm, project=False)
-    q, segments = fit_primitives(
-        raw.trajectory.positions, raw.segments, hz=CONTROL_HZ, min_duration=MIN_DURATION
-    )
-    tr = raw.trajectory
-    projected = replace(raw, trajectory=Trajectory(tr.times, q, tr.joint_names), segments=segments)
+    projected = project_motion(raw)
     return raw.trajectory, projected
 
 
