@@ -453,11 +453,13 @@ async def test_undo_takes_back_the_last_answer(fresh_sessions):
 
 
 @sync
-async def test_demonstration_escape_cancels_preview_trims_redo_keep(fresh_sessions):
-    """Item 2: Escape during a recording goes back to the question with nothing recorded;
-    after Enter the recording is previewed without its still tail (and says so); ctrl+r
-    records again; Enter keeps the trimmed recording. Real time here, so that the arm
-    really stands still between the last key and Enter."""
+async def test_demonstration_escape_cancels_preview_trims_redo_keep(fresh_sessions, monkeypatch):
+    """Items 2 and 5: Escape during a recording goes back to the question with nothing
+    recorded; after Enter the recording is previewed without its still tail (and says so);
+    ctrl+r records again; Enter keeps the trimmed recording. Real time here, so that the arm
+    really stands still between the last key and Enter. The question shown while recording
+    is the one the dialogue asked (its phrase reworded here: the screen follows)."""
+    monkeypatch.setattr("baxter_tutor.dialogue.machine.Q_DEMO", "Show me how it goes?")
     sessions = fresh_sessions
     app = make_app(sessions, start=("resume", "fresh"), realtime=True, playback_speed=1000.0)
     async with app.run_test(size=SIZE) as pilot:
@@ -465,6 +467,8 @@ async def test_demonstration_escape_cancels_preview_trims_redo_keep(fresh_sessio
         qid = screen.driver.pending.question_id
         await answer(app, pilot, "n")
         assert screen.state == "recording" and screen.driver.pending.awaiting == "demonstration"
+        assert shown(screen, "#question").splitlines()[0] == "Show me how it goes?"
+        assert robot_lines(screen)[-1] == "Show me how it goes?"
         assert set(footer_keys(screen).values()) >= {"end recording", "cancel"}
         assert not {"replay", "next part", "undo"} & set(footer_keys(screen).values())
         await pilot.press("8", "8")
@@ -547,6 +551,60 @@ async def test_parts_are_shown_and_chosen_by_key_or_by_name(fresh_sessions):
         await pilot.press("ctrl+z")  # undoes the last answer (the name "Hello: lift")
         await settle(app, pilot)
         assert screen.driver.current_part == "Please"
+
+
+@sync
+async def test_confirmation_questions_are_shown_and_answered_and_control_characters_refused(
+    fresh_sessions,
+):
+    """The dialogue's yes/no confirmations (``awaiting == "confirmation"``) are put on the
+    screen as it words them and answered like every question, typed ``y``/``n`` and Enter:
+    ``Part: label`` naming a part the task does not have (yes: the part is made, the name
+    goes there), ``Part:`` alone naming one (no: the interrupted question comes back).
+    Text with control characters: a paste holding them is not typed (the screen says why);
+    such text that reaches the dialogue anyway is refused by its own label check, shown
+    escaped, never crashing."""
+    app = make_app(fresh_sessions, start=("resume", "fresh"))
+    async with app.run_test(size=SMALL) as pilot:
+        screen = await open_fresh(app, pilot)
+        box = screen.query_one("#answer", AnswerBox)
+        await answer(app, pilot, "Bye: wave")
+        pending = screen.driver.pending
+        assert pending.awaiting == "confirmation" and screen.state == "confirmation"
+        assert "Bye" in pending.question and "wave" in pending.question
+        question = shown(screen, "#question")
+        assert question.startswith(pending.question) and "type y or n and Enter" in question
+        assert visible(screen, "#question") and visible(screen, "#answer")
+        assert screen.focused is box and robot_lines(screen)[-1] == pending.question
+        await answer(app, pilot, "y")
+        assert screen.driver.current_part == "Bye" and "Bye" in screen.driver.parts
+        [node] = screen.driver.hierarchy.motions_in_order()
+        assert (node["label"], node["part"]) == ("wave", "Bye")
+        assert shown(screen, "#status").startswith("part Bye")
+        judged = screen.driver.pending
+        assert judged.awaiting == "judgement"
+        await answer(app, pilot, "Later:")  # a part alone: asked first, then "no"
+        assert screen.driver.pending.awaiting == "confirmation"
+        assert shown(screen, "#question").startswith(screen.driver.pending.question)
+        await answer(app, pilot, "n")
+        assert screen.driver.pending.question_id == judged.question_id
+        assert "Later" not in screen.driver.parts and screen.driver.current_part == "Bye"
+
+        box.post_message(events.Paste("bad\x1b[2Jname"))  # a pasted escape sequence
+        await pilot.pause()
+        assert box.value == "" and box.refused == ("\\x1b",)
+        history = list(screen.driver.dialogue.history)
+        box.value = "bad\x1b[2Jname\u202e"  # past the box: the dialogue's own check
+        await pilot.press("enter")
+        await settle(app, pilot)
+        pending = screen.driver.pending
+        assert pending.awaiting == "judgement" and "control characters" in pending.question
+        assert shown(screen, "#question").startswith(pending.question)
+        assert "You: bad\\x1b[2Jname\\u202e" in chat_lines(screen)  # escaped, not obeyed
+        assert not any("\x1b" in line for line in chat_lines(screen))
+        assert screen.driver.hierarchy.motions_in_order() == [node]
+        assert len(screen.driver.dialogue.history) <= len(history) + 1
+        assert app.is_running and isinstance(app.screen, ExpertScreen)
 
 
 @sync
@@ -795,6 +853,14 @@ async def keyboard_attempt(app, pilot, screen: NoviceScreen, keys=("8", "8", "8"
     await settle(app, pilot)
 
 
+async def open_dialog(app: BaxterTutorApp, pilot, key: str, kind: type):
+    """Press ``key`` on the home screen; the dialog it opens (of type ``kind``)."""
+    await pilot.press(key)
+    await pilot.pause()
+    assert isinstance(app.screen, kind)
+    return app.screen
+
+
 def select_row(home: HomeScreen, name: str) -> None:
     index = [r.name for r in home.rows].index(name)
     home.query_one(DataTable).move_cursor(row=index)
@@ -940,27 +1006,47 @@ async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
 
 @sync
 async def test_novice_control_day1_shows_only_what_the_tutoring_says(sessions):
-    """The control condition (the paper's: the whole motion on request, no subtasks, no
-    labels): no tree, no subtask count, no label anywhere on the screen; ctrl+r asks for
-    the whole motion again."""
+    """The control condition (the paper's: the whole demonstration, no semantic labels, no
+    subtask names): no tree, no subtask count, no label, no subtask and no joint caption
+    anywhere on the screen, through a replay and a practice attempt with feedback (which
+    names a time in the task, so no "watch subtask N" key is offered); ctrl+r asks for the
+    whole motion again; the help lists no subtask command or key."""
     from baxter_tutor.session.novice import load_expert_subtasks
+    from baxter_tutor.tutoring.phrases import joint_cue
 
-    labels = [s.label for s in load_expert_subtasks("expert-oracle", sessions)[0]]
+    subtasks = load_expert_subtasks("expert-oracle", sessions)[0]
+    labels = [s.label for s in subtasks]
+    captions = [s.instruction for s in subtasks] + [joint_cue(s.instruction) for s in subtasks]
     app = make_app(sessions, clock=lambda: T0)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
-        screen = await open_new_novice(app, pilot, "P11", condition="control", strategy="")
+        screen = await open_new_novice(app, pilot, "P11", condition="control")
         assert screen.state == "command" and not screen.session.semantic
         assert not screen.query_one("#tree").display
         await pilot.press("ctrl+r")
         await settle(app, pilot)
-        on_screen = "\n".join(
-            [*chat_lines(screen), shown(screen, "#status"), shown(screen, "#segment-label")]
-        )
-        assert not any(label in on_screen for label in labels)
-        assert "subtask" not in shown(screen, "#status")
         assert [r["text"] for r in read_journal(sessions / "novice-P11")] == ["replay"]
         assert robot_lines(screen).count(screen.session.pending.question) == 1
+        await answer(app, pilot, "practice")
+        await keyboard_attempt(app, pilot, screen)
+        assert screen.session.tutoring.practice_attempts[-1].feedback in robot_lines(screen)
+        on_screen = "\n".join(
+            [*chat_lines(screen), *(str(w.content) for w in screen.query(Static))]
+        )
+        assert "into the task" in on_screen  # the feedback is shown...
+        assert not any(re.search(rf"\b{re.escape(x)}\b", on_screen) for x in labels)
+        assert "subtask" not in on_screen.lower()  # ...and nothing names a subtask
+        assert not any(c and c in on_screen for c in captions), "a joint caption is shown"
+        keys = footer_keys(screen)
+        assert "ctrl+f" not in keys and "down" not in keys and "ctrl+r" in keys
+        await pilot.press("ctrl+f")  # does nothing in this condition
+        await settle(app, pilot)
+        assert screen.session.total_replays == 1
+        await pilot.press("f1")
+        await pilot.pause()
+        text = app.screen.plain()
+        assert "subtask" not in text.lower() and "replay N" not in text
+        assert "watch the whole task again" in text
 
 
 @sync
@@ -1036,14 +1122,55 @@ async def test_retention_from_the_home_table_warns_about_the_gap_control_conditi
 
 
 @sync
+async def test_dialogs_refuse_ids_with_control_characters_as_the_command_line_does(tmp_path):
+    """Session names and participant ids typed in the app follow the command line's rules
+    (the session name rule; the novice opener's participant rule): a paste holding control
+    characters is not typed, and an id that holds them anyway is refused in the dialog with
+    the command line's own message; nothing is made, nothing crashes."""
+    from baxter_tutor.common.errors import SessionError
+    from baxter_tutor.session.names import validate_session_name
+    from baxter_tutor.session.opener import novice_session_name
+
+    sessions = tmp_path / "sessions"
+    app = make_app(sessions)
+    async with app.run_test(size=SMALL) as pilot:
+        await pilot.pause()
+        dialog = await open_dialog(app, pilot, "e", NameDialog)
+        field = dialog.query_one(Input)
+        field.value = ""
+        field.post_message(events.Paste("x\x1b]0;owned\x07"))
+        await pilot.pause()
+        assert field.value == "" and "\\x1b" in field.refused
+        field.value = "bad\x1bname"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert app.screen is dialog
+        with pytest.raises(SessionError) as cli:
+            validate_session_name("bad\x1bname")
+        assert shown(dialog, "#dialog-help") == str(cli.value)
+        assert "\x1b" not in shown(dialog, "#dialog-help")
+        await pilot.press("escape")
+        await pilot.pause()
+        dialog = await open_dialog(app, pilot, "n", NoviceDialog)
+        dialog.query_one("#proficiency", Select).value = "3"
+        for pid in ("P\x1b[2J", "P\u202e10", "P 01"):
+            dialog.query_one("#participant", Input).value = pid
+            await pilot.press("enter")
+            await pilot.pause()
+            assert app.screen is dialog
+            with pytest.raises(SessionError) as cli:
+                novice_session_name(pid)
+            assert shown(dialog, "#dialog-help") == str(cli.value), pid
+        assert app.is_running
+    assert not sessions.exists() or not any(sessions.iterdir())
+
+
+@sync
 async def test_novice_dialog_without_expert_session_says_how_and_can_make_one(tmp_path):
     app = make_app(tmp_path / "sessions")
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
-        await pilot.press("n")
-        await pilot.pause()
-        dialog = app.screen
-        assert isinstance(dialog, NoviceDialog)
+        dialog = await open_dialog(app, pilot, "n", NoviceDialog)
         assert "baxter-tutor expert --oracle" in shown(dialog, "#no-expert")
         assert dialog.query_one("#expert", Select).value == "+oracle"
         await pilot.press("enter")  # no proficiency chosen yet: refused, and said why

@@ -243,7 +243,7 @@ class BaxterTutorApp(App[None]):
         if isinstance(self.screen, HelpScreen):
             self.screen.dismiss(None)
             return
-        typed = getattr(type(self.screen), "TYPED", None)
+        typed = getattr(self.screen, "TYPED", None)  # a screen may vary them (novice)
         self.push_screen(HelpScreen(self.screen, typed))
 
     def action_new_expert(self) -> None:

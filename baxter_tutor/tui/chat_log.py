@@ -11,6 +11,8 @@ from rich.text import Text
 from textual.events import Resize
 from textual.widgets import RichLog
 
+from baxter_tutor.common.text import safe_block, safe_line
+
 
 class ChatLog(RichLog):
     """A scrolling chat. ``entries`` keeps the plain text of every entry (tests read it)."""
@@ -32,15 +34,20 @@ class ChatLog(RichLog):
         self.write(entry)
 
     def robot(self, text: str) -> None:
-        """A robot utterance, written exactly as the dialogue said it."""
+        """A robot utterance, written exactly as the dialogue said it (a label read from a
+        session's files shown with its control characters escaped)."""
+        text = safe_line(text)
         self._write(Text.assemble(("Baxter: ", "bold cyan"), text), f"Baxter: {text}")
 
     def expert(self, text: str) -> None:
-        """What the person answered."""
+        """What the person answered, control characters shown as escapes (a terminal
+        would obey them)."""
+        text = safe_line(text)
         self._write(Text.assemble(("You: ", "bold yellow"), text), f"You: {text}")
 
     def note(self, text: str) -> None:
         """A log line that is not spoken (skipped segments, saves, recordings)."""
+        text = safe_block(text)
         self._write(Text(f"· {text}", style="dim italic"), f"· {text}")
 
     def on_resize(self, event: Resize) -> None:

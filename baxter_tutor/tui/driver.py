@@ -396,17 +396,18 @@ class NoviceSessionLike(Protocol):
 Clock = Callable[[], datetime]
 
 
-def novice_name(participant: str) -> str:
-    """The day-1 session's name, ``novice-<participant>``: the session layer's one rule
-    (:func:`baxter_tutor.session.opener.novice_session_name`). An id that makes no plain
-    name gives the name as typed, for :func:`check_name` to say why."""
+def novice_name(participant: str) -> tuple[str, str | None]:
+    """The day-1 session's name, ``novice-<participant>``, and why it cannot be made (None
+    when it can): the session layer's one rule, as ``baxter-tutor novice`` applies it
+    (:func:`baxter_tutor.session.opener.novice_session_name`: an empty id, control
+    characters, a long id or one that makes no plain name are refused, with the hint)."""
     from baxter_tutor.common.errors import BaxterTutorError
     from baxter_tutor.session.opener import novice_session_name
 
     try:
-        return novice_session_name(participant)
-    except BaxterTutorError:
-        return f"novice-{participant.strip()}"
+        return novice_session_name(participant), None
+    except BaxterTutorError as err:
+        return f"novice-{participant.strip()}", str(err)
 
 
 def finished_experts(root: Path | None = None) -> list[str]:

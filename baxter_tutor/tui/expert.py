@@ -391,7 +391,9 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
         self.query_one("#status", Static).update(self._status_text())
         q = Text()
         if mode == "recording":
-            q.append("Please show me the demonstration?", style="bold")
+            # the dialogue's own question (its phrases module words it), not a copy of it
+            asked = pending.question if pending is not None else self._last_ask
+            q.append(asked, style="bold")
             q.append(f"\n{joint_key_help()}", style="dim")
             q.append(f"\n{RECORDING_HINT}", style="dim")
         elif mode == "review":

@@ -142,7 +142,12 @@ class HelpScreen(ModalScreen[None]):
         # the screen's own keys (not Textual's focus and copy keys, nor the answer box's
         # editing keys), then the app's
         parts.append(Text("Keys on this screen", style="bold underline"))
-        own = [b for b in type(self.under).BINDINGS if isinstance(b, Binding)]
+        shows = getattr(self.under, "help_shows", None)
+        own = [
+            b
+            for b in type(self.under).BINDINGS
+            if isinstance(b, Binding) and (shows is None or shows(b.action.split("(")[0]))
+        ]
         parts.append(_bindings_table(own, self.app))
         parts.append(Text("\nEverywhere", style="bold underline"))
         app_keys = [b for _k, bs in self.app._bindings.key_to_bindings.items() for b in bs]

@@ -13,8 +13,9 @@ from textual.screen import ModalScreen, Screen
 from textual.widgets import DataTable, Header, Input, Label, OptionList, Select, Static
 from textual.widgets.option_list import Option
 
+from baxter_tutor.common.text import safe_line
 from baxter_tutor.tui.driver import SessionRow, check_name, list_saved
-from baxter_tutor.tui.layout import KeyBar
+from baxter_tutor.tui.layout import KeyBar, TextBox
 
 WELCOME = (
     'A simulated Baxter learns the sign "Hello, please" from an expert\'s demonstrations, '
@@ -44,7 +45,7 @@ class NameDialog(ModalScreen[str | None]):
     def compose(self) -> ComposeResult:
         with Vertical(id="dialog"):
             yield Label(self.title_text, id="dialog-title")
-            yield Input(value=self.default, id="dialog-name")
+            yield TextBox(value=self.default, id="dialog-name")
             yield Static("Enter starts · Escape cancels", id="dialog-help")
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
@@ -52,7 +53,7 @@ class NameDialog(ModalScreen[str | None]):
         name = event.value.strip()
         problem = check_name(name)
         if problem:
-            self.query_one("#dialog-help", Static).update(problem)
+            self.query_one("#dialog-help", Static).update(Text(problem, style="bold red"))
             return
         self.dismiss(name)
 
@@ -98,9 +99,12 @@ class NoviceDialog(ModalScreen[dict[str, Any] | None]):
             options = [(f"teach from expert session {e}", e) for e in self.experts]
             options.append(("make one now: the simulated expert on the bundled demos", ORACLE))
             yield Select(options, value=options[0][1], allow_blank=False, id="expert")
-            yield Input(value="P01", id="participant", placeholder="participant id")
+            yield TextBox(value="P01", id="participant", placeholder="participant id")
             yield Select(
-                [("semantic: labels and tree", "semantic"), ("control: joints only", "control")],
+                [
+                    ("semantic: labels and tree", "semantic"),
+                    ("control: the whole task, no labels", "control"),
+                ],
                 value="semantic",
                 allow_blank=False,
                 id="condition",
@@ -132,10 +136,9 @@ class NoviceDialog(ModalScreen[dict[str, Any] | None]):
         participant = self.query_one("#participant", Input).value.strip()
         if not participant:
             return "type the participant's id"
-        name = novice_name(participant)
-        problem = check_name(name)
+        name, problem = novice_name(participant)
         if problem:
-            return f"the id must make a plain session name ({name}): {problem}"
+            return problem
         if self.root is not None and (Path(self.root) / name).exists():
             return f"session {name} exists already: resume it from the table (Escape)"
         select = self.query_one("#proficiency", Select)
@@ -261,7 +264,9 @@ class HomeScreen(Screen):
         table.clear()
         for row in self._rows:
             state = f"{row.state} · t: retention test" if row.offers_retention else row.state
-            table.add_row(row.name, row.kind, row.about, state, row.updated or "—", key=row.name)
+            # names and ids come from disk: plain text, control characters escaped
+            cells = (row.name, row.kind, row.about, state, row.updated or "—")
+            table.add_row(*(Text(safe_line(c)) for c in cells), key=row.name)
         note = self.query_one("#sessions-note", Static)
         where = _shown_path(app.sessions_dir)
         if not self._rows:

@@ -22,6 +22,7 @@ from textual.screen import Screen
 from textual.widget import Widget
 from textual.widgets import Footer, Input, Tab, Tabs
 
+from baxter_tutor.common.text import control_characters
 from baxter_tutor.tui.joint_readout import JointReadout
 from baxter_tutor.tui.robot_view import RobotPanel
 
@@ -29,7 +30,30 @@ from baxter_tutor.tui.robot_view import RobotPanel
 NARROW = 120
 
 
-class AnswerBox(Input):
+class TextBox(Input):
+    """An input that refuses control and invisible formatting characters (a pasted escape
+    sequence, a newline, U+202E), as the command line refuses them in ids and labels
+    (:func:`baxter_tutor.common.text.control_characters`): nothing is typed and the screen
+    says why. What gets in by other ways is still checked where it is used (the session
+    name rule, the participant rule, the dialogue's label check)."""
+
+    refused: tuple[str, ...] = ()
+
+    def replace(self, text: str, start: int, end: int) -> None:
+        bad = control_characters(text)
+        if bad:
+            self.refused = tuple(bad)
+            self.notify(
+                f"not typed: the text holds control characters ({', '.join(bad)}); "
+                "names and ids cannot contain them",
+                severity="error",
+                timeout=8,
+            )
+            return
+        super().replace(text, start, end)
+
+
+class AnswerBox(TextBox):
     """The answer input: ``?`` while it is empty opens the help instead of being typed."""
 
     async def _on_key(self, event: events.Key) -> None:

@@ -56,6 +56,13 @@ TYPED_COMMANDS = [
     ("help", "what Baxter understands"),
     ("1 to 5", "the gamepad proficiency, when Baxter asks for it"),
 ]
+#: The control condition's commands: the whole task, no subtask and no label (the paper's
+#: control group saw the whole demonstration), so no ``replay N`` and no subtask keys.
+TYPED_COMMANDS_WHOLE = [
+    ("replay", "watch the whole task again"),
+    ("practice", "try the whole task"),
+    *TYPED_COMMANDS[3:],
+]
 
 MODE_ACTIONS: dict[str, frozenset[str]] = {
     "asking": frozenset({"select", "replay", "replay_named"}),
@@ -68,6 +75,8 @@ MODE_ACTIONS: dict[str, frozenset[str]] = {
 }
 _SCREEN_ACTIONS = frozenset().union(*MODE_ACTIONS.values())
 RETENTION_HIDDEN = frozenset({"select", "replay", "replay_named", "cancel_attempt"})
+#: Keys about subtasks: the control condition has none to choose or to be offered.
+SUBTASK_ACTIONS = frozenset({"select", "replay_named"})
 
 
 def novice_tree(session: Any, counts: dict[int, int] | None = None) -> TreeItem:
@@ -116,7 +125,6 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
     """
 
     AUTO_FOCUS = None
-    TYPED = TYPED_COMMANDS
     BINDINGS = [
         # priority: the answer box's own up/down (scrolling) would hide them otherwise
         Binding("up", "select(-1)", "previous", show=False, priority=True),
@@ -264,6 +272,20 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             self.notify(warning, severity="warning", timeout=12)
         self.apply(s.start())
 
+    @property
+    def TYPED(self) -> list[tuple[str, str]]:  # noqa: N802 - the help reads it from every screen
+        """The typed commands the help lists: the control condition's have no subtask."""
+        s = self.session
+        return TYPED_COMMANDS if s is None or s.semantic else TYPED_COMMANDS_WHOLE
+
+    def help_shows(self, action: str) -> bool:
+        """Whether the help lists the key of ``action``: the control condition's help has
+        no subtask keys, the retention test's none it cannot use."""
+        s = self.session
+        if s is not None and not s.semantic and action in SUBTASK_ACTIONS:
+            return False
+        return not (s is not None and s.phase == "retention" and action in RETENTION_HIDDEN)
+
     # ------------------------------------------------------------------ effects
     def ask_line(self, ask: Any) -> bool:
         """An Ask goes into the chat unless it repeats the last one word for word (the
@@ -355,9 +377,9 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
         s = self.session
         if s is not None and s.phase == "retention" and action in RETENTION_HIDDEN:
             return False
-        if action == "select" and (s is None or not s.semantic or not s.subtasks):
+        if action in SUBTASK_ACTIONS and (s is None or not s.semantic or not s.subtasks):
             return False
-        if action == "replay_named" and (s is None or s.tutoring.offered_replay is None):
+        if action == "replay_named" and s.tutoring.offered_replay is None:
             return False
         return action in MODE_ACTIONS.get(self.mode, frozenset())
 
@@ -481,10 +503,10 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             self.feedback = last.feedback or ""
             text.append(f"Practice {last.number}", style="bold")
             offered = t.offered_replay
-            if offered is not None and not s.finished:
-                name = s.subtasks[offered].name(s.condition)
-                shown = f"'{name}'" if s.semantic else name
-                text.append(f" (ctrl+f: watch {shown} again)", style="dim")
+            # the control condition's feedback names a time, never a subtask: ctrl+r
+            # replays the whole task, and the line says so itself
+            if offered is not None and s.semantic and not s.finished:
+                text.append(f" (ctrl+f: watch '{s.subtasks[offered].label}' again)", style="dim")
             text.append(": ", style="bold")
             text.append(self.feedback, style="bold yellow")
         self.query_one("#feedback", Static).update(text)
@@ -579,7 +601,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             self._command("replay")
 
     def action_replay_named(self) -> None:
-        if not self._ready_for_command():
+        if not self._ready_for_command() or not self.session.semantic:
             return
         offered = self.session.tutoring.offered_replay
         if offered is None:

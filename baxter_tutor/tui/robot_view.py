@@ -119,12 +119,15 @@ class RobotView(Widget):
         self.frames_shown = 0
         self.frames_posted = 0
         self._count_lock = threading.Lock()
+        self._cells = (1, 1)  # content size in cells, set on the UI thread
 
     # -------------------------------------------------------------- rendering (any thread)
     def pixel_size(self) -> tuple[int, int]:
-        """The picture size that fills the widget: (width, 2 * height) pixels."""
-        size = self.content_size
-        return max(1, size.width), max(2, 2 * size.height)
+        """The picture size that fills the widget: (width, 2 * height) pixels, as of its
+        last resize. (Read from worker threads: asking Textual for the widget's region there
+        may lay the screen out off the UI thread, which fails; the UI thread records it.)"""
+        width, height = self._cells
+        return max(1, width), max(2, 2 * height)
 
     def capture(self) -> np.ndarray:
         """Render the arm now at the widget's pixel size (call from a worker thread)."""
@@ -148,9 +151,11 @@ class RobotView(Widget):
 
     # -------------------------------------------------------------- UI thread
     def on_mount(self) -> None:
+        self._cells = tuple(self.content_size)  # type: ignore[assignment]
         self.request_frame()
 
     def on_resize(self) -> None:
+        self._cells = tuple(self.content_size)  # type: ignore[assignment]
         self.request_frame()
 
     def on_robot_view_frame_ready(self, message: FrameReady) -> None:
