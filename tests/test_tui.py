@@ -620,6 +620,10 @@ async def test_layout_at_80x24_keeps_the_question_and_reflows_when_grown(fresh_s
         for selector in ("#question", "#answer", "#status", "#chat", "#robot"):
             assert visible(screen, selector), selector
         assert "type" in shown(screen, "#question")  # the hint line is there
+        status = screen.query_one("#status")
+        said = shown(screen, "#status")
+        assert "continue joins" in said and len(said) > status.content_size.width
+        assert status.content_size.height == 2  # the long status line wraps, not cut
         assert screen.narrow and visible(screen, "#side-tabs")
         assert not screen.query_one("#tree").display
         assert "panel" in footer_keys(screen).values()

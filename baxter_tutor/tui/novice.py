@@ -481,7 +481,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             parts.append(_count(len(s.tutoring.practice_attempts), "practice attempt"))
         prof = s.tutoring.proficiency
         if prof is not None:
-            parts.append(f"gamepad proficiency {prof}/5")
+            parts.append(f"gamepad {prof}/5")
         status.update(Text(" · ".join(parts), style="dim"))
 
     def _update_feedback(self) -> None:
