@@ -11,6 +11,7 @@ from unittest import mock
 
 import numpy as np
 import pytest
+import real_recordings
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -654,7 +655,7 @@ def test_time_limits_are_configurable_and_the_writer_keeps_them():
 
 
 # ------------------------------------------------------------------ real recordings
-REAL = Path("/work/shared/data/real-baxter")
+REAL = real_recordings.REAL_DIR  # ../shared/data/real-baxter, or $BAXTER_REAL_DATA
 #: name -> (layout letter, sides, grippers, rows, first time, last time), from REAL/README.md
 REAL_FILES = {
     "birlrobotics_open_drawer_s1_go_to_start_right.csv": ("A", 2, 2, 704, 0.599, 7.619),
@@ -690,3 +691,25 @@ def test_real_recordings_read_in_their_layout(name):
         again = read_sdk_csv(path)
     assert again.positions.tobytes() == traj.positions.tobytes()
     assert again.times.tobytes() == traj.times.tobytes()
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.tuples(st.integers(0, 10**18 - 1), st.integers(0, 22)), min_size=14, max_size=14)
+)
+def test_long_mantissas_convert_exactly_or_fall_back_to_float(pairs):
+    """Up to 18 digits before a decimal point moved left by up to 22 places: the compiled
+    parser's corrected quotient (or float() where it cannot be sure) equals float()."""
+
+    def text(m: int, k: int) -> str:
+        digits = str(m).rjust(k + 1, "0")
+        return f"{digits[: len(digits) - k]}.{digits[len(digits) - k :]}" if k else digits
+
+    cells = [text(m, k) for m, k in pairs]
+    row = ",".join(cells[:7]) + ",50.0," + ",".join(cells[7:]) + ",50.0"
+    body = [f"{0.5 + 0.01 * i:f},{row}" for i in range(3)]
+    with compiled():
+        traj = read_sdk_csv_text(
+            SDK_HEADER + "\n" + "\n".join(body) + "\n", limit_tolerance=float("inf")
+        )
+    assert traj.positions[0].tolist() == [float(c) for c in cells]
