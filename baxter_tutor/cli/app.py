@@ -54,7 +54,7 @@ def _run_transcript(sessions_dir: Path | None) -> int:
 @click.option(
     "--fps",
     type=FiniteFloat(0, open=True),
-    default=20.0,
+    default=30.0,
     show_default=True,
     help="Robot view frame rate.",
 )

@@ -6,12 +6,15 @@ The app owns the one simulated arm (:class:`SimHost`) that every screen shows.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from textual.app import App, SystemCommand
+from textual.binding import Binding
 from textual.screen import Screen
 
 from baxter_tutor.robot.ports import Arm
@@ -26,6 +29,9 @@ from baxter_tutor.tui.driver import (
     sessions_root,
 )
 from baxter_tutor.tui.simhost import SimHost
+
+#: The robot view's default frame rate (frames rendered per second during playback).
+DEFAULT_FPS = 30.0
 
 
 class BaxterTutorApp(App[None]):
@@ -50,6 +56,7 @@ class BaxterTutorApp(App[None]):
     CSS_PATH = str(Path(__file__).with_name("styles.tcss"))
     TITLE = "Baxter tutor"
     SUB_TITLE = "home"
+    BINDINGS = [Binding("f1", "help", "help")]
 
     def __init__(
         self,
@@ -58,7 +65,7 @@ class BaxterTutorApp(App[None]):
         demos: Sequence[Trajectory] | None = None,
         playback_speed: float = 1.0,
         realtime: bool = True,
-        fps: float = 20.0,
+        fps: float = DEFAULT_FPS,
         arm_factory: Callable[[], Arm] | None = None,
         gamepad: bool = True,
         task: str = TASK,
@@ -83,15 +90,60 @@ class BaxterTutorApp(App[None]):
         self.pad: Any = None
         self._teleop: Any = None
         self._pad_command: Any = None
+        #: sessions opened in this run, name -> kind (said on exit: how to resume them)
+        self.opened: dict[str, str] = {}
+        #: what was said on exit (printed after the app has given the terminal back)
+        self.said_on_exit = ""
+        self._prepared: Future[Any] | None = None
+
+    def run(self, *args: Any, **kwargs: Any) -> Any:
+        """Run in the terminal. The simulator is loaded first, while the terminal is still
+        ours: pybullet prints its build-time banner when it is imported, and inside the app
+        that line would land on the screen."""
+        self.host.preload()
+        return super().run(*args, **kwargs)
 
     # ------------------------------------------------------------------ lifecycle
+    def on_load(self) -> None:
+        """Opened on a new expert session: start learning now, before any screen is built,
+        so that the app's own start runs beside the learning instead of before it."""
+        if self._start is not None and self._start[0] == "expert":
+            name = self._start[1] or next_free_name("expert", self.sessions_dir)
+            self._start = ("expert", name)
+            self._prepared = self._prepare_expert(name)
+
+    def _prepare_expert(self, name: str) -> Future[Any]:
+        """``ExpertDriver.create`` for session ``name`` in a thread of its own; the expert
+        screen's worker waits for the result and posts it to the screen."""
+        from baxter_tutor.tui.driver import ExpertDriver
+
+        future: Future[Any] = Future()
+
+        def create() -> None:
+            try:
+                future.set_result(
+                    ExpertDriver.create(
+                        name,
+                        demos=self.demos,
+                        task=self.session_task,
+                        parts=self.session_parts,
+                        root=self.sessions_dir,
+                    )
+                )
+            except BaseException as err:  # noqa: BLE001 - handed to the screen, shown there
+                future.set_exception(err)
+
+        threading.Thread(target=create, name=f"learn {name}", daemon=True).start()
+        return future
+
     def on_mount(self) -> None:
         from baxter_tutor.tui.home import HomeScreen
 
-        self.push_screen(HomeScreen())
         if self.use_gamepad:
             self._start_gamepad()
-        if self._start is not None:
+        if self._start is None:
+            self.push_screen(HomeScreen())
+        else:  # straight to the session: the home screen is made when it is first wanted
             what, name = self._start
             if what == "resume" and name:
                 self.resume_name(name)
@@ -100,7 +152,10 @@ class BaxterTutorApp(App[None]):
             elif what == "retention" and name:
                 self.open_retention(name, self._start_options.get("day1"))
             else:
-                self.open_expert(name or next_free_name("expert", self.sessions_dir))
+                prepared, self._prepared = self._prepared, None
+                self.open_expert(name or next_free_name("expert", self.sessions_dir), prepared)
+            if len(self.screen_stack) < 2:  # it could not be opened: say so at home
+                self.push_screen(HomeScreen())
 
     def _start_gamepad(self) -> None:
         """Start the background pygame reader (hot-plug: it runs with no pad attached too).
@@ -144,6 +199,53 @@ class BaxterTutorApp(App[None]):
         self.host.close()
 
     # ------------------------------------------------------------------ actions
+    def go_home(self) -> None:
+        """Back to the home screen (ctrl+w): the one below, or a new one when the app was
+        opened straight on a session."""
+        if self._home() is not None:
+            self.pop_screen()
+        else:
+            from baxter_tutor.tui.home import HomeScreen
+
+            self.switch_screen(HomeScreen())
+
+    def opened_session(self, name: str, kind: str) -> None:
+        """A screen opened session ``name``: it is named on exit."""
+        self.opened[name] = kind
+
+    def exit_message(self) -> str:
+        """``saved as NAME: baxter-tutor resume NAME`` for each session opened in this run."""
+        lines = []
+        states = {r.name: r for r in list_saved(self.sessions_dir)}
+        for name in self.opened:
+            row = states.get(name)
+            if row is None:
+                continue
+            done = " (finished)" if row.finished else ""
+            lines.append(f"saved as {name}{done}: baxter-tutor resume {name}")
+        return "\n".join(lines)
+
+    def action_quit(self) -> None:  # type: ignore[override]
+        """ctrl+q (and q at home): leave, saying how to resume what was open. The screens
+        are closed first, so their sessions' locks are released and their state is final."""
+        for screen in list(self.screen_stack):
+            close = getattr(screen, "close_session", None)
+            if close is not None:
+                close()
+        self.said_on_exit = self.exit_message()
+        self.exit(message=self.said_on_exit or None)
+
+    def action_help(self) -> None:
+        """F1 (or ``?`` in an empty answer box): every key of this screen, the joint keys
+        and the gamepad mapping."""
+        from baxter_tutor.tui.help import HelpScreen
+
+        if isinstance(self.screen, HelpScreen):
+            self.screen.dismiss(None)
+            return
+        typed = getattr(self.screen, "TYPED", None)  # a screen may vary them (novice)
+        self.push_screen(HelpScreen(self.screen, typed))
+
     def action_new_expert(self) -> None:
         """Ask for a name, then open the expert screen on a new session."""
         from baxter_tutor.tui.home import NameDialog
@@ -156,11 +258,14 @@ class BaxterTutorApp(App[None]):
             NameDialog("New expert session", next_free_name("expert", self.sessions_dir)), chosen
         )
 
-    def open_expert(self, name: str, *, resume: bool = False) -> Screen:
-        """Push the expert screen for session ``name`` (new, or ``resume``)."""
+    def open_expert(
+        self, name: str, prepared: Future[Any] | None = None, *, resume: bool = False
+    ) -> Screen:
+        """Push the expert screen for session ``name`` (new, or ``resume``; ``prepared``:
+        the driver already being created)."""
         from baxter_tutor.tui.expert import ExpertScreen
 
-        screen = ExpertScreen(name, resume=resume)
+        screen = ExpertScreen(name, resume=resume, prepared=prepared)
         self.push_screen(screen)
         return screen
 
@@ -263,7 +368,24 @@ class BaxterTutorApp(App[None]):
 
     # ------------------------------------------------------------------ palette
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
-        yield from super().get_system_commands(screen)
+        for command in super().get_system_commands(screen):
+            if command.title != "Keys":  # its title alone is searched: "hide" found nothing
+                yield command
+        if screen.query("HelpPanel"):
+            yield SystemCommand(
+                "Hide the keys", "Hide the keys and widget help panel", self.action_hide_help_panel
+            )
+        else:
+            yield SystemCommand(
+                "Show the keys",
+                "Show the keys of the focused widget in a side panel",
+                self.action_show_help_panel,
+            )
+        yield SystemCommand(
+            "Help: every key",
+            "The screen's keys, the joint keys and the gamepad (F1)",
+            self.action_help,
+        )
         yield SystemCommand(
             "New expert session", "Learn from the bundled demonstrations", self.action_new_expert
         )

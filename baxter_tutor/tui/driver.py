@@ -319,6 +319,17 @@ class ExpertDriver:
         return int(self.dialogue.current_index)
 
     @property
+    def parts(self) -> tuple[str, ...]:
+        """The task's parts so far, in order (declared, then started in the dialogue)."""
+        parts = getattr(self.dialogue, "parts", None)
+        return tuple(parts if parts is not None else self.hierarchy.parts)
+
+    @property
+    def current_part(self) -> str:
+        """The part the next name joins (the dialogue's current part)."""
+        return str(getattr(self.dialogue, "current_part", "") or "")
+
+    @property
     def n_segments(self) -> int:
         segs = getattr(self.dialogue, "segments", None)
         if segs is None and self._backend.learned is not None:
@@ -385,17 +396,18 @@ class NoviceSessionLike(Protocol):
 Clock = Callable[[], datetime]
 
 
-def novice_name(participant: str) -> str:
-    """The day-1 session's name, ``novice-<participant>``: the session layer's one rule
-    (:func:`baxter_tutor.session.opener.novice_session_name`). An id that makes no plain
-    name gives the name as typed, for :func:`check_name` to say why."""
+def novice_name(participant: str) -> tuple[str, str | None]:
+    """The day-1 session's name, ``novice-<participant>``, and why it cannot be made (None
+    when it can): the session layer's one rule, as ``baxter-tutor novice`` applies it
+    (:func:`baxter_tutor.session.opener.novice_session_name`: an empty id, control
+    characters, a long id or one that makes no plain name are refused, with the hint)."""
     from baxter_tutor.common.errors import BaxterTutorError
     from baxter_tutor.session.opener import novice_session_name
 
     try:
-        return novice_session_name(participant)
-    except BaxterTutorError:
-        return f"novice-{participant.strip()}"
+        return novice_session_name(participant), None
+    except BaxterTutorError as err:
+        return f"novice-{participant.strip()}", str(err)
 
 
 def finished_experts(root: Path | None = None) -> list[str]:
@@ -411,11 +423,13 @@ def create_novice(
     participant: str,
     condition: str,
     proficiency: int | None,
+    strategies: Sequence[str] = (),
     root: Path | None = None,
     clock: Clock | None = None,
 ) -> Any:
     """A new day-1 ``NoviceSession`` taught from the finished expert session ``expert``
-    (reads the expert's files, may replay its journal: call it from a thread worker).
+    (reads the expert's files, may replay its journal: call it from a thread worker), with
+    the teaching ``strategies`` on (docs/tutoring.md; none by default, as in the paper).
     The options are checked by the one novice opener, as ``baxter-tutor novice`` does."""
     from baxter_tutor.session.opener import open_novice, plan_novice
 
@@ -425,6 +439,7 @@ def create_novice(
         participant=participant,
         condition=condition,
         proficiency=proficiency,
+        strategies=tuple(strategies),
         root=root,
     )
     if plan.action != "create":

@@ -10,10 +10,12 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen, Screen
-from textual.widgets import DataTable, Footer, Header, Input, Label, OptionList, Select, Static
+from textual.widgets import DataTable, Header, Input, Label, OptionList, Select, Static
 from textual.widgets.option_list import Option
 
+from baxter_tutor.common.text import safe_line
 from baxter_tutor.tui.driver import SessionRow, check_name, list_saved
+from baxter_tutor.tui.layout import KeyBar, TextBox
 
 WELCOME = (
     'A simulated Baxter learns the sign "Hello, please" from an expert\'s demonstrations, '
@@ -24,7 +26,7 @@ MENU = [
     ("new_expert", "New expert session", "e"),
     ("new_novice", "New novice session", "n"),
     ("resume", "Resume the selected session", "r"),
-    ("retention", "Retention test (selected day 1)", "t"),
+    ("retention", "Retention test (selected row)", "t"),
     ("demo", "Watch the bundled demo", "d"),
     ("quit", "Quit", "q"),
 ]
@@ -43,7 +45,7 @@ class NameDialog(ModalScreen[str | None]):
     def compose(self) -> ComposeResult:
         with Vertical(id="dialog"):
             yield Label(self.title_text, id="dialog-title")
-            yield Input(value=self.default, id="dialog-name")
+            yield TextBox(value=self.default, id="dialog-name")
             yield Static("Enter starts · Escape cancels", id="dialog-help")
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
@@ -51,7 +53,7 @@ class NameDialog(ModalScreen[str | None]):
         name = event.value.strip()
         problem = check_name(name)
         if problem:
-            self.query_one("#dialog-help", Static).update(problem)
+            self.query_one("#dialog-help", Static).update(Text(problem, style="bold red"))
             return
         self.dismiss(name)
 
@@ -78,7 +80,8 @@ PROFICIENCY = [
 
 class NoviceDialog(ModalScreen[dict[str, Any] | None]):
     """A new day-1 novice session: the finished expert session it teaches from, the
-    participant id, the condition and the self-reported gamepad proficiency (1-5)."""
+    participant id, the condition, the self-reported gamepad proficiency (1-5) and whether
+    practice attempts get feedback (a teaching strategy, off as in the paper)."""
 
     BINDINGS = [Binding("escape", "cancel", "cancel")]
 
@@ -96,15 +99,27 @@ class NoviceDialog(ModalScreen[dict[str, Any] | None]):
             options = [(f"teach from expert session {e}", e) for e in self.experts]
             options.append(("make one now: the simulated expert on the bundled demos", ORACLE))
             yield Select(options, value=options[0][1], allow_blank=False, id="expert")
-            yield Input(value="P01", id="participant", placeholder="participant id")
+            yield TextBox(value="P01", id="participant", placeholder="participant id")
             yield Select(
-                [("semantic: labels and tree", "semantic"), ("control: joints only", "control")],
+                [
+                    ("semantic: labels and tree", "semantic"),
+                    ("control: the whole task, no labels", "control"),
+                ],
                 value="semantic",
                 allow_blank=False,
                 id="condition",
             )
             yield Select(
                 PROFICIENCY, prompt="self-reported gamepad proficiency (1-5)", id="proficiency"
+            )
+            yield Select(
+                [
+                    ("no feedback after practice (the paper's protocol)", ""),
+                    ("feedback after practice: what was furthest off", "practice-feedback"),
+                ],
+                value="",
+                allow_blank=False,
+                id="strategies",
             )
             yield Static(
                 "Tab moves between fields · Enter in the id field starts · Escape cancels",
@@ -121,10 +136,9 @@ class NoviceDialog(ModalScreen[dict[str, Any] | None]):
         participant = self.query_one("#participant", Input).value.strip()
         if not participant:
             return "type the participant's id"
-        name = novice_name(participant)
-        problem = check_name(name)
+        name, problem = novice_name(participant)
         if problem:
-            return f"the id must make a plain session name ({name}): {problem}"
+            return problem
         if self.root is not None and (Path(self.root) / name).exists():
             return f"session {name} exists already: resume it from the table (Escape)"
         select = self.query_one("#proficiency", Select)
@@ -137,6 +151,7 @@ class NoviceDialog(ModalScreen[dict[str, Any] | None]):
             "condition": str(self.query_one("#condition", Select).value),
             "expert": str(self.query_one("#expert", Select).value),
             "proficiency": None if prof == "ask" else int(str(prof)),
+            "strategies": tuple(x for x in [str(self.query_one("#strategies", Select).value)] if x),
         }
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
@@ -226,7 +241,7 @@ class HomeScreen(Screen):
                 yield Label("Saved sessions", id="sessions-title")
                 yield DataTable(id="sessions", cursor_type="row", zebra_stripes=True)
                 yield Static("", id="sessions-note")
-        yield Footer()
+        yield KeyBar()
 
     def on_mount(self) -> None:
         table = self.query_one("#sessions", DataTable)
@@ -249,15 +264,18 @@ class HomeScreen(Screen):
         table.clear()
         for row in self._rows:
             state = f"{row.state} · t: retention test" if row.offers_retention else row.state
-            table.add_row(row.name, row.kind, row.about, state, row.updated or "—", key=row.name)
+            # names and ids come from disk: plain text, control characters escaped
+            cells = (row.name, row.kind, row.about, state, row.updated or "—")
+            table.add_row(*(Text(safe_line(c)) for c in cells), key=row.name)
         note = self.query_one("#sessions-note", Static)
         where = _shown_path(app.sessions_dir)
         if not self._rows:
             note.update(f"no saved sessions in {where}")
         else:
             bad = [r for r in self._rows if r.problem]
+            n = len(self._rows)
             note.update(
-                f"{len(self._rows)} sessions in {where}"
+                f"{n} {'session' if n == 1 else 'sessions'} in {where}"
                 + (f"; {len(bad)} unreadable" if bad else "")
                 + " · Enter or r resumes"
             )
@@ -296,7 +314,8 @@ class HomeScreen(Screen):
         elif action == "retention":
             self.action_retention()
         elif action == "quit":
-            self.app.exit()
+            app: Any = self.app  # BaxterTutorApp: its quit says how to resume
+            app.action_quit()
         else:
             getattr(self.app, f"action_{action}")()
 
