@@ -95,7 +95,7 @@ def main() -> None:
             ("`baxter-tutor play demo1.csv`", [*cli, "play", demos[0], "--speed", "50"], 0.6),
             (
                 "`baxter-tutor learn demo1..4.csv -o L.csv` (whole run)",
-                [*cli, "learn", *demos, "-o", str(Path(tmp) / "L.csv")],
+                [*cli, "learn", *demos, "-o", str(Path(tmp) / "L.csv"), "--force"],
                 1.0,
             ),
         ]

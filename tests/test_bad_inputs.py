@@ -945,7 +945,7 @@ def _cases() -> list[Case]:
                 "warning: journal.jsonl, line 2: the demonstration recordings/rec_0001.csv is "
                 "unusable (",
                 "NaN",
-                "skipped, with the 2 input(s) given about it (line 3, 4)",
+                "skipped, with the 2 inputs given about it (lines 3, 4)",
             ),
             _copy_in("recordings/rec_0001.csv", "nan.csv"),
             stdout=("Baxter: Please show me the demonstration?",),
@@ -1168,7 +1168,7 @@ def _issue15_cases(resume: tuple[str, ...], derived: tuple, J: str) -> list[Case
                 "warning: journal.jsonl, line 6: the demonstration recordings/rec_0002.csv is "
                 "unusable (sessions/s/recordings/rec_0002.csv, line 3: the recording lasts "
                 "5e+06 s",
-                "so the session cannot replay it; skipped, with the 1 input(s) given about it "
+                "so the session cannot replay it; skipped, with the 1 input given about it "
                 "(line 7). The robot asks for it again",
             ),
             prepare=_brick,
@@ -1195,7 +1195,7 @@ def _issue15_cases(resume: tuple[str, ...], derived: tuple, J: str) -> list[Case
             "the same, then a good demonstration and its label: the session goes on",
             resume,
             ExitCode.INCOMPLETE,
-            ("skipped, with the 1 input(s) given about it (line 7)",),
+            ("skipped, with the 1 input given about it (line 7)",),
             prepare=_brick,
             stdin=wave + b"wave2\n",
             changes=grows,

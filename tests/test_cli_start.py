@@ -66,3 +66,19 @@ def test_asking_for_a_command_imports_only_its_module_and_nothing_heavy():
                 seen,
             )
             assert seen["heavy"] == [], (name, seen)
+
+
+def test_play_prints_no_pybullet_banner_on_either_stream():
+    """pybullet prints "pybullet build time: ..." from C when imported; robot.sim silences it
+    in the one place pybullet is imported, so `play` says only what it plays."""
+    out = subprocess.run(
+        [sys.executable, "-m", "baxter_tutor.cli", "play", "--speed", "50"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert "build time" not in out.stdout + out.stderr
+    assert out.stdout.startswith("played the gold standard (left arm, speed 50)")
+    assert "playing the gold standard" in out.stderr

@@ -402,7 +402,9 @@ def test_atomic_write_is_write_fsync_rename_fsync_folder(tmp_path, monkeypatch):
     assert target.read_bytes() == b"new" * 50_000
 
 
-@pytest.mark.parametrize("writer", ["sdk_csv", "tidy_csv", "truth_json", "session_file"])
+@pytest.mark.parametrize(
+    "writer", ["sdk_csv", "tidy_csv", "truth_json", "session_file", "figure", "labelled_csv"]
+)
 def test_every_writer_goes_through_the_atomic_helper(writer, tmp_path, monkeypatch):
     """The files the program writes for people (recordings, the study's CSV, the simulated
     experts' truth, a session's files) all follow the same four steps."""
@@ -434,6 +436,17 @@ def test_every_writer_goes_through_the_atomic_helper(writer, tmp_path, monkeypat
         _atomic_order(steps[4:], out / "truth.json")
         _atomic_order(steps[:4], out / "demo1.csv")
         return
+    elif writer == "figure":  # the study's Figures 2-4 (study.plots)
+        from baxter_tutor.study.plots import plot_learning
+
+        target = tmp_path / "figure2.png"
+        plot_learning([0.03, 0.04], [0.035, 0.03], target)
+    elif writer == "labelled_csv":  # calibrate's labelled recording
+        from baxter_tutor.learning.calibration import write_labelled
+
+        target = tmp_path / "labelled.csv"
+        short = traj.arm("left").slice(0.0, 0.5)
+        write_labelled(target, short, np.full((short.n_steps, 7), 2))
     else:
         target = folder.write_json("hierarchy.json", {"a": 1})
     monkeypatch.undo()

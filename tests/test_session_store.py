@@ -834,7 +834,7 @@ def test_a_journalled_recording_that_cannot_be_replayed_is_skipped_not_fatal(
     rec.write_text("time,left_s0\n0.0,nan\n")  # no reader takes it any more
     with ExpertSession.open("s", root=tmp_path) as s:
         [warning] = [w for w in s.warnings if "cannot replay" in w]
-        assert "skipped, with the 1 input(s) given about it" in warning
+        assert "skipped, with the 1 input given about it" in warning
         assert s.pending.question_id == asked
         s.feed_demonstration(piece)
         label_q = s.pending.question_id

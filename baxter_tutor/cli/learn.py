@@ -10,6 +10,7 @@ import click
 from baxter_tutor.cli import main
 from baxter_tutor.cli.options import FORCE, output
 from baxter_tutor.common.errors import LearningError
+from baxter_tutor.common.text import plural
 
 _ARM = click.option(
     "--arm", type=click.Choice(["left", "right"]), default="left", show_default=True
@@ -108,9 +109,10 @@ def learn(
     if seg_target is not None:
         atomic_write_json(seg_target.path, learned.segments_json())
     click.echo(
-        f"learned {target.path}{target.note} from {len(learned.used)} demonstrations: "
-        f"{learned.trajectory.duration:.2f} s, {len(learned.segments)} segments, "
-        f"{len(learned.segments) - 1} change points"
+        f"learned {target.path}{target.note} from "
+        f"{plural(len(learned.used), 'demonstration')}: "
+        f"{learned.trajectory.duration:.2f} s, {plural(len(learned.segments), 'segment')}, "
+        f"{plural(len(learned.segments) - 1, 'change point')}"
     )
 
 
@@ -132,8 +134,8 @@ def segment(file: Path, arm: str, as_json: bool) -> None:
     Console().print(
         _segment_table(
             segments,
-            f"{file.name}: {len(segments)} segments, "
-            f"{len(unique_classes(segments))} unique classes",
+            f"{file.name}: {plural(len(segments), 'segment')}, "
+            f"{plural(len(unique_classes(segments)), 'unique class', 'unique classes')}",
         )
     )
 

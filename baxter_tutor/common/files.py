@@ -313,6 +313,16 @@ def atomic_write_bytes(path: str | Path, data: bytes | bytearray | memoryview) -
     return _atomic_write(path, data)
 
 
+def atomic_write_figure(path: str | Path, fig: Any, **savefig: Any) -> Path:
+    """Save a matplotlib figure as PNG through :func:`atomic_write_bytes`: drawn into memory
+    first, so a crash or a full disk never leaves half an image where a figure was."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", **savefig)
+    return atomic_write_bytes(path, buf.getvalue())
+
+
 def atomic_write_text(path: str | Path, text: str, *, encoding: str = "utf-8") -> Path:
     """Replace ``path`` with ``text`` (encoded, newlines written exactly as given)."""
     return atomic_write_bytes(path, text.encode(encoding))

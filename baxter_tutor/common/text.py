@@ -82,3 +82,9 @@ def control_characters(text: str) -> list[str]:
             if shown not in seen:
                 seen.append(shown)
     return seen
+
+
+def plural(n: int, noun: str, many: str | None = None) -> str:
+    """``"1 replay"``, ``"2 replays"`` (``many`` for irregular plurals): every count the
+    program prints goes through here, so no message says "1 inputs"."""
+    return f"{n} {noun if n == 1 else (many or noun + 's')}"

@@ -249,7 +249,9 @@ def draw_png(h: SemanticHierarchy, path: str | Path, *, dpi: int = 120) -> None:
             )
         )
     fig.subplots_adjust(left=0.02, right=0.98, bottom=0.02, top=0.98)
-    fig.savefig(str(path), format="png")
+    from baxter_tutor.common.files import atomic_write_figure
+
+    atomic_write_figure(path, fig)
 
 
 # ---------------------------------------------------------------------- terminal

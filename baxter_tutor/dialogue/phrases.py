@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from baxter_tutor.common.text import plural
 from baxter_tutor.dialogue.answers import MAX_LABEL_LENGTH
 
 # The protocol's verbatim phrases (the paper's section 3.1.2).
@@ -110,7 +111,7 @@ def summary(
 ) -> str:
     """The one-line summary of a finished dialogue."""
     text = (
-        f"{n_subtasks} subtasks kept ({n_new} new, {n_repeat} repeated, {n_demo} "
+        f"{plural(n_subtasks, 'subtask')} kept ({n_new} new, {n_repeat} repeated, {n_demo} "
         f"demonstrated); {n_discarded} discarded as unimportant; {n_skipped} skipped (still)"
     )
     if n_joined:

@@ -326,4 +326,6 @@ def write_labelled(path: str | Path, traj: Trajectory, labels: np.ndarray) -> No
     out = [head]
     for row, lrow in zip(body[1:], lab, strict=True):
         out.append(row + "," + ",".join(str(int(v)) for v in lrow))
-    Path(path).write_text("\n".join(out) + "\n", encoding="utf-8")
+    from baxter_tutor.common.files import atomic_write_text
+
+    atomic_write_text(path, "\n".join(out) + "\n")

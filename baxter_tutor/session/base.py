@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from baxter_tutor.common.errors import BaxterTutorError, SessionError, SessionFileError
+from baxter_tutor.common.text import plural
 from baxter_tutor.dialogue.effects import Effect, Note
 from baxter_tutor.dialogue.machine import check_recording
 from baxter_tutor.robot.sdk_csv import TIME_LIMITS, read_sdk_csv_text, sdk_csv_text
@@ -292,7 +293,8 @@ class SessionBase:
         tail = ""
         if after:
             lines = ", ".join(map(str, after))
-            tail = f", with the {len(after)} input(s) given about it (line {lines})"
+            where = "line" if len(after) == 1 else "lines"
+            tail = f", with the {plural(len(after), 'input')} given about it ({where} {lines})"
         self.warnings.append(
             f"journal.jsonl, line {line}: the {self.NOUN} {rel} {why}, so the session cannot "
             f"replay it; skipped{tail}. The robot asks for it again"

@@ -270,7 +270,7 @@ def open_novice(
         root=root,
         clock=clock,
     )
-    from baxter_tutor.tutoring.phrases import plural
+    from baxter_tutor.common.text import plural
 
     tell(
         f"created novice session '{s.name}' in {s.folder.root} (participant "

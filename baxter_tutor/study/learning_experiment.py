@@ -506,9 +506,11 @@ def plot_learning_experiment(result: LearningExperiment, path: str | Path) -> Pa
     fig.suptitle("Learned motion: DBA alone, DBA + projection, semantic dialogue", fontsize=10)
     fig.text(0.5, 0.01, SIM_CAPTION, ha="center", fontsize=7, color="0.3")
     fig.tight_layout(rect=(0, 0.05, 1, 0.95))
+    from baxter_tutor.common.files import atomic_write_figure
+
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, format="png")
+    atomic_write_figure(p, fig)
     return p
 
 
@@ -732,9 +734,11 @@ def plot_sweep(sweep: dict[str, Any], path: str | Path, metric: str = "dtw") -> 
     fig.colorbar(im, ax=ax, label="% change of RMSE (negative: the dialogue helps)")
     fig.text(0.5, 0.01, SIM_CAPTION, ha="center", fontsize=6.5, color="0.3")
     fig.tight_layout(rect=(0, 0.05, 1, 1))
+    from baxter_tutor.common.files import atomic_write_figure
+
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, format="png")
+    atomic_write_figure(p, fig)
     return p
 
 

@@ -113,9 +113,11 @@ def _box(
     plt = _pyplot()
     fig = box_figure(groups, names, title, ylabel, caption=caption)
     try:
+        from baxter_tutor.common.files import atomic_write_figure
+
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(p, format="png")
+        atomic_write_figure(p, fig)
     finally:
         plt.close(fig)
     return p

@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import IO, Any, TextIO, cast
 
 from baxter_tutor.common.errors import CollisionError, ExitCode, SessionError, TranscriptError
-from baxter_tutor.common.text import safe_block
+from baxter_tutor.common.text import plural, safe_block
 from baxter_tutor.transcript.feeder import TranscriptRunner
 from baxter_tutor.transcript.reading import TranscriptItem, iter_lines, read_items
 
@@ -105,7 +105,7 @@ def drive_session(
             where = f"line {line}" if line is not None else "the bad input"
             diag(
                 f"stopped at {where}; everything before it is saved in session "
-                f"'{session.name}' ({session.n_inputs} inputs). Fix it and continue with "
+                f"'{session.name}' ({plural(session.n_inputs, 'input')}). Fix it and continue with "
                 f"`{again}`"
             )
             raise
@@ -113,7 +113,7 @@ def drive_session(
             ask = session.pending
             diag(
                 f"input ended before the session finished; session '{session.name}' is saved "
-                f"({session.n_inputs} inputs). The robot is waiting for: "
+                f"({plural(session.n_inputs, 'input')}). The robot is waiting for: "
                 f"{ask.question if ask else '-'}"
             )
             diag(f"continue with `{again}`")

@@ -7,10 +7,6 @@ reach the dialogue-only stdout.
 
 from __future__ import annotations
 
-import contextlib
-import os
-import sys
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -18,27 +14,6 @@ import numpy as np
 from baxter_tutor.robot.trajectory import Trajectory
 
 __all__ = ["TranscriptSim"]
-
-
-@contextlib.contextmanager
-def _stdout_to_stderr() -> Iterator[None]:
-    """Send file descriptor 1 to stderr for a moment: pybullet prints its build time on
-    stdout (from C) when imported, which would break the dialogue-only stdout."""
-    try:
-        sys.stdout.flush()
-    except (OSError, ValueError):
-        pass
-    try:
-        saved = os.dup(1)
-    except OSError:
-        yield
-        return
-    try:
-        os.dup2(2, 1)
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
 
 
 class TranscriptSim:
@@ -52,10 +27,10 @@ class TranscriptSim:
     @property
     def arm(self) -> Any:
         if self._arm is None:
-            with _stdout_to_stderr():
-                from baxter_tutor.robot.sim import PyBulletArm
+            # pybullet's banner never reaches the dialogue's stdout: robot.sim silences it
+            from baxter_tutor.robot.sim import PyBulletArm
 
-                self._arm = PyBulletArm(self.side)  # type: ignore[arg-type]
+            self._arm = PyBulletArm(self.side)  # type: ignore[arg-type]
         return self._arm
 
     def play(self, traj: Trajectory) -> tuple[float, str] | None:

@@ -7,8 +7,6 @@ arm is created on first use: the home screen never pays for PyBullet.
 
 from __future__ import annotations
 
-import os
-import sys
 import threading
 from collections.abc import Callable, Iterator
 
@@ -25,36 +23,9 @@ def _default_arm() -> Arm:
 
 
 def quiet_import_sim() -> None:
-    """Import the PyBullet backend with stdout and stderr pointed at /dev/null: pybullet's C
-    code prints "pybullet build time: ..." on import, which would land on the app's screen
-    (Textual draws on stderr). Call it before the app takes the terminal; later imports of
-    the module are free and print nothing."""
-    if "baxter_tutor.robot.sim.pybullet_arm" in sys.modules:
-        return
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    null = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(null, 1)
-        os.dup2(null, 2)
-        import baxter_tutor.robot.sim.pybullet_arm  # noqa: F401
-
-        _flush_c_streams()  # /dev/null is not a terminal, so C stdio buffered the banner
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (*saved, null):
-            os.close(fd)
-
-
-def _flush_c_streams() -> None:
-    try:
-        import ctypes
-
-        ctypes.CDLL(None).fflush(None)
-    except (OSError, AttributeError):  # no C library to ask: nothing was buffered by it
-        pass
+    """Import the PyBullet backend before the app takes the terminal (its banner is silenced
+    where pybullet is imported, ``robot.sim.pybullet_arm``); later imports are free."""
+    import baxter_tutor.robot.sim.pybullet_arm  # noqa: F401
 
 
 class SimHost:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from baxter_tutor.common.text import plural
 from baxter_tutor.robot.joints import JOINT_TITLES
 from baxter_tutor.tutoring.scoring import GOOD_ENOUGH
 
@@ -34,11 +35,6 @@ __all__ = [
     "feedback",
     "plural",
 ]
-
-
-def plural(n: int, noun: str, many: str | None = None) -> str:
-    """``"1 replay"``, ``"2 replays"`` (``many`` for irregular plurals)."""
-    return f"{n} {noun if n == 1 else (many or noun + 's')}"
 
 
 # ----------------------------------------------------------------------------- questions

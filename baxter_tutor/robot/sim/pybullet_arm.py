@@ -40,24 +40,50 @@ from baxter_tutor.robot.teleop import jog_step
 
 
 def _import_pybullet():
-    """Import pybullet with its C-level start-up banner sent to stderr, not stdout.
+    """Import pybullet with its C-level start-up banner sent nowhere.
 
-    pybullet prints "pybullet build time: ..." with printf on import; in transcript mode
-    stdout carries only the dialogue, so the banner must not land there.
+    pybullet prints "pybullet build time: ..." with printf on import. It is noise to every
+    front end: in a transcript stdout carries only the dialogue, the app draws on the
+    terminal, and ``play`` reports on stderr. This is the one place that silences it: both
+    descriptors point at /dev/null for the import, and C's buffered streams are flushed
+    there before they are restored.
     """
     import os
     import sys
 
-    sys.stdout.flush()
-    saved = os.dup(1)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError, AttributeError):
+            pass
     try:
-        os.dup2(2, 1)
+        saved = [os.dup(1), os.dup(2)]
+    except OSError:  # a closed descriptor: nothing to protect
         import pybullet
 
         return pybullet
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        os.dup2(null, 2)
+        import pybullet
+
+        _flush_c_streams()  # /dev/null is not a terminal, so C stdio buffered the banner
+        return pybullet
     finally:
-        os.dup2(saved, 1)
-        os.close(saved)
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, null):
+            os.close(fd)
+
+
+def _flush_c_streams() -> None:
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # no C library to ask: nothing was buffered by it
+        pass
 
 
 from baxter_tutor.robot.trajectory import Trajectory  # noqa: E402
