@@ -208,21 +208,12 @@ def oscillation_questions(wave, tmp_path_factory) -> int:
     return _questions_on_the_oscillation(wave, tmp_path_factory.mktemp("wave"))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 12's target is at most 8; the multi-resolution DBA gives 9 (docs/learning.md)",
-)
 def test_a_session_on_the_real_oscillation_asks_at_most_eight_times(oscillation_questions):
-    assert oscillation_questions <= 8
-
-
-def test_a_session_on_the_real_oscillation_asks_few_times(oscillation_questions):
     """A real expert session on four jittered copies of the real oscillation, answered "yes"
-    and a name each time: few "Is the motion correct?" (the pieces that move less than the
-    noise are merged before the dialogue asks). Issue 12's target is 8: the exact DBA gives 8,
-    the multi-resolution DBA (the default) 9, its last 0.2 s (s1 still moving after the
-    others stopped) a piece of its own; docs/learning.md, "Questions per session"."""
-    assert 4 <= oscillation_questions <= 9
+    and a name each time: at most 8 "Is the motion correct?" (issue 12's target). The pieces
+    that move less than the noise, and the staggered ends of an input (s1 still moving for
+    0.2 s after the other joints stopped), are merged before the dialogue asks."""
+    assert 4 <= oscillation_questions <= 8
 
 
 def test_play_without_arm_plays_the_right_arm_of_a_right_arm_recording():

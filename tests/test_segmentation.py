@@ -21,6 +21,7 @@ from baxter_tutor.learning.segmentation import (
     velocity_windows,
 )
 from baxter_tutor.learning.synthetic import random_script, simulate, true_boundaries
+from baxter_tutor.robot.joints import joint_names
 from baxter_tutor.robot.trajectory import Trajectory
 
 
@@ -229,3 +230,36 @@ def test_velocity_window_follows_the_noise():
     slow = Trajectory(np.arange(400) / 32, rng.normal(0, 0.002, (400, 1)), ("left_s0",))
     est, rate = position_noise(slow)
     assert rate == pytest.approx(32) and est[0] == pytest.approx(0.002, rel=0.15)
+
+
+def _two_joint_input(second: str) -> Trajectory:
+    """s0 and s1 start together at 1 s; s1 stops at 1.75 s and s0 goes on to 2 s, the same
+    way (``second="same"``) or turning back (``"back"``)."""
+    t = np.arange(0, 3.0, 0.01)
+    q = np.zeros((t.size, 7))
+
+    def ramp(a: float, b: float, h: float) -> np.ndarray:
+        return h * np.clip((t - a) / (b - a), 0, 1)
+
+    q[:, 1] = ramp(1.0, 1.75, 0.375)
+    if second == "same":
+        q[:, 0] = ramp(1.0, 2.0, 0.5)
+    else:
+        q[:, 0] = ramp(1.0, 1.75, 0.375) - ramp(1.75, 2.0, 0.125)
+    return Trajectory(t, q, tuple(joint_names("left")))
+
+
+def test_a_staggered_end_joins_its_input_but_a_turn_back_stays_apart():
+    """An input whose joints stop one after the other (s1 first, s0 0.25 s later, the same
+    way) is one piece for the dialogue; s0 turning back after s1 stops is a piece of its own."""
+    from baxter_tutor.learning.segmentation import merge_pieces
+
+    same = _two_joint_input("same")
+    segs = segment_trajectory(same)
+    assert [s.moving for s in segs] == [(), ("left_s0", "left_s1"), ("left_s0",), ()]
+    merged = merge_pieces(segs, same)
+    assert [s.moving for s in merged] == [(), ("left_s0", "left_s1"), ()]
+    assert merged[1].end == pytest.approx(2.0, abs=0.02)
+    back = _two_joint_input("back")
+    segs = segment_trajectory(back)
+    assert len(merge_pieces(segs, back)) == len(segs) == 4

@@ -67,6 +67,10 @@ VELOCITY_NOISE = 0.005
 MIN_EXCURSION = 0.03
 #: A run of moving samples must move its joint by at least this much (rad).
 RUN_EXCURSION = 0.025
+#: A piece shorter than this many minimum durations that moves a strict subset of a
+#: neighbour's joints, the same way, is that neighbour's staggered start or end
+#: (:func:`merge_pieces`; measured in docs/learning.md, "Questions per session").
+STAGGER_PIECES = 2
 #: In the pieces a dialogue asks about, a joint that moves less than this fraction of the
 #: largest move of the two pieces around a boundary does not make that boundary.
 DOMINANCE = 0.2
@@ -543,7 +547,9 @@ def merge_pieces(
     Then two neighbours merge when the joints that tell them apart move less than the noise
     over both, the noise of a joint being at least ``dominance`` times the largest move of
     any joint there (a hand that sweeps one joint through 0.5 rad moves the others by a
-    tenth of it without meaning to; docs/learning.md).
+    tenth of it without meaning to; docs/learning.md). Last, a piece under
+    :data:`STAGGER_PIECES` minimum durations that moves a subset of a neighbour's joints the
+    same way joins that neighbour (an input that starts or stops one joint at a time).
     """
     if len(segments) < 2:
         return list(segments)
@@ -591,7 +597,38 @@ def merge_pieces(
         if k - 1 >= 0 and vecs[k - 1] == vecs[k]:
             del starts[k], vecs[k]
     _merge_minor_boundaries(starts, vecs, u.positions, floor, dominance)
+    _merge_staggered(starts, vecs, n, STAGGER_PIECES * min_len)
     return make_segments(u, starts, vecs, segments[-1].end)
+
+
+def _merge_staggered(starts: list[int], vecs: list[tuple[int, ...]], n: int, max_len: int) -> None:
+    """Merge the staggered start or end of an input into it (in place): a piece shorter than
+    ``max_len`` samples whose moving joints are a strict subset of a neighbour's, each turning
+    the same way there, is that neighbour's input starting or stopping one joint at a time (a
+    lagged arm, a hand that releases one axis of the stick first), not an input of its own.
+    The neighbour keeps its classes. The shortest such piece goes first."""
+    while len(starts) > 1:
+        lens = np.diff([*starts, n])
+        found = None
+        for k in sorted(range(len(starts)), key=lambda i: (lens[i], i)):
+            if lens[k] >= max_len:
+                break
+            mine = {j for j, c in enumerate(vecs[k]) if c != STATIONARY}
+            for c in (k - 1, k + 1):
+                if not mine or not 0 <= c < len(starts):
+                    continue
+                theirs = {j for j, x in enumerate(vecs[c]) if x != STATIONARY}
+                if mine < theirs and all(vecs[k][j] == vecs[c][j] for j in mine):
+                    found = (k, c)
+                    break
+            if found:
+                break
+        if found is None:
+            return
+        k, c = found
+        if c == k + 1:
+            starts[c] = starts[k]
+        del starts[k], vecs[k]
 
 
 def _merge_minor_boundaries(
