@@ -79,6 +79,18 @@ def import_profile(args: list[str], top: int = 4) -> str:
     return ", ".join(f"{name} {us / 1e3:.0f} ms" for us, name in rows[:top])
 
 
+HEAVY = ("sklearn", "scipy.stats", "pandas", "pybullet", "textual", "networkx", "matplotlib")
+
+
+def heavy_loaded(args: list[str]) -> list[str]:
+    """Which of :data:`HEAVY` one run of the command imports (read from ``-X importtime``)."""
+    err = subprocess.run(
+        [PY, "-X", "importtime", *args], cwd=REPO, env=fresh_env(), capture_output=True, text=True
+    ).stderr
+    names = {m.group(1) for m in re.finditer(r"\|\s*(\S+)\s*$", err, re.M)}
+    return [h for h in HEAVY if h in names]
+
+
 def main() -> None:
     ap = arguments(__doc__, 7)
     args = ap.parse_args()
@@ -110,6 +122,7 @@ def main() -> None:
                 firsts[name].append(f)
                 totals[name].append(t)
         profiles = {name: import_profile(argv) for name, argv, target in cases if target}
+        heavy = {name: heavy_loaded(argv) for name, argv, target in cases if target}
     base = statistics.median(firsts[cases[0][0]])
     rows = []
     for name, _, target in cases:
@@ -138,7 +151,12 @@ def main() -> None:
         f"{table}\n\n"
         "Every command module is imported only when its command runs (`baxter_tutor/cli/"
         "__init__.py`, `_COMMANDS`), and each imports inside its function what only it "
-        "needs, so `segment` loads neither the simulator nor the dialogue nor scikit-learn.\n"
+        "needs. Of "
+        + ", ".join(f"`{h}`" for h in HEAVY)
+        + ", each command loads (measured in this run): "
+        + "; ".join(f"{name}: {', '.join(v) or 'none'}" for name, v in heavy.items())
+        + ". scikit-learn comes with the estimators' `BaseEstimator` (and scipy.stats with it;"
+        ' "First call: imports and BaseEstimator").\n'
     )
     print(text)
     if args.write:
