@@ -29,7 +29,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from learning_sets import REPO, real, replace_block, table
+from learning_sets import REPO, need_real, real, replace_block, table
 
 Q_CORRECT = "Is the motion correct?"
 
@@ -97,6 +97,7 @@ def main() -> None:
         )
         n, c, t = answer_yes(list(default_demos()), "left", root, "bundled")
         rows.append(["bundled Hello, please: yes + a name", str(n), str(c), str(t)])
+        need_real()
         wave = real.load(real.WAVE).slice(*real.WAVE_SPAN)
         n, c, t = answer_yes([perturb(wave, s)[0] for s in range(4)], "left", root, "wave")
         lo, hi = real.WAVE_SPAN

@@ -48,6 +48,9 @@ def main() -> None:
     seeds = tuple(int(s) for s in args.seeds.split(","))
     load = os.getloadavg()[0]
     import real_recordings as real
+    from learning_sets import need_real
+
+    need_real()
 
     from baxter_tutor.learning.calibration import calibrate_trajectory, span_labels
     from baxter_tutor.learning.evaluation import change_point_f1

@@ -28,6 +28,18 @@ import real_recordings as real  # noqa: E402
 from baxter_tutor.robot.trajectory import Trajectory  # noqa: E402
 
 TOL = 0.2
+
+
+def need_real() -> None:
+    """Stop with a clear message (exit 1) when the real recordings are not here: a benchmark
+    has no pytest to turn ``real_recordings.require``'s skip into a reason."""
+    if not real.REAL_DIR.is_dir():
+        raise SystemExit(
+            f"the real recordings are not here: {real.REAL_DIR} is absent (set "
+            "BAXTER_REAL_DATA to the folder of ../shared/data/real-baxter)"
+        )
+
+
 MOTIONS = ("reach_and_place", "wave", "circle")
 SEEDS = (0, 1, 2)
 
@@ -71,6 +83,7 @@ def gen2_cases(seeds: tuple[int, ...] = SEEDS) -> Iterator[Case]:
 def real_cases() -> Iterator[Case]:
     from baxter_tutor.learning.evaluation import interior
 
+    need_real()
     for name in real.names():
         tr = real.moving_arm(name)
         truth = interior(real.labels(name)["boundaries"], tr.start, tr.end)

@@ -86,19 +86,20 @@ def test_one_vote_update_keeps_the_lowest_cost_barycenter():
     """One vote per series is not the least-squares step, so the mean DTW cost can rise from
     one iteration to the next (it does here, after three falls). The iterations must then
     stop and return the barycenter with the lowest cost seen, not the update after the rise.
-    The reference sequence of barycenters is recomputed here step by step."""
-    from baxter_tutor.learning.dba import _accumulate, _Match
-
+    The reference sequence of barycenters is recomputed here step by step, with the
+    one-vote update written out in plain numpy (not the module's own accumulation)."""
     X = _warped_sines()
     m = DBA(downsample_hz=None, tol=0.0, n_iter=50).fit(X)
     bary, costs = X[m.medoid_index_], []
     for _ in range(50):
-        sums, sq, cnt = np.zeros_like(bary), np.zeros_like(bary), np.zeros(len(bary))
+        sums, cnt = np.zeros_like(bary), np.zeros(len(bary))
         cost = 0.0
         for x in X:
             path, c = dtw_path(bary, x, 0.1)
-            match = _Match(path[:, 0], path[:, 1].astype(float), x[path[:, 1]], c)
-            _accumulate(match, sums, sq, cnt, per_series=True)
+            for i in range(len(bary)):  # each series votes once per barycenter sample:
+                matched = x[path[path[:, 0] == i, 1]]  # the mean of what it matched there
+                sums[i] += matched.mean(axis=0)
+                cnt[i] += 1
             cost += c / len(X)
         if costs and cost >= costs[-1]:
             break
