@@ -1,6 +1,6 @@
 """What each segmentation rule buys: F1 and per-joint edge offsets with a rule switched off.
 
-Run: ``.venv/bin/python benchmarks/ablate_segmentation.py [--seeds 0]``
+Run: ``.venv/bin/python benchmarks/ablate_segmentation.py [--seeds 0] [--write]``
 
 Variants of ``segment_trajectory`` (docs/learning.md, "Segmentation"): the default; a fixed
 0.11 s velocity window instead of the noise-adaptive one (rule 1); no end rule (an input ends
@@ -8,15 +8,17 @@ where its speed reaches the band, rule 3 off: ``end_fraction=0``). For each: the
 0.2 s on the second generator (given seeds), the real labelled recordings and the cohort;
 and, per joint, where the runs start and end relative to the truth: the second generator's
 command spans, the real recordings' hand-labelled spans (median and 95th percentile, s;
-positive = late). Prints only (the figures quoted in docs/learning.md come from here).
+positive = late). ``--write`` puts the table into docs/learning.md (``bench:ablation``).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import platform
 
 import numpy as np
-from learning_sets import TOL, cohort_cases, gen2_cases, real, real_cases
+from learning_sets import REPO, TOL, cohort_cases, gen2_cases, real, real_cases, replace_block
 
 
 def per_joint_runs(traj, **kw):
@@ -59,7 +61,10 @@ def offsets(u, runs, spans_by_joint):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", default="0")
+    ap.add_argument("--write", action="store_true", help="Write the table into docs/learning.md.")
     args = ap.parse_args()
+    load = os.getloadavg()[0]
+    rows = []
     seeds = tuple(int(s) for s in args.seeds.split(","))
     from baxter_tutor.learning.evaluation import change_point_f1
     from baxter_tutor.learning.segmentation import change_points, segment_trajectory
@@ -115,13 +120,26 @@ def main() -> None:
         def q(x):
             return f"median {np.median(x):+.2f}, 95 % {np.quantile(x, 0.95):+.2f}"
 
-        print(
-            f"{name}: F1 gen2 "
-            + " / ".join(f"{m} {np.mean(v):.3f}" for m, v in f.items())
-            + f"; real {np.mean(r):.3f}; cohort {np.mean(co):.3f}\n"
-            f"   gen2 starts {q(gs)}, ends {q(ge)}; real starts {q(rs)}, ends {q(re_)}",
-            flush=True,
+        row = (
+            f"| {name} | "
+            + " / ".join(f"{np.mean(v):.3f}" for v in f.values())
+            + f" | {np.mean(r):.3f} | {np.mean(co):.3f} | {q(gs)} | {q(ge)} | {q(rs)} | {q(re_)} |"
         )
+        rows.append(row)
+        print(row, flush=True)
+    text = (
+        f"Measured with `.venv/bin/python benchmarks/ablate_segmentation.py --seeds "
+        f"{args.seeds} --write` (Python {platform.python_version()}, {os.cpu_count()} cores, "
+        f"1-min load average {load:.1f} at the start).\n\n"
+        "One rule of `segment_trajectory` switched off at a time. F1 at 0.2 s on single "
+        "demonstrations (second generator: reach_and_place / wave / circle, seeds "
+        f"{args.seeds}; the nine real labelled recordings; the bundled cohort); per-joint "
+        "run edges against the truth (s, positive = late).\n\n"
+        "| variant | F1 second generator | F1 real | F1 cohort | gen2 starts | gen2 ends | "
+        "real starts | real ends |\n|---|---|---|---|---|---|---|---|\n" + "\n".join(rows)
+    )
+    if args.write:
+        replace_block(REPO / "docs" / "learning.md", "ablation", text)
 
 
 if __name__ == "__main__":
