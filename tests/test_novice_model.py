@@ -211,3 +211,40 @@ def test_retention_labels_add_no_cue_beyond_the_notes_at_hand(played):
     labels = [f"{k + 1}. {s.label}." for k, s in enumerate(spans)]
     assert retention(labels) == retention([])
     assert retention(["1. Move s1 up.", "2. Bend e1."]) != retention([])
+
+
+_FOLLOW = r"""
+import sys, json
+sys.path.insert(0, sys.argv[1])
+import dataclasses
+from test_novice_model import GOLD, DEFAULT_MODEL, SimulatedNovice, _watch_whole
+from baxter_tutor.robot.control_script import parse_control_script, run_control_script
+traj, _ = run_control_script(parse_control_script(GOLD))
+weak = dataclasses.replace(DEFAULT_MODEL, threshold=50.0)  # follows the words only
+n = SimulatedNovice("I", 3, 7, start_pose=traj.positions[0], model=weak)
+_watch_whole(n, traj)
+a = n.attempt(2, instructions=["1. Move s1 down and roll e0 cw.", "2. Bend e1 and pitch w1 up."],
+              gap_days=3)
+print(json.dumps(a.positions[::25].round(9).tolist()))
+"""
+
+
+def test_an_attempt_does_not_depend_on_the_process_string_hash():
+    """The same novice, seed and instructions give the same attempt in processes with other
+    string-hash seeds (a set of joint words iterated in hash order once made the control
+    group's retention scores differ from run to run)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    here = str(Path(__file__).resolve().parent)
+    outs = set()
+    for hash_seed in ("1", "2", "3"):
+        env = dict(os.environ, PYTHONHASHSEED=hash_seed)
+        run = subprocess.run(
+            [sys.executable, "-c", _FOLLOW, here], capture_output=True, text=True, env=env
+        )
+        assert run.returncode == 0, run.stderr
+        outs.add(run.stdout)
+    assert len(outs) == 1

@@ -291,6 +291,11 @@ def _joint_phrases() -> list[tuple[str, int, str]]:
     return _JOINT_PHRASES
 
 
+def _joint_order(item: tuple[str, int]) -> tuple[int, int]:
+    """Sort key of a ``(joint, sign)`` pair: the arm's joint order, then the sign."""
+    return SHORT_NAMES.index(item[0]), item[1]
+
+
 def read_joint_words(text: str) -> frozenset[tuple[str, int]]:
     """The (joint, sign) pairs a line names in the robot's joint words (may be empty)."""
     s = f" {_norm(text)} "
@@ -583,7 +588,9 @@ class SimulatedNovice:
             if mm is not None:
                 rates, duration = mm.rates, mm.duration
             else:
-                rates = {j: sg * typical_s for j, sg in want}
+                # in joint order: a set's iteration order follows the string hash, which
+                # changes between processes (PYTHONHASHSEED) and would change the draws
+                rates = {j: sg * typical_s for j, sg in sorted(want, key=_joint_order)}
                 duration = typical_d
             if rng.random() < slip:
                 rates = _slip(rates, rng)
