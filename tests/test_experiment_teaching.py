@@ -304,3 +304,31 @@ def test_teaching_experiment_3_plus_3_with_power(tmp_path, monkeypatch):
         main, ["experiment", "teaching", "--semantic", "1", "--control", "1", "--out", str(out)]
     )
     assert again.exit_code == 2 and "already holds simulated participants" in again.output
+
+
+def test_power_analysis_with_the_papers_p_reports_the_effect_and_its_n():
+    """``--paper-effects`` (``power_analysis(paper_p=PAPER_P)``): per session the effect that
+    gives the median simulated study the paper's p, the power there, and the n for 0.8 power
+    at that effect, each recomputed here from the same groups."""
+    rng = np.random.default_rng(1)
+    rows = [
+        {"session": s, "condition": c, "rmse_dtw": float(v)}
+        for s in ("day1", "retention")
+        for c in ("semantic", "control")
+        for v in rng.normal(0.3, 0.08, 30).clip(0.01)
+    ]
+    pa = power.power_analysis(rows, paper_p=power.PAPER_P, reps=300, seed=3)
+    for session, paper in power.PAPER_P.items():
+        block = pa.sessions[session]["paper_effect"]
+        assert block["paper_p"] == paper
+        assert block["median_p"] == pytest.approx(paper, abs=0.04)
+        sem, ctl = power._groups(rows, session, "rmse_dtw")
+        e = block["effect"]
+        assert e == power.effect_for_median_p(sem, ctl, paper, reps=300, seed=3)
+        assert block["n_for_power"] == power.n_for_power(sem, ctl, effect=e, reps=300, seed=3)
+        ps = power.simulated_studies(sem, ctl, effect=e, reps=300, seed=3)
+        assert block["power"] == pytest.approx(float(np.mean(ps < 0.05)))
+    # the smaller p of retention needs the larger effect
+    assert abs(pa.sessions["retention"]["paper_effect"]["effect"]) > abs(
+        pa.sessions["day1"]["paper_effect"]["effect"]
+    )

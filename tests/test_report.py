@@ -100,4 +100,4 @@ def test_report_command_json_and_tables(folder):
     res = runner.invoke(main, ["report", str(folder)])
     assert res.exit_code == 0
     assert "Retention (no demonstration)" in res.stdout and "Welch" in res.stdout
-    assert "Experts: DBA only against semantic" in res.stdout
+    assert "Experts: learned (DBA + projection) against semantic" in res.stdout

@@ -172,7 +172,7 @@ def test_study_report_json_and_rich_tables():
         console.print(t)
     text = console.export_text()
     assert "Retention" in text and "Welch" in text and "circle down" in text
-    assert "DBA only against semantic" in text
+    assert "learned (DBA + projection) against semantic" in text
 
 
 def test_plots_are_small_pngs(tmp_path):
@@ -211,7 +211,7 @@ def test_figures_draw_each_point_once_keep_titles_inside_and_a_sensible_span():
     fig = plots.box_figure(
         [values, [0.2, 0.21]],
         ["a", "b"],
-        "Robot learning: DBA only vs semantic\np = 0.123, paired t-test, n = 9",
+        "Robot learning: learned (DBA + projection) vs semantic\np = 0.123, paired t-test, n = 9",
         "RMSE (rad)",
         caption=plots.SIM_CAPTION,
     )

@@ -1410,7 +1410,7 @@ def test_no_terminal_runs_transcript_mode_and_says_so(tmp_path):
     )
     assert "stdin is not a terminal" in result.stderr
     assert "transcript mode" in result.stderr
-    if "not built yet" in result.stderr:
-        assert result.exit_code == 2
-    else:
-        assert "Baxter: Is the motion correct?" in result.stdout
+    # one answer, then the input ends: the session is saved and says how to go on
+    assert "Baxter: Is the motion correct?" in result.stdout
+    assert result.exit_code == 3, result.stderr
+    assert "baxter-tutor resume" in result.stderr

@@ -10,7 +10,8 @@ segments are stored once, at creation, and read back bit for bit).
 
 Files it writes in ``<sessions root>/<name>/`` (see docs/sessions.md and docs/transcripts.md):
 ``meta.json`` (kind ``expert``; ``state`` is ``asking``, ``awaiting_demonstration`` or
-``finished``), ``demos/demo_NNNN.csv``, ``learned.csv`` (the DBA-only motion),
+``finished``), ``demos/demo_NNNN.csv``, ``learned.csv`` (the learned motion: DBA +
+projection, no dialogue),
 ``segments.json``, ``journal.jsonl`` (records ``answer``, ``demonstration``, ``undo``),
 ``recordings/rec_NNNN.csv``, and the derived ``hierarchy.json``, ``semantic.csv`` and
 ``motions/segment_NNN.csv``. When the task's gold standard is given (``gold``: a control

@@ -16,7 +16,7 @@ Layout (see docs/sessions.md)::
       demos/           the demonstrations, Baxter SDK CSV
       recordings/      rec_0001.csv, ... recordings made during the dialogue
       hierarchy.json   the semantic hierarchy (node-link JSON)
-      learned.csv      the DBA-only learned motion
+      learned.csv      the learned motion (DBA + projection, no dialogue)
       semantic.csv     the semantically learned motion
       segments.json    the segments of the learned motion
 """

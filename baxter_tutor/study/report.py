@@ -3,7 +3,8 @@
 Reads every session in a folder: each finished novice session (day 1 or retention) gives one
 tidy row (``docs/study.md``: participant, condition, proficiency, session, replays, both RMSEs,
 retention gap, the DTW RMSE per subtask); each finished expert session gives two expert rows
-(its DBA-only motion ``learned.csv`` and its semantic motion ``semantic.csv``, both scored
+(its learned motion ``learned.csv``, DBA + projection without the dialogue, and its semantic
+motion ``semantic.csv``, both scored
 against the gold standard). The statistics are :func:`baxter_tutor.study.stats.study_report`
 (group mean/sd/n, Welch's t-test, the ANCOVA with proficiency, the paired expert test); the
 figures are :mod:`baxter_tutor.study.plots` (Figures 2 to 4 of the paper).
@@ -116,9 +117,10 @@ def novice_rows_of(scores: dict[str, Any]) -> dict[str, Any]:
 
 
 def expert_rows_of(folder: Any) -> list[dict[str, Any]]:
-    """DBA-only (learned.csv) and semantic (semantic.csv) against the session's own gold
-    standard, both RMSEs; no rows for a session without a gold standard (nothing to score
-    against). A session saved before golds were stored is scored on the bundled one."""
+    """Learned (learned.csv: DBA + projection) and semantic (semantic.csv) against the
+    session's own gold standard, both RMSEs; no rows for a session without a gold standard
+    (nothing to score against). A session saved before golds were stored is scored on the
+    bundled one."""
     from baxter_tutor.robot.sdk_csv import read_sdk_csv
     from baxter_tutor.session.expert import read_gold
 

@@ -257,8 +257,8 @@ def ancova(rows: Sequence[Mapping[str, Any]], session: str | None, metric: str) 
 def paired(dba_rmse: Sequence[float], semantic_rmse: Sequence[float]) -> dict[str, float]:
     """Paired t-test (``scipy.stats.ttest_rel``) of the expert side: ``{t, p, n}``.
 
-    ``dba_rmse[i]`` and ``semantic_rmse[i]`` are the same expert's DBA-only and semantic
-    learned motions; ``t > 0`` means the semantic motion had the smaller error.
+    ``dba_rmse[i]`` and ``semantic_rmse[i]`` are the same expert's learned (DBA +
+    projection) and semantic motions; ``t > 0`` means the semantic motion had the smaller error.
     """
     from scipy import stats
 
@@ -499,7 +499,7 @@ def rich_tables(report: StudyReport) -> list[Any]:
         )
     tables.append(t)
     if report.expert:
-        t = Table(title="Experts: DBA only against semantic (paired t-test)")
+        t = Table(title="Experts: learned (DBA + projection) against semantic (paired t-test)")
         for col in ("metric", "DBA mean", "semantic mean", "n", "t", "p"):
             t.add_column(col, justify="left" if col == "metric" else "right")
         for m, e in report.expert.items():
