@@ -948,10 +948,21 @@ async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
         assert tree.current == f"sub:{n - 2}"
         assert sum(t.endswith("↻1") for t in tree.labels()) == 2
         assert "2 replays" in shown(screen, "#status")
+        # the same typed as words: "replay 1" and Enter replays the first subtask
+        await type_text(pilot, "replay 1")
+        await pilot.press("enter")
+        await settle(app, pilot)
+        assert s.replays == {n - 1: 1, n - 2: 1, 0: 1} and s.total_replays == 3
+        assert robot_lines(screen)[-1] == f"Subtask 1 of {n}, again: {s.caption(0)}."
+        assert box.value == ""
         await pilot.press("ctrl+w")
         await pilot.pause()
     folder = sessions / "novice-P07"
-    assert [r["text"] for r in read_journal(folder)] == [f"replay {n}", f"replay {n - 1}"]
+    assert [r["text"] for r in read_journal(folder)] == [
+        f"replay {n}",
+        f"replay {n - 1}",
+        "replay 1",
+    ]
     assert not (folder / "lock").exists()
 
     app = make_app(sessions, clock=clock)
@@ -968,7 +979,7 @@ async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
         assert isinstance(screen, NoviceScreen)
         await settle(app, pilot)
         s = screen.session
-        assert s.total_replays == 2 and screen.state == "command"
+        assert s.total_replays == 3 and screen.state == "command"
         assert robot_lines(screen)[-1] == s.pending.question
         # practice with the keyboard mapping: 8 = s1+, i = e1+ (the SDK's keys)
         await answer(app, pilot, "practice")
@@ -987,7 +998,7 @@ async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
         assert np.allclose(moved[[0, 2, 4, 5, 6]], 0.0)
         await pilot.press("ctrl+f")  # replay just the subtask the feedback named
         await settle(app, pilot)
-        assert s.replays.get(named.index, 0) >= 1 and s.total_replays == 3
+        assert s.replays.get(named.index, 0) >= 1 and s.total_replays == 4
         assert screen.current == named.index
         await answer(app, pilot, "perform")  # the final, recorded performance
         await keyboard_attempt(app, pilot, screen, keys=("9", "9", "o"))
@@ -1000,7 +1011,7 @@ async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
         row = next(r for r in app.screen.rows if r.name == "novice-P07")
         assert row.offers_retention
     scores = json.loads((folder / "scores.json").read_text())
-    assert scores["replays"] == 3 and scores["proficiency"] == 3
+    assert scores["replays"] == 4 and scores["proficiency"] == 3
     assert [p["feedback"] for p in scores["practice"]] == [attempt.feedback]
     perf = scores["performance"]
     assert perf["score"]["rmse_dtw"] > 0 and perf["score"]["rmse_time"] > 0
@@ -1031,6 +1042,8 @@ async def test_novice_control_day1_shows_only_what_the_tutoring_says(sessions):
         await settle(app, pilot)
         assert [r["text"] for r in read_journal(sessions / "novice-P11")] == ["replay"]
         assert robot_lines(screen).count(screen.session.pending.question) == 1
+        await answer(app, pilot, "replay")  # typed as a word: the whole task again
+        assert [r["text"] for r in read_journal(sessions / "novice-P11")] == ["replay"] * 2
         await answer(app, pilot, "practice")
         await keyboard_attempt(app, pilot, screen)
         assert screen.session.tutoring.practice_attempts[-1].feedback in robot_lines(screen)
@@ -1045,7 +1058,7 @@ async def test_novice_control_day1_shows_only_what_the_tutoring_says(sessions):
         assert "ctrl+f" not in keys and "down" not in keys and "ctrl+r" in keys
         await pilot.press("ctrl+f")  # does nothing in this condition
         await settle(app, pilot)
-        assert screen.session.total_replays == 1
+        assert screen.session.total_replays == 2
         await pilot.press("f1")
         await pilot.pause()
         text = app.screen.plain()
