@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import platform
 import subprocess
 import sys
 import tempfile
@@ -85,6 +86,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--write", action="store_true")
     args = ap.parse_args()
+    load = os.getloadavg()[0]
     from baxter_tutor.data import default_demos
     from baxter_tutor.learning.synthetic import perturb
 
@@ -119,9 +121,11 @@ def main() -> None:
             )
             rows.append([f"{name.removesuffix('.csv')} ({arm} arm)", str(n), str(c), str(t)])
             print(rows[-1], flush=True)
-    text = "Measured with `.venv/bin/python benchmarks/bench_questions.py --write`.\n\n" + table(
-        ["session", "segments", '"Is the motion correct?"', "questions in all"], rows
-    )
+    text = (
+        "Measured with `.venv/bin/python benchmarks/bench_questions.py --write` (Python "
+        f"{platform.python_version()}, {os.cpu_count()} cores, 1-min load average {load:.1f} at "
+        "the start; the counts do not depend on the machine).\n\n"
+    ) + table(["session", "segments", '"Is the motion correct?"', "questions in all"], rows)
     print(text)
     if args.write:
         replace_block(REPO / "docs" / "learning.md", "questions", text)
