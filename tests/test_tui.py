@@ -1020,6 +1020,33 @@ async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
 
 
 @sync
+async def test_the_novice_screen_follows_the_presentation_not_the_condition_label(
+    sessions, monkeypatch
+):
+    """With the "semantic" label given the control condition's presentation (the swap of
+    the teaching tests), the app shows what the tutoring presents: no tree, no subtask
+    lines, replay words for the whole task. A screen keyed on the label would show the
+    subtasks."""
+    from baxter_tutor.tutoring import machine
+
+    monkeypatch.setitem(machine.PRESENTATIONS, "semantic", machine.PRESENTATIONS["control"])
+    app = make_app(sessions, clock=lambda: T0)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        screen = await open_new_novice(app, pilot, "P21", condition="semantic")
+        s = screen.session
+        assert s.semantic and not s.shows_subtasks
+        assert not screen.query_one("#tree").display
+        said = robot_lines(screen)
+        assert not any(line.startswith("Subtask ") for line in said)
+        assert said[-1] == s.pending.question
+        await answer(app, pilot, "replay")
+        assert s.total_replays == 1 and robot_lines(screen).count(s.pending.question) == 1
+        await pilot.press("ctrl+w")
+        await pilot.pause()
+
+
+@sync
 async def test_novice_control_day1_shows_only_what_the_tutoring_says(sessions):
     """The control condition (the paper's: the whole demonstration, no semantic labels, no
     subtask names): no tree, no subtask count, no label, no subtask and no joint caption

@@ -263,7 +263,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             f"novice {s.participant} · {s.condition} condition · "
             f"{PHASE_TEXT.get(s.phase, s.phase)} · session {s.name}"
         )
-        self.tree_wanted = bool(s.semantic)
+        self.tree_wanted = bool(s.shows_subtasks)
         self._show_panels()
         for note in message.notes:
             chat.note(note)
@@ -276,13 +276,13 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
     def TYPED(self) -> list[tuple[str, str]]:  # noqa: N802 - the help reads it from every screen
         """The typed commands the help lists: the control condition's have no subtask."""
         s = self.session
-        return TYPED_COMMANDS if s is None or s.semantic else TYPED_COMMANDS_WHOLE
+        return TYPED_COMMANDS if s is None or s.shows_subtasks else TYPED_COMMANDS_WHOLE
 
     def help_shows(self, action: str) -> bool:
         """Whether the help lists the key of ``action``: the control condition's help has
         no subtask keys, the retention test's none it cannot use."""
         s = self.session
-        if s is not None and not s.semantic and action in SUBTASK_ACTIONS:
+        if s is not None and not s.shows_subtasks and action in SUBTASK_ACTIONS:
             return False
         return not (s is not None and s.phase == "retention" and action in RETENTION_HIDDEN)
 
@@ -377,7 +377,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
         s = self.session
         if s is not None and s.phase == "retention" and action in RETENTION_HIDDEN:
             return False
-        if action in SUBTASK_ACTIONS and (s is None or not s.semantic or not s.subtasks):
+        if action in SUBTASK_ACTIONS and (s is None or not s.shows_subtasks or not s.subtasks):
             return False
         if action == "replay_named" and s.tutoring.offered_replay is None:
             return False
@@ -399,7 +399,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
 
     def _refresh_guide(self) -> None:
         s = self.session
-        if s is None or not s.semantic:
+        if s is None or not s.shows_subtasks:
             return
         current = self.current if self.current >= 0 else None
         self.query_one(SemanticTree).show_items(novice_tree(s, self._counts()), current)
@@ -437,9 +437,9 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
         elif pending is not None and pending.awaiting == "command":
             # the whole question is in the chat; here its gist and how to answer
             q.append(pending.question.split("?", 1)[0] + "?", style="bold")
-            hint = COMMAND_HINT if s.semantic else COMMAND_HINT.replace("replay N", "replay")
+            hint = COMMAND_HINT if s.shows_subtasks else COMMAND_HINT.replace("replay N", "replay")
             q.append(f"\n{hint}", style="dim")
-            if s.semantic and s.subtasks and s.phase == "day1":
+            if s.shows_subtasks and s.subtasks and s.phase == "day1":
                 q.append(f"\n{SELECT_HINT}", style="dim")
         elif pending is not None:
             q.append(pending.question, style="bold")
@@ -471,7 +471,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             status.update(Text(rec, style="bold red"))
             return
         parts = []
-        if s.semantic and s.subtasks:
+        if s.shows_subtasks and s.subtasks:
             n = len(s.subtasks)
             parts.append(
                 f"subtask {self.current + 1} of {n}" if self.current >= 0 else f"{n} subtasks"
@@ -505,7 +505,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
             offered = t.offered_replay
             # the control condition's feedback names a time, never a subtask: ctrl+r
             # replays the whole task, and the line says so itself
-            if offered is not None and s.semantic and not s.finished:
+            if offered is not None and s.shows_subtasks and not s.finished:
                 text.append(f" (ctrl+f: watch '{s.subtasks[offered].label}' again)", style="dim")
             text.append(": ", style="bold")
             text.append(self.feedback, style="bold yellow")
@@ -595,13 +595,13 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
         if not self._ready_for_command():
             return
         s = self.session
-        if s.semantic and s.subtasks:
+        if s.shows_subtasks and s.subtasks:
             self._command(f"replay {max(self.current, 0) + 1}")
         else:
             self._command("replay")
 
     def action_replay_named(self) -> None:
-        if not self._ready_for_command() or not self.session.semantic:
+        if not self._ready_for_command() or not self.session.shows_subtasks:
             return
         offered = self.session.tutoring.offered_replay
         if offered is None:
@@ -611,7 +611,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
 
     def action_select(self, step: int) -> None:
         s = self.session
-        if s is None or self.recorder is not None or not s.subtasks or not s.semantic:
+        if s is None or self.recorder is not None or not s.subtasks or not s.shows_subtasks:
             return
         self.current = max(0, min(self.current + step, len(s.subtasks) - 1))
         self._refresh_guide()
