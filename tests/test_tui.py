@@ -837,7 +837,11 @@ async def open_new_novice(
     await pilot.pause()
     dialog = app.screen
     assert isinstance(dialog, NoviceDialog)
-    dialog.query_one("#participant", Input).value = participant
+    field = dialog.query_one("#participant", Input)
+    assert app.focused is field  # the dialog opens in the participant field: type into it
+    await type_text(pilot, participant)
+    await pilot.pause()
+    assert field.value == participant
     dialog.query_one("#condition", Select).value = condition
     dialog.query_one("#proficiency", Select).value = proficiency
     dialog.query_one("#strategies", Select).value = strategy
