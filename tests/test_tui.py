@@ -1023,6 +1023,33 @@ async def test_novice_day1_paced_typed_commands_practice_performance_and_resume(
     assert json.loads((folder / "meta.json").read_text())["state"] == "finished"
 
 
+def test_novice_command_in_a_terminal_gives_the_app_its_strategy(sessions, monkeypatch):
+    """`baxter-tutor novice ... --strategy practice-feedback` at a terminal opens the app on
+    the novice screen: the strategy (and the minimum gap, checked) go through the one novice
+    opener to the session the app creates, as they do in a transcript."""
+    from baxter_tutor.cli.app import novice_in_app
+    from baxter_tutor.common.errors import BaxterTutorError
+
+    seen: dict[str, object] = {}
+
+    def run(self) -> None:  # the app itself is tested with Pilot; here only what it is given
+        seen["start"], seen["options"] = self._start, dict(self._start_options)
+
+    monkeypatch.setattr(BaxterTutorApp, "run", run)
+    code = novice_in_app(
+        sessions_dir=sessions,
+        expert="expert-oracle",
+        participant="P31",
+        condition="semantic",
+        proficiency=3,
+        strategies=("practice-feedback",),
+    )
+    assert code == 0 and seen["start"] == ("novice", "novice-P31")
+    assert seen["options"]["strategies"] == ("practice-feedback",)
+    with pytest.raises(BaxterTutorError, match="min-gap-days"):
+        novice_in_app(sessions_dir=sessions, retention="P31", min_gap=float("nan"))
+
+
 @sync
 async def test_the_novice_screen_follows_the_presentation_not_the_condition_label(
     sessions, monkeypatch

@@ -133,13 +133,17 @@ def novice_in_app(
     proficiency: int | None = None,
     retention: str | None = None,
     day1: str | None = None,
+    min_gap: float | None = None,
+    strategies: tuple[str, ...] = (),
     **_: object,
 ) -> int:
     """``baxter-tutor novice`` in a terminal: the app opened on the novice screen.
 
     ``retention`` (a participant id): that participant's retention test; otherwise a new
     day-1 session taught from ``expert`` (named ``name`` or ``novice-<participant>``), or the
-    existing session of that name resumed. Missing options are a usage error (exit code 2).
+    existing session of that name resumed. ``strategies`` (teaching strategies, e.g.
+    ``practice-feedback``) go to a new session; ``min_gap`` is checked as the transcript
+    checks it. Missing options are a usage error (exit code 2).
     """
     from baxter_tutor.session.opener import plan_novice
 
@@ -153,6 +157,8 @@ def novice_in_app(
         proficiency=proficiency,
         retention=retention,
         day1=day1,
+        min_gap=min_gap,
+        strategies=strategies,
         root=sessions_dir,
     )
     start = plan.start()
@@ -165,6 +171,7 @@ def novice_in_app(
             "participant": plan.participant,
             "condition": plan.condition,
             "proficiency": plan.proficiency,
+            "strategies": tuple(plan.strategies),
         }
     from baxter_tutor.tui.app import BaxterTutorApp
 

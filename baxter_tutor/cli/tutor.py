@@ -160,6 +160,8 @@ def _novice(**kw: Any) -> None:
                     proficiency=kw["proficiency"],
                     retention=kw["retention"],
                     day1=kw["day1"],
+                    min_gap=kw["min_gap"],
+                    strategies=tuple(kw["strategies"]),
                 )
             )
     code = _run_novice(
