@@ -79,7 +79,6 @@ def learn(
     from rich.console import Console
 
     from baxter_tutor.common.files import atomic_write_json
-    from baxter_tutor.learning.pipeline import learn_motion
     from baxter_tutor.robot.sdk_csv import read_sdk_csv, write_sdk_csv
 
     if len(demos) < 2:
@@ -92,6 +91,10 @@ def learn(
     if segments_out is not None:
         seg_target = output(segments_out, inputs=(*demos, out_path), force=force)
     trajs = [read_sdk_csv(p) for p in demos]
+    # imported after the files are read: a bad file is reported without loading the
+    # learning stack (scikit-learn's import is most of a command's start-up)
+    from baxter_tutor.learning.pipeline import learn_motion
+
     learned = learn_motion(
         trajs,
         arm=arm,
@@ -124,9 +127,9 @@ def segment(file: Path, arm: str, as_json: bool) -> None:
     """Cut a recording into action-primitive segments (change points)."""
     from rich.console import Console
 
+    traj = _read(file, arm)  # read first: a bad file fails before the learning stack loads
     from baxter_tutor.learning.segmentation import segment_trajectory, unique_classes
 
-    traj = _read(file, arm)
     segments = segment_trajectory(traj)
     if as_json:
         click.echo(json.dumps([s.to_json() for s in segments], indent=1))
@@ -150,15 +153,15 @@ def score(file: Path, gold: Path | None, arm: str, as_json: bool) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from baxter_tutor.learning.pipeline import score as score_fn
-
-    attempt = _read(file, arm)
+    attempt = _read(file, arm)  # both read first: a bad file fails before the learning loads
     if gold is None:
         from baxter_tutor.data import gold_trajectory
 
         gold_traj = gold_trajectory()
     else:
         gold_traj = _read(gold, arm)
+    from baxter_tutor.learning.pipeline import score as score_fn
+
     result = score_fn(attempt, gold_traj, arm=arm)
     if as_json:
         click.echo(json.dumps(result, indent=1))
