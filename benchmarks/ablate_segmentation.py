@@ -23,19 +23,17 @@ from learning_sets import REPO, TOL, cohort_cases, gen2_cases, real, real_cases,
 
 def per_joint_runs(traj, **kw):
     """The per-joint runs (n, J) the segmentation combines, on the uniform grid."""
-    from baxter_tutor.learning.segmentation import MIN_DURATION, classify, joint_runs
+    from baxter_tutor.learning.segmentation import MIN_DURATION, all_joint_runs, classify
 
     u, classes, prim, V = classify(traj, velocity_window=kw.get("velocity_window"))
-    runs = np.empty_like(classes)
-    for j in range(classes.shape[1]):
-        runs[:, j] = joint_runs(
-            classes[:, j],
-            V[:, j] - prim.stationary_mean_[j],
-            u.positions[:, j],
-            noise=float(prim.stationary_std_[j]),
-            min_len=int(round(MIN_DURATION * 100)),
-            end_fraction=kw.get("end_fraction", 0.5),
-        )
+    runs = all_joint_runs(
+        u,
+        classes,
+        prim,
+        V,
+        min_len=int(round(MIN_DURATION * 100)),
+        end_fraction=kw.get("end_fraction", 0.5),
+    )
     return u, runs
 
 

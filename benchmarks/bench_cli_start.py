@@ -64,31 +64,26 @@ def first_output(args: list[str]) -> tuple[float, float, int]:
     return (first if first is not None else total), total, code
 
 
-def import_profile(args: list[str], top: int = 4) -> str:
-    """The ``top`` modules with the largest cumulative import time for one command."""
-    env = fresh_env()
-    err = subprocess.run(
-        [PY, "-X", "importtime", *args], cwd=REPO, env=env, capture_output=True, text=True
-    ).stderr
-    rows = []
-    for line in err.splitlines():
-        m = re.match(r"import time:\s+(\d+) \|\s+(\d+) \|( *)(\S+)", line)
-        if m and len(m.group(3)) <= 2:  # top-level imports and their direct children
-            rows.append((int(m.group(2)), m.group(4).strip()))
-    rows.sort(reverse=True)
-    return ", ".join(f"{name} {us / 1e3:.0f} ms" for us, name in rows[:top])
-
-
 HEAVY = ("sklearn", "scipy.stats", "pandas", "pybullet", "textual", "networkx", "matplotlib")
 
 
-def heavy_loaded(args: list[str]) -> list[str]:
-    """Which of :data:`HEAVY` one run of the command imports (read from ``-X importtime``)."""
+def import_profile(args: list[str], top: int = 4) -> tuple[str, list[str]]:
+    """From one ``-X importtime`` run of the command: the ``top`` modules with the largest
+    cumulative import time, and which of :data:`HEAVY` it imports."""
     err = subprocess.run(
         [PY, "-X", "importtime", *args], cwd=REPO, env=fresh_env(), capture_output=True, text=True
     ).stderr
-    names = {m.group(1) for m in re.finditer(r"\|\s*(\S+)\s*$", err, re.M)}
-    return [h for h in HEAVY if h in names]
+    rows, names = [], set()
+    for line in err.splitlines():
+        m = re.match(r"import time:\s+(\d+) \|\s+(\d+) \|( *)(\S+)", line)
+        if not m:
+            continue
+        names.add(m.group(4).strip())
+        if len(m.group(3)) <= 2:  # top-level imports and their direct children
+            rows.append((int(m.group(2)), m.group(4).strip()))
+    rows.sort(reverse=True)
+    largest = ", ".join(f"{name} {us / 1e3:.0f} ms" for us, name in rows[:top])
+    return largest, [h for h in HEAVY if h in names]
 
 
 def main() -> None:
@@ -121,8 +116,9 @@ def main() -> None:
                 assert code == 0, (name, code)
                 firsts[name].append(f)
                 totals[name].append(t)
-        profiles = {name: import_profile(argv) for name, argv, target in cases if target}
-        heavy = {name: heavy_loaded(argv) for name, argv, target in cases if target}
+        measured_imports = {name: import_profile(argv) for name, argv, t in cases if t}
+        profiles = {name: v[0] for name, v in measured_imports.items()}
+        heavy = {name: v[1] for name, v in measured_imports.items()}
     base = statistics.median(firsts[cases[0][0]])
     rows = []
     for name, _, target in cases:

@@ -354,6 +354,34 @@ def joint_runs(
     return c
 
 
+def all_joint_runs(
+    u: Trajectory,
+    classes: np.ndarray,
+    prim: ActionPrimitives,
+    velocities: np.ndarray,
+    *,
+    min_len: int,
+    min_excursion: float = MIN_EXCURSION,
+    joint_excursion: float = 0.0,
+    end_fraction: float = END_FRACTION,
+) -> np.ndarray:
+    """:func:`joint_runs` of every joint: ``classes`` and ``velocities`` (n, J) from
+    :func:`classify` on ``u``'s grid, ``prim`` its fitted primitives; shape ``(n, J)``."""
+    runs = np.empty_like(classes)
+    for j in range(classes.shape[1]):
+        runs[:, j] = joint_runs(
+            classes[:, j],
+            velocities[:, j] - prim.stationary_mean_[j],
+            u.positions[:, j],
+            noise=float(prim.stationary_std_[j]),
+            min_len=min_len,
+            min_excursion=min_excursion,
+            joint_excursion=joint_excursion,
+            end_fraction=end_fraction,
+        )
+    return runs
+
+
 def combine_joints(runs: np.ndarray, min_len: int) -> tuple[list[int], list[tuple[int, ...]]]:
     """Segment starts (sample indices) and class vectors from per-joint runs ``(n, J)``.
 
@@ -474,18 +502,16 @@ def segment_trajectory(
         sel, primitives=primitives, velocity_window=velocity_window, velocities=vel
     )
     min_len = max(1, int(round(min_duration * CONTROL_HZ)))
-    runs = np.empty_like(classes)
-    for j in range(classes.shape[1]):
-        runs[:, j] = joint_runs(
-            classes[:, j],
-            V[:, j] - prim.stationary_mean_[j],
-            u.positions[:, j],
-            noise=float(prim.stationary_std_[j]),
-            min_len=min_len,
-            min_excursion=min_run_excursion,
-            joint_excursion=min_excursion,
-            end_fraction=end_fraction,
-        )
+    runs = all_joint_runs(
+        u,
+        classes,
+        prim,
+        V,
+        min_len=min_len,
+        min_excursion=min_run_excursion,
+        joint_excursion=min_excursion,
+        end_fraction=end_fraction,
+    )
     starts, vecs = combine_joints(runs, min_len)
     return make_segments(u, starts, vecs, sel.end)
 
