@@ -42,31 +42,35 @@ from typing import NamedTuple
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from baxter_tutor.learning.dtw import (
-    band_cells,
-    band_samples,
-    dtw_distance,
-    dtw_path,
-    warping_path,
-)
+from baxter_tutor.learning import _dtw_jit as _jit
+from baxter_tutor.learning.dtw import band_cells, band_samples, dtw_path
 
 
 class _Match(NamedTuple):
     """One alignment of a series to the barycenter, as the DBA update needs it.
 
-    ``rows`` (k,) barycenter indices along the path; ``pos`` (k,) the matched positions in
-    the series (fractional when the series was read along a warp); ``values`` (k, d) the
-    series at ``pos``; ``cost`` the sum of squared differences along the path. Read along a
-    warp, also ``cols`` (k,), the path's indices into the warped copy, and ``along`` (n,),
-    the warp (:func:`_read_along`).
+    ``rows`` (k,) barycenter indices along the path and ``cols`` (k,) the matched rows of
+    ``src`` (m, d), the series or, read along a warp, its warped copy; ``cost`` the sum of
+    squared differences along the path; read along a warp, ``along`` (n,), the warp
+    (:func:`_read_along`). The matched positions in the series (fractional along a warp)
+    and values are derived on demand (``pos``, ``values``): the iterations need neither.
     """
 
     rows: np.ndarray
-    pos: np.ndarray
-    values: np.ndarray
+    cols: np.ndarray
+    src: np.ndarray
     cost: float
-    cols: np.ndarray | None = None
     along: np.ndarray | None = None
+
+    @property
+    def pos(self) -> np.ndarray:
+        """The matched positions in the series, shape ``(k,)``."""
+        return self.cols.astype(float) if self.along is None else self.along[self.cols]
+
+    @property
+    def values(self) -> np.ndarray:
+        """The matched series values, shape ``(k, d)``."""
+        return self.src[self.cols]
 
 
 def _accumulate(
@@ -77,26 +81,13 @@ def _accumulate(
     per_series: bool = False,
 ) -> None:
     """Add the series values matched by ``match`` to the per-barycenter-sample ``sums``,
-    ``sumsq`` (n, d) and ``counts`` (n,), in place (numpy ``bincount``: no JIT).
+    ``sumsq`` (n, d) and ``counts`` (n,), in place.
 
     ``per_series``: add the *mean* (and mean square) of the values matched to each
     barycenter sample and count 1, so that a series weighs as one series wherever DTW matched
     many of its samples to one barycenter sample (``DBA(weighting="series")``).
     """
-    n, d = sums.shape
-    xs = match.values
-    cnt = np.bincount(match.rows, minlength=n).astype(float)
-    cell = (match.rows[:, None] * d + np.arange(d)).ravel()  # one bincount for all columns
-    s1 = np.bincount(cell, weights=xs.ravel(), minlength=n * d).reshape(n, d)
-    s2 = np.bincount(cell, weights=(xs * xs).ravel(), minlength=n * d).reshape(n, d)
-    if per_series:  # every row of the barycenter is on the path, so cnt >= 1
-        sums += s1 / cnt[:, None]
-        sumsq += s2 / cnt[:, None]
-        counts += 1.0
-    else:
-        sums += s1
-        sumsq += s2
-        counts += cnt
+    _jit.accumulate(match.rows, match.cols, match.src, sums, sumsq, counts, per_series)
 
 
 def _resample_rows(x: np.ndarray, src_hz: float, dst_hz: float) -> np.ndarray:
@@ -104,36 +95,13 @@ def _resample_rows(x: np.ndarray, src_hz: float, dst_hz: float) -> np.ndarray:
     n = x.shape[0]
     span = (n - 1) / src_hz
     m = int(np.floor(span * dst_hz + 1e-9)) + 1
-    t_src = np.arange(n) / src_hz
-    t_dst = np.arange(m) / dst_hz
-    return np.column_stack([np.interp(t_dst, t_src, x[:, k]) for k in range(x.shape[1])])
+    return _upsample(x, src_hz, dst_hz, m)
 
 
 def _upsample(x: np.ndarray, src_hz: float, dst_hz: float, n_out: int) -> np.ndarray:
     """``x`` (n, d) sampled at ``src_hz`` from t = 0, linearly interpolated at ``n_out`` samples
     of ``dst_hz`` from t = 0 (the last row is held past its time)."""
-    t_src = np.arange(x.shape[0]) / src_hz
-    t_dst = np.arange(n_out) / dst_hz
-    return np.column_stack([np.interp(t_dst, t_src, x[:, k]) for k in range(x.shape[1])])
-
-
-def _read_at(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
-    """``x`` (m, d) at fractional row positions ``pos`` (k,) in ``[0, m - 1]``, linearly."""
-    j = np.minimum(pos.astype(np.int64), x.shape[0] - 2)
-    lo, out = x[j], x[j + 1]
-    out -= lo  # in place: lo + (hi - lo) * f, no temporaries
-    out *= (pos - j)[:, None]
-    out += lo
-    return out
-
-
-def _stretches(pos: np.ndarray, m: int) -> np.ndarray:
-    """The edges (k + 1,) of the stretches of a series of ``m`` rows that the non-decreasing
-    positions ``pos`` (k,) stand for: the mid-points between neighbours, then 0 and m - 1."""
-    edges = np.empty(pos.size + 1)
-    edges[0], edges[-1] = 0.0, m - 1.0
-    edges[1:-1] = 0.5 * (pos[1:] + pos[:-1])
-    return edges
+    return _jit.resample(np.ascontiguousarray(x, dtype=float), src_hz, dst_hz, n_out)
 
 
 def _in_samples(bary: np.ndarray, x: np.ndarray, match: _Match) -> _Match:
@@ -141,25 +109,11 @@ def _in_samples(bary: np.ndarray, x: np.ndarray, match: _Match) -> _Match:
     holds: the pairs an exact DTW would list (every sample of a fast stretch matched to the
     rows that stretch was matched to), so the spread and the DTW RMSE count every sample
     with its own distance instead of their mean's."""
-    if match.along is None or match.cols is None:
+    if match.along is None:
         return match
-    m = x.shape[0]
-    edges = _stretches(match.along, m)
-    first = np.ceil(edges[:-1] - 1e-9).astype(np.int64)  # first sample of each stretch
-    stop = np.ceil(edges[1:] - 1e-9).astype(np.int64)
-    stop[-1] = m
-    wide = (np.diff(edges) > 1.0 + 1e-9) & (stop > first)
-    per = np.where(wide[match.cols], (stop - first)[match.cols], 1)
-    rows = np.repeat(match.rows, per)
-    offset = np.arange(rows.size) - np.repeat(np.cumsum(per) - per, per)
-    sample = np.repeat(first[match.cols], per) + offset
-    use_sample = np.repeat(wide[match.cols], per)
-    pos = np.where(use_sample, sample.astype(float), np.repeat(match.pos, per))
-    values = np.where(
-        use_sample[:, None], x[np.minimum(sample, m - 1)], np.repeat(match.values, per, axis=0)
-    )
+    rows, values = _jit.in_samples(match.rows, match.cols, match.along, match.src, x)
     diff = bary[rows] - values
-    return _Match(rows, pos, values, float(np.einsum("ij,ij->", diff, diff)))
+    return _Match(rows, np.arange(rows.size), values, float(np.einsum("ij,ij->", diff, diff)))
 
 
 def _read_along(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
@@ -174,20 +128,7 @@ def _read_along(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
     further from the gold. Elsewhere a point is what an exact DTW matches, and an identity
     warp reads ``x`` itself.
     """
-    m, d = x.shape
-    out = _read_at(x, pos)
-    edges = _stretches(pos, m)
-    wide = np.flatnonzero(np.diff(edges) > 1.0 + 1e-9)
-    if wide.size:  # only there: the integral of the interpolant from row 0 to each edge
-        area = np.zeros((m, d))
-        np.cumsum(0.5 * (x[1:] + x[:-1]), axis=0, out=area[1:])
-        ends = np.concatenate([edges[wide], edges[wide + 1]])
-        j = np.minimum(ends.astype(np.int64), m - 2)
-        f = (ends - j)[:, None]
-        upto = area[j] + f * x[j] + 0.5 * f * f * (x[j + 1] - x[j])
-        width = (edges[wide + 1] - edges[wide])[:, None]
-        out[wide] = (upto[wide.size :] - upto[: wide.size]) / width
-    return out
+    return _jit.read_along(np.ascontiguousarray(x, dtype=float), np.asarray(pos, dtype=float))
 
 
 def _follow(guide: _Match, scale: float, n: int, m: int) -> np.ndarray:
@@ -198,18 +139,7 @@ def _follow(guide: _Match, scale: float, n: int, m: int) -> np.ndarray:
     ``(0, 0)`` to ``(n - 1, m - 1)``. Returns fractional positions, shape ``(n,)``,
     non-decreasing (the mean of a monotone path's columns is monotone).
     """
-    n_g = int(guide.rows[-1]) + 1
-    hits = np.bincount(guide.rows, minlength=n_g)
-    mean = np.bincount(guide.rows, weights=guide.pos, minlength=n_g) / hits
-    xp = np.arange(n_g) * scale
-    fp = mean * scale
-    fp[0] = 0.0
-    if xp[-1] < n - 1:
-        xp = np.append(xp, n - 1.0)
-        fp = np.append(fp, m - 1.0)
-    else:
-        fp[-1] = m - 1.0
-    return np.clip(np.interp(np.arange(n, dtype=float), xp, fp), 0.0, m - 1.0)
+    return _jit.follow(guide.rows, guide.pos, float(scale), n, m)
 
 
 def _align(
@@ -227,32 +157,27 @@ def _align(
     """
     n, m = bary.shape[0], x.shape[0]
     if guide is None:
-        path = warping_path(bary, x, band_samples(n, m, radius))
-        cols = path[:, 1]
-        pos, values, cells = cols.astype(float), x[cols], band_cells(n, m, radius)
-    else:
-        along = _follow(guide[0], guide[1], n, m)
-        warped = _read_along(x, along)
-        path = warping_path(bary, warped, band)
-        cols = path[:, 1]
-        rows = path[:, 0]
-        values = warped[cols]
-        diff = bary[rows] - values
-        cost = float(np.einsum("ij,ij->", diff, diff))
-        b = min(band, n - 1)
-        return _Match(rows, along[cols], values, cost, cols, along), n * (2 * b + 1) - b * (b + 1)
-    rows = path[:, 0]
-    diff = bary[rows] - values
-    return _Match(rows, pos, values, float(np.einsum("ij,ij->", diff, diff))), cells
+        r = band_samples(n, m, radius)
+        rows, cols, cost = _jit.band_path(bary, x, *_jit.band_offsets(n, m, r))
+        return _Match(rows, cols, x, cost), band_cells(n, m, radius)
+    along = _follow(guide[0], guide[1], n, m)
+    warped = _jit.read_along(x, along)
+    rows, cols, cost = _jit.band_path(bary, warped, -band, band)
+    b = min(band, n - 1)
+    cells = n * (2 * b + 1) - b * (b + 1)
+    return _Match(rows, cols, warped, cost, along), cells
 
 
 def medoid_index(X: Sequence[np.ndarray], radius: float | None = 0.1) -> int:
     """Index of the series with the least sum of DTW costs to the others (ties: lowest index)."""
-    n = len(X)
+    series = [np.ascontiguousarray(np.asarray(x, dtype=float).reshape(len(x), -1)) for x in X]
+    n = len(series)
     totals = np.zeros(n)
     for a in range(n):
         for b in range(a + 1, n):
-            c = dtw_distance(X[a], X[b], radius)
+            n_a, n_b = series[a].shape[0], series[b].shape[0]
+            r = band_samples(n_a, n_b, radius)
+            c = _jit.band_path(series[a], series[b], *_jit.band_offsets(n_a, n_b, r))[2]
             totals[a] += c
             totals[b] += c
     return int(np.argmin(totals))
