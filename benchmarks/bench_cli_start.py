@@ -151,8 +151,10 @@ def main() -> None:
         + ", ".join(f"`{h}`" for h in HEAVY)
         + ", each command loads (measured in this run): "
         + "; ".join(f"{name}: {', '.join(v) or 'none'}" for name, v in heavy.items())
-        + ". scikit-learn comes with the estimators' `BaseEstimator` (and scipy.stats with it;"
-        ' "First call: imports and BaseEstimator").\n'
+        + ". The learning's classes follow scikit-learn's estimator conventions without "
+        "subclassing its `BaseEstimator`, whose import alone loads scipy.stats and pandas; the "
+        "subclasses that do are in `learning/estimators.py`, which no command imports "
+        '("First call: imports and BaseEstimator").\n'
     )
     print(text)
     if args.write:

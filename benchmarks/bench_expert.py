@@ -173,7 +173,7 @@ def report(proc: dict[str, list[float]], inproc: dict[str, float]) -> str:
         "kept, semantic.csv and the new motions/ file: on this disk one fsync took a median "
         f"of {inproc['fsync_ms']:.1f} ms ({FSYNCS} fsyncs of a 4 KB file, measured in this run). "
         "A process start (imports of numpy, "
-        "scipy, networkx, click, scikit-learn) and learning (DTW in dtaidistance's C code) make "
+        "scipy, networkx, click) and learning (DTW in dtaidistance's C code) make "
         "most of the rest.",
     ]
     return "\n".join(lines)

@@ -1,5 +1,6 @@
 """What the first ``learn`` in a fresh process pays for imports, and what scikit-learn's
-``BaseEstimator`` adds to it (the house style asks learning estimators to subclass it).
+``BaseEstimator`` would add to it were the commands' estimators to subclass it (those that
+do, for scikit-learn's tools, live in ``learning/estimators.py``, off the commands' path).
 
 Run: ``.venv/bin/python benchmarks/bench_imports.py [--repeats 7] [--write]`` (``--write``
 replaces the ``bench:imports`` section of docs/performance.md).
@@ -12,7 +13,7 @@ ANCOVA (``study/stats.py``) and by tslearn (the benchmarks' baseline, a runtime 
 today). "pandas hidden" runs the same with an import hook that makes ``import pandas`` fail,
 which is what scikit-learn sees when pandas is not installed. "first learn" reads the 4
 bundled CSVs and runs ``learn_motion``; "+ BaseEstimator" imports ``sklearn.base`` first,
-which is what the first learn costs once an estimator on its path subclasses
+which is what the first learn would cost if an estimator on its path subclassed
 ``BaseEstimator``.
 """
 
@@ -107,8 +108,9 @@ def main() -> None:
         "| process | median s | minus the bare interpreter | range |\n|---|---|---|---|\n"
         + "\n".join(rows)
         + "\n\n"
-        f"The first learn as the code stands: {verdict(first)}. With `BaseEstimator` on its "
-        f"path: {verdict(with_be)}; if pandas were not installed (statsmodels and tslearn "
+        f"The first learn as the code stands: {verdict(first)}; scikit-learn is not loaded "
+        "(`learning/estimators.py`, the only module that imports it, is not on the path). "
+        f"Were `BaseEstimator` on its path: {verdict(with_be)}; if pandas were not installed (statsmodels and tslearn "
         f"moved out of the runtime dependencies, e.g. to optional study and bench extras, or "
         f"the study's one OLS fit done with numpy): {verdict(no_pandas)}. `scipy.stats` is "
         "imported by "

@@ -82,3 +82,37 @@ def test_play_prints_no_pybullet_banner_on_either_stream():
     assert "build time" not in out.stdout + out.stderr
     assert out.stdout.startswith("played the gold standard (left arm, speed 50)")
     assert "playing the gold standard" in out.stderr
+
+
+RUN = r"""
+import json, sys
+from baxter_tutor.cli import main
+try:
+    main(sys.argv[1:])
+except SystemExit as stop:
+    code = stop.code
+heavy = ("sklearn", "scipy.stats", "pandas", "pybullet", "textual", "matplotlib")
+print(json.dumps({"code": code, "loaded": [m for m in heavy if m in sys.modules]}))
+"""
+
+
+def test_learn_segment_and_score_run_without_loading_scikit_learn(tmp_path):
+    """The commands that learn and segment use the estimators without ``BaseEstimator``
+    (``learning/estimators.py`` is the only importer of scikit-learn): a whole run of each
+    loads neither scikit-learn nor what it would bring (scipy.stats, pandas)."""
+    from baxter_tutor.data import default_demo_paths
+
+    demos = [str(p) for p in default_demo_paths()]
+    runs = {
+        "segment": ["segment", demos[0]],
+        "score": ["score", demos[0]],
+        "learn": ["learn", *demos, "-o", str(tmp_path / "L.csv")],
+    }
+    for name, argv in runs.items():
+        out = subprocess.run(
+            [sys.executable, "-c", RUN, *argv], capture_output=True, text=True, cwd=tmp_path
+        )
+        seen = json.loads(out.stdout.strip().splitlines()[-1])
+        assert seen["code"] in (0, None), (name, out.stderr[-2000:])
+        assert seen["loaded"] == [], (name, seen)
+    assert (tmp_path / "L.csv").is_file()

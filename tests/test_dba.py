@@ -158,7 +158,6 @@ def test_deterministic_and_validates_input():
         DBA().fit([np.zeros((1, 3)), np.zeros((5, 3))])
     with pytest.raises(ValueError, match="shape"):
         DBA().fit([np.zeros((5, 3)), np.zeros((5, 2))])
-    assert DBA(radius=0.2).get_params()["radius"] == 0.2
 
 
 def test_distances_can_be_over_the_positions_only():

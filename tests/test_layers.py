@@ -53,6 +53,8 @@ LIBRARY_HOMES = {
     "pygame": ("baxter_tutor.robot.gamepad.pygame_pad", "baxter_tutor.robot.gamepad.virtual"),
     "textual": ("baxter_tutor.tui",),
     "click": ("baxter_tutor.cli",),
+    # sklearn.base alone loads scipy.stats and pandas: the commands' path must not meet it
+    "sklearn": ("baxter_tutor.learning.estimators",),
 }
 
 
@@ -179,6 +181,11 @@ def test_reader_sees_lazy_and_type_checking_imports() -> None:
         ("session/lock.py", "    import baxter_tutor.robot.sim.pybullet_arm\n", "device backend"),
         ("tui/home.py", "    from baxter_tutor.transcript import runner\n", "share a layer"),
         ("dialogue/machine.py", "    import textual\n", "may import textual"),
+        (
+            "learning/primitives.py",
+            "    from sklearn.base import BaseEstimator\n",
+            "may import sklearn",
+        ),
     ],
 )
 def test_a_planted_import_is_caught(tmp_path: Path, victim: str, planted: str, why: str) -> None:

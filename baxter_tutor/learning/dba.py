@@ -37,10 +37,9 @@ an exact DTW in the Sakoe-Chiba band ``radius``) and agrees with tslearn's
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import NamedTuple, Self
 
 import numpy as np
-from sklearn.base import BaseEstimator
 
 from baxter_tutor.learning.dtw import (
     band_cells,
@@ -258,8 +257,12 @@ def medoid_index(X: Sequence[np.ndarray], radius: float | None = 0.1) -> int:
     return int(np.argmin(totals))
 
 
-class DBA(BaseEstimator):
-    """DTW barycenter averaging estimator (scikit-learn conventions).
+class DBA:
+    """DTW barycenter averaging (scikit-learn's estimator conventions).
+
+    Without ``BaseEstimator`` as its base, so that ``learn`` starts without loading
+    scikit-learn; :class:`baxter_tutor.learning.estimators.DBA` is this class with that base
+    (``get_params``, ``set_params``, ``clone``, repr).
 
     Parameters
     ----------
@@ -433,7 +436,7 @@ class DBA(BaseEstimator):
         sample_hz: float = 100.0,
         init_barycenter: np.ndarray | None = None,
         distance_dims: int | None = None,
-    ) -> DBA:
+    ) -> Self:
         """Average ``X``: a sequence of arrays shape ``(T_k, d)`` sampled at ``sample_hz``.
 
         ``init_barycenter`` (shape ``(T, d)`` at ``sample_hz``) replaces the medoid start.

@@ -44,8 +44,9 @@ What this module adds to the paper, each measured in ``docs/learning.md``:
 
 from __future__ import annotations
 
+from typing import Self
+
 import numpy as np
-from sklearn.base import BaseEstimator
 
 #: Noise threshold (density, 1/(rad/s)) computed by
 #: :func:`~baxter_tutor.learning.calibration.calibrate_trajectory` from the hand labels of the
@@ -217,8 +218,15 @@ def _polish(X: np.ndarray, thresholds: np.ndarray, max_iter: int = 50) -> np.nda
     return thresholds
 
 
-class ActionPrimitives(BaseEstimator):
-    """Per-joint direction classes of velocity samples (a scikit-learn estimator).
+class ActionPrimitives:
+    """Per-joint direction classes of velocity samples (scikit-learn's estimator conventions).
+
+    Hyperparameters in ``__init__``, stored as given; fitted state in trailing-underscore
+    attributes; ``fit`` returns ``self``. This class does not subclass scikit-learn's
+    ``BaseEstimator``, so that the commands that segment a recording start without loading
+    scikit-learn (docs/performance.md, "First call"); the estimator with ``BaseEstimator``'s
+    ``get_params``, ``set_params``, ``clone`` and repr is
+    :class:`baxter_tutor.learning.estimators.ActionPrimitives`, this class with that base.
 
     Parameters
     ----------
@@ -259,7 +267,7 @@ class ActionPrimitives(BaseEstimator):
         self.eta = eta
         self.sigma_floor = sigma_floor
 
-    def fit(self, V: np.ndarray, y: None = None) -> ActionPrimitives:
+    def fit(self, V: np.ndarray, y: None = None) -> Self:
         """Learn the per-joint clusters from velocities ``V`` shape ``(n_samples, J)`` (rad/s)."""
         V = np.asarray(V, dtype=float)
         if V.ndim == 1:
