@@ -586,17 +586,22 @@ def merge_pieces(
     floor = np.zeros(u.positions.shape) if noise is None else np.asarray(noise, dtype=float)
     min_len = max(1, int(round(min_duration * CONTROL_HZ)))
 
+    # a piece's verdict depends only on its span and classes: kept across the merges, so
+    # each pass re-reads only the pieces a merge changed (the same result, linear work)
+    verdicts: dict[tuple[int, int, tuple[int, ...]], bool] = {}
+
     def offending(k: int) -> bool:
         a = starts[k]
         b = starts[k + 1] if k + 1 < len(starts) else n - 1
         if b - a < min_len:
             return True
-        moving = [j for j, c in enumerate(vecs[k]) if c != STATIONARY]
-        if not moving:
-            return False
-        move = np.abs(u.positions[b] - u.positions[a])
-        level = np.maximum(floor[a : b + 1].max(axis=0), MIN_EXCURSION)
-        return bool(np.all(move[moving] < level[moving]))
+        key = (a, b, vecs[k])
+        if key not in verdicts:
+            moving = [j for j, c in enumerate(vecs[k]) if c != STATIONARY]
+            move = np.abs(u.positions[b] - u.positions[a])
+            level = np.maximum(floor[a : b + 1].max(axis=0), MIN_EXCURSION)
+            verdicts[key] = bool(moving) and bool(np.all(move[moving] < level[moving]))
+        return verdicts[key]
 
     while len(starts) > 1:
         lens = np.diff([*starts, n])
@@ -670,17 +675,24 @@ def _merge_minor_boundaries(
     two pieces. The weakest such boundary goes first; the merged piece calls each joint
     still or moving by its net move over both."""
     n = q.shape[0]
+    # a boundary's strength depends only on its two pieces: kept across the merges
+    strengths: dict[tuple[int, int, int, tuple[int, ...], tuple[int, ...]], float] = {}
     while len(starts) > 1:
         best, best_k = np.inf, -1
         for k in range(len(starts) - 1):
             a, m = starts[k], starts[k + 1]
             b = starts[k + 2] if k + 2 < len(starts) else n - 1
-            diff = [j for j, (x, y) in enumerate(zip(vecs[k], vecs[k + 1], strict=True)) if x != y]
-            move = np.maximum(np.abs(q[m] - q[a]), np.abs(q[b] - q[m]))
-            level = np.maximum(
-                np.maximum(floor[a : b + 1].max(axis=0), MIN_EXCURSION), dominance * move.max()
-            )
-            strength = float(np.max(move[diff] / level[diff]))
+            key = (a, m, b, vecs[k], vecs[k + 1])
+            if key not in strengths:
+                diff = [
+                    j for j, (x, y) in enumerate(zip(vecs[k], vecs[k + 1], strict=True)) if x != y
+                ]
+                move = np.maximum(np.abs(q[m] - q[a]), np.abs(q[b] - q[m]))
+                level = np.maximum(
+                    np.maximum(floor[a : b + 1].max(axis=0), MIN_EXCURSION), dominance * move.max()
+                )
+                strengths[key] = float(np.max(move[diff] / level[diff]))
+            strength = strengths[key]
             if strength < 1.0 and strength < best:
                 best, best_k = strength, k
         if best_k < 0:
