@@ -146,14 +146,6 @@ def band_path(
     return _finish(a, b, rows, cols, k)
 
 
-def band_offsets(n: int, m: int, r: int | None) -> tuple[int, int]:
-    """The diagonals ``(omin, omax)`` of ``j - i`` that the band of ``r`` samples of
-    :func:`baxter_tutor.learning.dtw.band_limits` allows (``None``: the full matrix)."""
-    if r is None:
-        return -(n - 1), m - 1
-    return -(r + max(0, n - m)), r + max(0, m - n)
-
-
 @njit(cache=True, nogil=True)
 def _finish(
     a: np.ndarray, b: np.ndarray, rows: np.ndarray, cols: np.ndarray, k: int

@@ -41,8 +41,13 @@ from typing import NamedTuple, Self
 
 import numpy as np
 
-from baxter_tutor.learning import _dtw_jit as _jit
-from baxter_tutor.learning.dtw import band_cells, band_samples, dtw_path
+from baxter_tutor.learning.dtw import (
+    band_cells,
+    band_offsets,
+    band_samples,
+    dtw_path,
+    warping_path,
+)
 
 
 class _Match(NamedTuple):
@@ -72,6 +77,35 @@ class _Match(NamedTuple):
         return self.src[self.cols]
 
 
+#: The compiled kernels (:mod:`baxter_tutor.learning._dtw_jit`) once loaded, else ``None``.
+_JIT = None
+#: Loading the kernels in a fresh process costs about 0.65 s (numba, and the scipy.linalg
+#: it loads); a fit this many DTW cells large saves more than that with them.
+_JIT_CELLS = 20_000_000
+
+
+def warm_up() -> None:
+    """Load DBA's compiled kernels (a few tenths of a second in a fresh process; the first
+    run on a machine compiles and caches them, some seconds). Until then, and for fits too
+    small to pay for the loading, DBA runs on dtaidistance's C and numpy with the same
+    results, bit for bit (``tests/test_dba.py``); a process that learns more than once (a
+    session, the app, a study run) calls this in a worker thread to learn several times
+    faster from then on."""
+    global _JIT
+    if _JIT is not None:
+        return
+    from baxter_tutor.learning import _dtw_jit
+
+    x = np.linspace(0.0, 1.0, 24).reshape(12, 2)
+    _dtw_jit.band_path(x, x, -2, 2)
+    _dtw_jit.read_along(x, np.linspace(0.0, 11.0, 6))
+    _dtw_jit.accumulate(np.arange(12), np.arange(12), x, x * 0, x * 0, np.zeros(12), True)
+    _dtw_jit.resample(x, 2.0, 1.0, 6)
+    _dtw_jit.follow(np.arange(12), np.arange(12.0), 1.0, 12, 12)
+    _dtw_jit.in_samples(np.arange(6), np.arange(6), np.linspace(0.0, 11.0, 6), x[:6], x)
+    _JIT = _dtw_jit
+
+
 def _accumulate(
     match: _Match,
     sums: np.ndarray,
@@ -86,7 +120,23 @@ def _accumulate(
     barycenter sample and count 1, so that a series weighs as one series wherever DTW matched
     many of its samples to one barycenter sample (``DBA(weighting="series")``).
     """
-    _jit.accumulate(match.rows, match.cols, match.src, sums, sumsq, counts, per_series)
+    if _JIT is not None:
+        _JIT.accumulate(match.rows, match.cols, match.src, sums, sumsq, counts, per_series)
+        return
+    n, d = sums.shape
+    xs = match.values
+    cnt = np.bincount(match.rows, minlength=n).astype(float)
+    cell = (match.rows[:, None] * d + np.arange(d)).ravel()  # one bincount for all columns
+    s1 = np.bincount(cell, weights=xs.ravel(), minlength=n * d).reshape(n, d)
+    s2 = np.bincount(cell, weights=(xs * xs).ravel(), minlength=n * d).reshape(n, d)
+    if per_series:  # every row of the barycenter is on the path, so cnt >= 1
+        sums += s1 / cnt[:, None]
+        sumsq += s2 / cnt[:, None]
+        counts += 1.0
+    else:
+        sums += s1
+        sumsq += s2
+        counts += cnt
 
 
 def _resample_rows(x: np.ndarray, src_hz: float, dst_hz: float) -> np.ndarray:
@@ -100,7 +150,30 @@ def _resample_rows(x: np.ndarray, src_hz: float, dst_hz: float) -> np.ndarray:
 def _upsample(x: np.ndarray, src_hz: float, dst_hz: float, n_out: int) -> np.ndarray:
     """``x`` (n, d) sampled at ``src_hz`` from t = 0, linearly interpolated at ``n_out`` samples
     of ``dst_hz`` from t = 0 (the last row is held past its time)."""
-    return _jit.resample(np.ascontiguousarray(x, dtype=float), src_hz, dst_hz, n_out)
+    if _JIT is not None:
+        return _JIT.resample(np.ascontiguousarray(x, dtype=float), src_hz, dst_hz, n_out)
+    t_src = np.arange(x.shape[0]) / src_hz
+    t_dst = np.arange(n_out) / dst_hz
+    return np.column_stack([np.interp(t_dst, t_src, x[:, k]) for k in range(x.shape[1])])
+
+
+def _read_at(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    """``x`` (m, d) at fractional row positions ``pos`` (k,) in ``[0, m - 1]``, linearly."""
+    j = np.minimum(pos.astype(np.int64), x.shape[0] - 2)
+    lo, out = x[j], x[j + 1]
+    out -= lo  # in place: lo + (hi - lo) * f, no temporaries
+    out *= (pos - j)[:, None]
+    out += lo
+    return out
+
+
+def _stretches(pos: np.ndarray, m: int) -> np.ndarray:
+    """The edges (k + 1,) of the stretches of a series of ``m`` rows that the non-decreasing
+    positions ``pos`` (k,) stand for: the mid-points between neighbours, then 0 and m - 1."""
+    edges = np.empty(pos.size + 1)
+    edges[0], edges[-1] = 0.0, m - 1.0
+    edges[1:-1] = 0.5 * (pos[1:] + pos[:-1])
+    return edges
 
 
 def _in_samples(bary: np.ndarray, x: np.ndarray, match: _Match) -> _Match:
@@ -110,7 +183,24 @@ def _in_samples(bary: np.ndarray, x: np.ndarray, match: _Match) -> _Match:
     with its own distance instead of their mean's."""
     if match.along is None:
         return match
-    rows, values = _jit.in_samples(match.rows, match.cols, match.along, match.src, x)
+    if _JIT is not None:
+        rows, values = _JIT.in_samples(match.rows, match.cols, match.along, match.src, x)
+    else:
+        m = x.shape[0]
+        cols = match.cols
+        edges = _stretches(match.along, m)
+        first = np.ceil(edges[:-1] - 1e-9).astype(np.int64)  # first sample of each stretch
+        stop = np.ceil(edges[1:] - 1e-9).astype(np.int64)
+        stop[-1] = m
+        wide = (np.diff(edges) > 1.0 + 1e-9) & (stop > first)
+        per = np.where(wide[cols], (stop - first)[cols], 1)
+        rows = np.repeat(match.rows, per)
+        offset = np.arange(rows.size) - np.repeat(np.cumsum(per) - per, per)
+        sample = np.repeat(first[cols], per) + offset
+        use_sample = np.repeat(wide[cols], per)
+        values = np.where(
+            use_sample[:, None], x[np.minimum(sample, m - 1)], np.repeat(match.values, per, axis=0)
+        )
     diff = bary[rows] - values
     return _Match(rows, np.arange(rows.size), values, float(np.einsum("ij,ij->", diff, diff)))
 
@@ -127,7 +217,24 @@ def _read_along(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
     further from the gold. Elsewhere a point is what an exact DTW matches, and an identity
     warp reads ``x`` itself.
     """
-    return _jit.read_along(np.ascontiguousarray(x, dtype=float), np.asarray(pos, dtype=float))
+    x = np.ascontiguousarray(x, dtype=float)
+    pos = np.asarray(pos, dtype=float)
+    if _JIT is not None:
+        return _JIT.read_along(x, pos)
+    m, d = x.shape
+    out = _read_at(x, pos)
+    edges = _stretches(pos, m)
+    wide = np.flatnonzero(np.diff(edges) > 1.0 + 1e-9)
+    if wide.size:  # only there: the integral of the interpolant from row 0 to each edge
+        area = np.zeros((m, d))
+        np.cumsum(0.5 * (x[1:] + x[:-1]), axis=0, out=area[1:])
+        ends = np.concatenate([edges[wide], edges[wide + 1]])
+        j = np.minimum(ends.astype(np.int64), m - 2)
+        f = (ends - j)[:, None]
+        upto = area[j] + f * x[j] + 0.5 * f * f * (x[j + 1] - x[j])
+        width = (edges[wide + 1] - edges[wide])[:, None]
+        out[wide] = (upto[wide.size :] - upto[: wide.size]) / width
+    return out
 
 
 def _follow(guide: _Match, scale: float, n: int, m: int) -> np.ndarray:
@@ -138,7 +245,33 @@ def _follow(guide: _Match, scale: float, n: int, m: int) -> np.ndarray:
     ``(0, 0)`` to ``(n - 1, m - 1)``. Returns fractional positions, shape ``(n,)``,
     non-decreasing (the mean of a monotone path's columns is monotone).
     """
-    return _jit.follow(guide.rows, guide.pos, float(scale), n, m)
+    if _JIT is not None:
+        return _JIT.follow(guide.rows, guide.pos, float(scale), n, m)
+    n_g = int(guide.rows[-1]) + 1
+    hits = np.bincount(guide.rows, minlength=n_g)
+    mean = np.bincount(guide.rows, weights=guide.pos, minlength=n_g) / hits
+    xp = np.arange(n_g) * scale
+    fp = mean * scale
+    fp[0] = 0.0
+    if xp[-1] < n - 1:
+        xp = np.append(xp, n - 1.0)
+        fp = np.append(fp, m - 1.0)
+    else:
+        fp[-1] = m - 1.0
+    return np.clip(np.interp(np.arange(n, dtype=float), xp, fp), 0.0, m - 1.0)
+
+
+def _path(a: np.ndarray, b: np.ndarray, r: int | None) -> tuple[np.ndarray, np.ndarray, float]:
+    """The DTW path ``rows, cols`` (k,) of ``a`` (n, d) and ``b`` (m, d), both C-contiguous,
+    in the Sakoe-Chiba band of ``r`` samples (:func:`dtw.band_limits`; ``None``: the whole
+    matrix), and its cost: the compiled kernel once loaded, else dtaidistance's C."""
+    if _JIT is not None:
+        rows, cols, cost = _JIT.band_path(a, b, *band_offsets(a.shape[0], b.shape[0], r))
+        return rows, cols, cost
+    path = warping_path(a, b, r)
+    rows, cols = path[:, 0], path[:, 1]
+    diff = a[rows] - b[cols]
+    return rows, cols, float(np.einsum("ij,ij->", diff, diff))
 
 
 def _align(
@@ -156,12 +289,11 @@ def _align(
     """
     n, m = bary.shape[0], x.shape[0]
     if guide is None:
-        r = band_samples(n, m, radius)
-        rows, cols, cost = _jit.band_path(bary, x, *_jit.band_offsets(n, m, r))
+        rows, cols, cost = _path(bary, x, band_samples(n, m, radius))
         return _Match(rows, cols, x, cost), band_cells(n, m, radius)
     along = _follow(guide[0], guide[1], n, m)
-    warped = _jit.read_along(x, along)
-    rows, cols, cost = _jit.band_path(bary, warped, -band, band)
+    warped = _read_along(x, along)
+    rows, cols, cost = _path(bary, warped, band)
     b = min(band, n - 1)
     cells = n * (2 * b + 1) - b * (b + 1)
     return _Match(rows, cols, warped, cost, along), cells
@@ -174,9 +306,8 @@ def medoid_index(X: Sequence[np.ndarray], radius: float | None = 0.1) -> int:
     totals = np.zeros(n)
     for a in range(n):
         for b in range(a + 1, n):
-            n_a, n_b = series[a].shape[0], series[b].shape[0]
-            r = band_samples(n_a, n_b, radius)
-            c = _jit.band_path(series[a], series[b], *_jit.band_offsets(n_a, n_b, r))[2]
+            r = band_samples(series[a].shape[0], series[b].shape[0], radius)
+            c = _path(series[a], series[b], r)[2]
             totals[a] += c
             totals[b] += c
     return int(np.argmin(totals))
@@ -384,6 +515,11 @@ class DBA:
                 raise ValueError(f"series {k} has non-finite values")
         self.cells_ = 0
         low_hz = sample_hz if self.downsample_hz is None else float(self.downsample_hz)
+        if _JIT is None:  # the exact alignments are about 40 % of a fit's cells
+            rows = [x.shape[0] * min(low_hz / sample_hz, 1.0) for x in series]
+            share = 2.0 * (self.radius if self.radius is not None else 0.5)
+            if 2.5 * sum(r * r * share for r in rows) * max(self.n_iter, 1) / 10 >= _JIT_CELLS:
+                warm_up()
         low = low_hz < sample_hz
         work = [_resample_rows(x, sample_hz, low_hz) for x in series] if low else series
         if init_barycenter is None:

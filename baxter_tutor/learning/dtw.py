@@ -52,6 +52,14 @@ def band_limits(n: int, m: int, r: int | None) -> tuple[np.ndarray, np.ndarray]:
     return lo.astype(np.int64), hi.astype(np.int64)
 
 
+def band_offsets(n: int, m: int, r: int | None) -> tuple[int, int]:
+    """The band of :func:`band_limits` as its first and last diagonal ``(omin, omax)`` of
+    ``j - i`` (``r=None``: the whole matrix)."""
+    if r is None:
+        return -(n - 1), m - 1
+    return -(r + max(0, n - m)), r + max(0, m - n)
+
+
 def _as_2d(x: np.ndarray, name: str) -> np.ndarray:
     arr = np.ascontiguousarray(x, dtype=np.float64)
     if not arr.flags.writeable:  # Trajectory arrays are read-only; the C code wants a buffer
