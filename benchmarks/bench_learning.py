@@ -11,17 +11,18 @@ the quality tables in docs/learning.md).
     script's input boundaries mapped onto L by DTW (``evaluation.map_boundaries``), and both
     RMSE definitions against the gold next to the mean of that expert's raw demonstrations;
     eta sensitivity (the cohort F1 with eta scaled by 0.01 ... 100);
-(b) demonstrations -> L + segments (``learn_motion``: averaging, segmentation, projection)
-    for 4 x 30 s and 10 x 30 s simulated demonstrations of the gold standard and 10 x 60 s of
-    a random task of the second generator, against tslearn's ``dtw_barycenter_averaging``
-    with default settings, each in its own subprocess, RMSE against the gold in the same
-    run, ours the median of 5 warm calls; the targets of issue 16 (4 x 30 s in at most 50 ms
-    and at least 300x tslearn, 10 x 60 s in at most 200 ms); peak memory = the peak resident
-    size during the call above the resident size before it (Linux ``VmHWM``, reset through
-    ``/proc/self/clear_refs`` just before the call), so C allocations (dtaidistance's DTW
-    table) count as well as numpy's; the cells/s of one exact banded DTW as the reference;
+(b) demonstrations -> L + segments (``learn_motion``: averaging, segmentation, projection) for 4 x
+    30 s and 10 x 30 s simulated demonstrations of the gold standard and 10 x 60 s of a random task
+    of the second generator, against tslearn's ``dtw_barycenter_averaging`` with default settings,
+    each in its own subprocess, RMSE against the gold in the same run, ours the median of 5 warm
+    calls (after ``dba.warm_up()``; once also without it); the targets of issue 16 (4 x 30 s in at
+    most 50 ms and at least 300x tslearn, 10 x 60 s in at most 200 ms); peak memory = the peak
+    resident size during the call above the resident size before it (Linux ``VmHWM``, reset through
+    ``/proc/self/clear_refs`` just before the call), so C allocations (dtaidistance's DTW table)
+    count as well as numpy's; the cells/s of one exact banded DTW as the reference;
 (c) first call in a fresh process (``learn`` of the 4 bundled CSVs: interpreter, imports,
-    reading, learning, segmentation; nothing is JIT-compiled), target under 1 s.
+    reading, learning, segmentation; nothing is JIT-compiled), target under 1 s; and what
+    ``dba.warm_up()`` (loading the compiled kernels) costs in a fresh process.
 """
 
 from __future__ import annotations
@@ -211,8 +212,11 @@ if which.startswith("tslearn"):
     run = lambda: dtw_barycenter_averaging([d.positions for d in demos], init_barycenter=init)
 else:
     from baxter_tutor.learning.pipeline import learn_motion
-    from baxter_tutor.learning.dba import DBA
-    kw = dict(velocity_weight=0.0 if which == "ours_positions" else 3.0, project=which == "ours")
+    from baxter_tutor.learning.dba import DBA, warm_up
+    if which != "ours_cold":  # the compiled kernels, as a process that learns again has them
+        warm_up()
+    kw = dict(velocity_weight=0.0 if which == "ours_positions" else 3.0,
+              project=which in ("ours", "ours_cold"))
     run = lambda: learn_motion(demos, **kw)
     run()  # imports, first-use costs
 with open("/proc/self/clear_refs", "w") as f:
@@ -274,6 +278,34 @@ def dtw_reference(repeats: int = 5) -> dict[int, float]:
         best = min(_timed(lambda a=a, b=b: dtw_path(a, b, 0.1)) for _ in range(repeats))
         out[d] = band_cells(3000, 3000, 0.1) / best
     return out
+
+
+WARM_UP = (
+    "import time\n"
+    "t = time.perf_counter()\n"
+    "from baxter_tutor.learning.dba import warm_up\n"
+    "warm_up()\n"
+    "print(time.perf_counter() - t)\n"
+)
+
+
+def warm_up_cost(runs: int = 3) -> list[float]:
+    """Seconds ``dba.warm_up()`` takes in fresh interpreters (the kernels compiled and
+    cached by an earlier run, as after the first run on a machine)."""
+    from benchmarks._report import fresh_env
+
+    out = []
+    for _ in range(runs + 1):
+        res = subprocess.run(
+            [PY, "-c", WARM_UP],
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=REPO,
+            env=fresh_env(),
+        )
+        out.append(float(res.stdout.strip().splitlines()[-1]))
+    return out[1:]  # the first may compile, after an edit
 
 
 def _timed(fn) -> float:
@@ -402,6 +434,7 @@ def speed_text(sp: dict, fc: dict, ref: dict[int, float]) -> str:
         t = sp[case].get("tslearn")
         for key, name in (
             ("ours", "ours (default)"),
+            ("ours_cold", "ours (default), before `dba.warm_up()`"),
             ("ours_average", "ours, DBA average (no projection)"),
             ("ours_positions", "ours, positions-only DBA average"),
         ):
@@ -509,7 +542,14 @@ def speed_text(sp: dict, fc: dict, ref: dict[int, float]) -> str:
         f"**{first:.2f} s** median of {len(fc['first'])} ({fmt(fc['first'])}); target under "
         f"1 s: {'meets' if first < 1.0 else 'misses'}. What imports cost in it, and what "
         'scikit-learn\'s BaseEstimator would add: "First call: imports and BaseEstimator" '
-        "(`benchmarks/bench_imports.py`).\n"
+        "(`benchmarks/bench_imports.py`). That first call runs on dtaidistance's C and "
+        "numpy; the compiled kernels of the averaging (`learning/_dtw_jit.py`, numba, cached "
+        "on disk), the same computation bit for bit, take "
+        f"**{float(np.median(fc['warm_up'])):.2f} s** to load in a fresh process "
+        f"(`dba.warm_up()`: importing numba and the scipy.linalg it loads, then the cached "
+        f"machine code; median of {len(fc['warm_up'])}: {fmt(fc['warm_up'])}), which a "
+        "process that learns more than once pays once, in a worker thread; *ours (default)* "
+        "and the other rows are measured after it, *before `dba.warm_up()`* without it.\n"
     )
 
 
@@ -523,7 +563,7 @@ def main(write: bool, skip_quality: bool) -> None:
         print(qt)
     sp: dict[str, dict] = {}
     for case in DATASETS:
-        whichs = ["ours", "ours_average", "ours_positions"]
+        whichs = ["ours", "ours_cold", "ours_average", "ours_positions"]
         if case != "10x60":
             whichs += ["tslearn", "tslearn_medoid"]
         sp[case] = {}
@@ -532,7 +572,7 @@ def main(write: bool, skip_quality: bool) -> None:
             print(case, w, json.dumps(sp[case][w]), flush=True)
     ref = dtw_reference()
     first_call(runs=1)  # the byte-code cache after an edit, as an installed package has it
-    fc = {"first": first_call()}
+    fc = {"first": first_call(), "warm_up": warm_up_cost()}
     st = speed_text(sp, fc, ref)
     print(st)
     print(json.dumps({"speed": sp, "first_call": fc, "dtw_reference": ref}, default=str))

@@ -11,11 +11,11 @@ expert (skill 0.6), the left arm's 7 joints at 100 Hz. Two sweeps:
 - length: 4 demonstrations of 10, 20, 30, 60, 90 and 120 s;
 - count: 2, 4, 6, 10, 15 and 20 demonstrations of 30 s.
 
-*Ours* is ``learn_motion`` (averaging, segmentation and projection; warm, median of
-``--repeats``). *tslearn* is ``dtw_barycenter_averaging`` with its defaults on the positions
-(its JIT compiled beforehand), one run per point, each in its own process so its memory is
-returned; a point is skipped when tslearn's dense warping matrices (2 N T^2 doubles) would
-pass ``--tslearn-gb`` or when it ran longer than ``--tslearn-timeout`` seconds.
+*Ours* is ``learn_motion`` (averaging, segmentation and projection; warm, after ``dba.warm_up()``,
+median of ``--repeats``). *tslearn* is ``dtw_barycenter_averaging`` with its defaults on the
+positions (its JIT compiled beforehand), one run per point, each in its own process so its memory is
+returned; a point is skipped when tslearn's dense warping matrices (2 N T^2 doubles) would pass
+``--tslearn-gb`` or when it ran longer than ``--tslearn-timeout`` seconds.
 """
 
 from __future__ import annotations
@@ -95,8 +95,10 @@ def tslearn_time(n: int, seconds: float, timeout: float, max_gb: float) -> float
 
 
 def ours_time(n: int, seconds: float, repeats: int) -> tuple[float, float]:
+    from baxter_tutor.learning.dba import warm_up
     from baxter_tutor.learning.pipeline import learn_motion
 
+    warm_up()  # the compiled kernels, as in a process that learns more than once
     X = demos(n, seconds)
     learn_motion(X)
     times = []
@@ -180,7 +182,8 @@ def main() -> None:
         )
     text = (
         f"{measured(at_start)} "
-        f"Ours: median of {args.repeats} warm runs; tslearn: one run per point.\n\n"
+        f"Ours: median of {args.repeats} warm runs (after `dba.warm_up()`); tslearn: one run "
+        "per point.\n\n"
         "![time against demonstration length and count, ours and tslearn](img/scaling.png)\n\n"
         + "\n".join(lines)
         + "\n\n"

@@ -7,6 +7,7 @@ import warnings
 import numpy as np
 import pytest
 
+from baxter_tutor.learning import dba
 from baxter_tutor.learning.dba import DBA, medoid_index
 from baxter_tutor.learning.dtw import dtw_distance, dtw_path
 
@@ -43,11 +44,21 @@ def _warped_sines():
     return X
 
 
+@pytest.fixture(params=["numpy", "compiled"])
+def kernels(request, monkeypatch):
+    """Each test that takes this runs on both of DBA's implementations: dtaidistance's C
+    with numpy (a fresh process) and the compiled kernels (after ``dba.warm_up``)."""
+    monkeypatch.setattr(dba, "_JIT", None)  # restored after the test
+    if request.param == "compiled":
+        dba.warm_up()
+    return request.param
+
+
 def _walks(rng, lengths, d=3):
     return [np.cumsum(rng.normal(size=(n, d)), axis=0) for n in lengths]
 
 
-def test_equals_tslearn_on_different_lengths_full_dtw():
+def test_equals_tslearn_on_different_lengths_full_dtw(kernels):
     X = _walks(np.random.default_rng(1), (40, 52, 47, 45))
     m = DBA(n_iter=5, radius=None, downsample_hz=None, tol=0.0, weighting="samples").fit(X)
     ref = _tslearn_dba(X, X[m.medoid_index_], 5)
@@ -55,7 +66,7 @@ def test_equals_tslearn_on_different_lengths_full_dtw():
     np.testing.assert_allclose(m.barycenter_, ref, atol=TSLEARN_TOL, rtol=0)
 
 
-def test_equals_tslearn_with_a_band():
+def test_equals_tslearn_with_a_band(kernels):
     X = _walks(np.random.default_rng(2), (50, 50, 50, 50))
     m = DBA(n_iter=4, radius=0.1, downsample_hz=None, tol=0.0, weighting="samples").fit(X)
     ref = _tslearn_dba(X, X[m.medoid_index_], 4, r=5)  # ceil(0.1 * 50)
@@ -174,7 +185,7 @@ def test_distances_can_be_over_the_positions_only():
 
 
 # ------------------------------------------------------------------ multi-resolution
-def test_reading_along_a_warp_keeps_every_sample_and_reads_points_where_slow():
+def test_reading_along_a_warp_keeps_every_sample_and_reads_points_where_slow(kernels):
     from baxter_tutor.learning.dba import _read_along
 
     x = np.cumsum(np.random.default_rng(8).normal(size=(41, 2)), axis=0)
@@ -192,7 +203,7 @@ def test_reading_along_a_warp_keeps_every_sample_and_reads_points_where_slow():
     )
 
 
-def test_following_an_alignment_reads_its_mean_positions():
+def test_following_an_alignment_reads_its_mean_positions(kernels):
     from baxter_tutor.learning.dba import _follow, _Match
 
     rows = np.array([0, 0, 1, 2, 2, 3])
@@ -214,3 +225,52 @@ def test_guided_multi_resolution_dba_matches_the_exact_one_with_far_fewer_cells(
     assert np.sqrt(c / (path.shape[0] * 2)) < 0.005
     np.testing.assert_allclose(fast.distances_, exact.distances_, rtol=0.2, atol=2e-3)
     assert fast.cells_ < exact.cells_ / 3  # 8 s only: the exact first iteration weighs most
+
+
+def _fitted(model: DBA) -> list:
+    return [
+        model.barycenter_,
+        model.spread_,
+        model.distances_,
+        model.cost_,
+        model.n_iter_,
+        model.medoid_index_,
+        model.cells_,
+    ]
+
+
+@pytest.mark.parametrize(
+    "params",
+    [
+        {},  # multi-resolution, guided, one vote per series
+        {"weighting": "samples"},
+        {"downsample_hz": None, "weighting": "samples", "n_iter": 4},  # plain DBA
+        {"guide_radius": None, "refine_radius": None, "medoid_hz": None},
+    ],
+)
+def test_the_compiled_kernels_give_the_same_bits(params, monkeypatch):
+    """dtaidistance + numpy and the compiled kernels are one computation: same paths, tie
+    for tie, and the same floating-point operations in the same order."""
+    X = _warped_sines()
+    X[2] = X[2][::2].repeat(2, axis=0)[: X[2].shape[0] - 37]  # lingering and a faster pace
+    init = X[1][:700]
+    monkeypatch.setattr(dba, "_JIT", None)
+    plain = [_fitted(DBA(**params).fit(X)), _fitted(DBA(**params).fit(X, init_barycenter=init))]
+    medoid = medoid_index(X)
+    dba.warm_up()
+    assert dba._JIT is not None
+    compiled = [_fitted(DBA(**params).fit(X)), _fitted(DBA(**params).fit(X, init_barycenter=init))]
+    for a, b in zip(plain, compiled, strict=True):
+        for u, v in zip(a, b, strict=True):
+            np.testing.assert_array_equal(u, v)
+    assert medoid_index(X) == medoid
+
+
+def test_a_fit_large_enough_to_pay_for_them_loads_the_kernels(monkeypatch):
+    monkeypatch.setattr(dba, "_JIT", None)
+    monkeypatch.setattr(dba, "_JIT_CELLS", 1e12)
+    DBA().fit(_warped_sines())
+    assert dba._JIT is None  # a few demonstrations: dtaidistance and numpy
+    monkeypatch.setattr(dba, "_JIT_CELLS", 1000)
+    DBA().fit(_warped_sines())
+    assert dba._JIT is not None

@@ -6,7 +6,15 @@ import numpy as np
 import pytest
 from tslearn.metrics import dtw_path as ts_dtw_path
 
-from baxter_tutor.learning.dtw import band_cells, band_limits, dtw_distance, dtw_path
+from baxter_tutor.learning.dtw import (
+    band_cells,
+    band_limits,
+    band_offsets,
+    band_samples,
+    dtw_distance,
+    dtw_path,
+    warping_path,
+)
 from baxter_tutor.learning.metrics import dtw_rmse
 from baxter_tutor.robot.trajectory import Trajectory
 
@@ -124,3 +132,25 @@ def test_learning_path_compiles_nothing_at_run_time():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_the_compiled_path_is_dtaidistances_tie_for_tie():
+    """DBA's compiled DTW (``learning/_dtw_jit.py``) against dtaidistance's C: the same path
+    on random data and on integer data full of exact ties, in narrow and wide bands (the
+    kernel sums a row's distances two ways), and the same cost to the rounding."""
+    from baxter_tutor.learning import _dtw_jit
+
+    rng = np.random.default_rng(3)
+    for trial in range(120):
+        n, m = (int(v) for v in rng.integers(2, 70, 2))
+        d = int(rng.integers(1, 5))
+        a, b = rng.normal(size=(n, d)), rng.normal(size=(m, d))
+        if trial % 3 == 0:
+            a, b = np.round(a), np.round(b)
+        for radius in (None, 0.0, 0.1, 0.4):
+            r = band_samples(n, m, radius)
+            ref = warping_path(a, b, r)
+            rows, cols, cost = _dtw_jit.band_path(a, b, *band_offsets(n, m, r))
+            np.testing.assert_array_equal(np.column_stack([rows, cols]), ref)
+            diff = a[rows] - b[cols]
+            assert cost == pytest.approx(float(np.sum(diff * diff)), rel=1e-12, abs=1e-12)

@@ -180,9 +180,15 @@ def _in_samples(bary: np.ndarray, x: np.ndarray, match: _Match) -> _Match:
     """An alignment read along a warp, with each averaged stretch replaced by the samples it
     holds: the pairs an exact DTW would list (every sample of a fast stretch matched to the
     rows that stretch was matched to), so the spread and the DTW RMSE count every sample
-    with its own distance instead of their mean's."""
+    with its own distance instead of their mean's.
+
+    The cost is summed as numpy sums it (the compiled kernel sums in path order, a last
+    bit apart), so the distances and the cost of a fit do not depend on which ran."""
     if match.along is None:
-        return match
+        if _JIT is None:
+            return match
+        diff = bary[match.rows] - match.values
+        return match._replace(cost=float(np.einsum("ij,ij->", diff, diff)))
     if _JIT is not None:
         rows, values = _JIT.in_samples(match.rows, match.cols, match.along, match.src, x)
     else:
