@@ -88,7 +88,7 @@ def band_path(
     width = omax - omin + 1
     inf = np.inf
     wide = width >= _WIDE
-    bt = np.ascontiguousarray(b.T) if wide else np.empty((d, 0))  # (d, m)
+    bt = np.ascontiguousarray(b.T)  # (d, m)
     dist = np.empty(width)
     step = np.empty((n, width), dtype=np.int8)
     # prev[j - plo + 1]: the cumulative cost of cell (i - 1, j); infinity on both sides of
@@ -103,13 +103,33 @@ def band_path(
         w = min(m - 1, i + omax) - first + 1
         if wide:
             _row_distances(a, bt, i, first, w, dist)
-        else:
-            for jj in range(w):
+        else:  # four cells at a time (four independent sums), each in dimension order
+            jj = 0
+            while jj + 4 <= w:
+                t0 = t1 = t2 = t3 = 0.0
+                j0 = first + jj
+                for k in range(d):
+                    ak = a[i, k]
+                    u0 = ak - bt[k, j0]
+                    u1 = ak - bt[k, j0 + 1]
+                    u2 = ak - bt[k, j0 + 2]
+                    u3 = ak - bt[k, j0 + 3]
+                    t0 += u0 * u0
+                    t1 += u1 * u1
+                    t2 += u2 * u2
+                    t3 += u3 * u3
+                dist[jj] = t0
+                dist[jj + 1] = t1
+                dist[jj + 2] = t2
+                dist[jj + 3] = t3
+                jj += 4
+            while jj < w:
                 t = 0.0
                 for k in range(d):
-                    u = a[i, k] - b[first + jj, k]
+                    u = a[i, k] - bt[k, first + jj]
                     t += u * u
                 dist[jj] = t
+                jj += 1
         off = first - plo  # 0 or 1: cell (i - 1, j) is prev[jj + off + 1]
         srow = step[i]
         left = inf
@@ -162,23 +182,32 @@ def _finish(
 
 
 @njit(cache=True, nogil=True)
-def read_along(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
+def integral(x: np.ndarray) -> np.ndarray:
+    """The integral of the linear interpolant of ``x`` (m, d) from row 0 to each row, shape
+    ``(m, d)``: numpy's ``cumsum`` of the trapezoids, in the same order."""
+    m, d = x.shape
+    area = np.zeros((m, d))
+    for r in range(1, m):
+        for c in range(d):
+            area[r, c] = area[r - 1, c] + 0.5 * (x[r, c] + x[r - 1, c])
+    return area
+
+
+@njit(cache=True, nogil=True)
+def read_along(x: np.ndarray, pos: np.ndarray, area: np.ndarray) -> np.ndarray:
     """``x`` (m, d) read along the non-decreasing positions ``pos`` (k,): the mean of its
     linear interpolant over the stretch a position stands for where that spans more than
-    one sample, else the value at the position (``dba._read_along`` says why)."""
+    one sample, else the value at the position (``dba._read_along`` says why). ``area``:
+    :func:`integral` of ``x``, or an empty array to compute it here if needed."""
     m, d = x.shape
     k = pos.size
     out = np.empty((k, d))
-    area = np.empty((0, d))
     for p in range(k):
         e0 = 0.0 if p == 0 else 0.5 * (pos[p] + pos[p - 1])
         e1 = m - 1.0 if p == k - 1 else 0.5 * (pos[p + 1] + pos[p])
         if e1 - e0 > 1.0 + 1e-9:
-            if area.shape[0] == 0:  # the integral of the interpolant from row 0 to each row
-                area = np.zeros((m, d))
-                for r in range(1, m):
-                    for c in range(d):
-                        area[r, c] = area[r - 1, c] + 0.5 * (x[r, c] + x[r - 1, c])
+            if area.shape[0] != m:
+                area = integral(x)
             j0 = min(int(e0), m - 2)
             j1 = min(int(e1), m - 2)
             f0 = e0 - j0

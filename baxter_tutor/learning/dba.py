@@ -98,7 +98,7 @@ def warm_up() -> None:
 
     x = np.linspace(0.0, 1.0, 24).reshape(12, 2)
     _dtw_jit.band_path(x, x, -2, 2)
-    _dtw_jit.read_along(x, np.linspace(0.0, 11.0, 6))
+    _dtw_jit.read_along(x, np.linspace(0.0, 11.0, 6), _dtw_jit.integral(x))
     _dtw_jit.accumulate(np.arange(12), np.arange(12), x, x * 0, x * 0, np.zeros(12), True)
     _dtw_jit.resample(x, 2.0, 1.0, 6)
     _dtw_jit.follow(np.arange(12), np.arange(12.0), 1.0, 12, 12)
@@ -211,7 +211,7 @@ def _in_samples(bary: np.ndarray, x: np.ndarray, match: _Match) -> _Match:
     return _Match(rows, np.arange(rows.size), values, float(np.einsum("ij,ij->", diff, diff)))
 
 
-def _read_along(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
+def _read_along(x: np.ndarray, pos: np.ndarray, area: np.ndarray | None = None) -> np.ndarray:
     """``x`` (m, d) read along a warp at the non-decreasing positions ``pos`` (k,): where the
     stretch a position stands for (from the mid-point to its previous neighbour to the
     mid-point to its next; the first from 0, the last to m - 1) spans more than one sample,
@@ -221,12 +221,13 @@ def _read_along(x: np.ndarray, pos: np.ndarray) -> np.ndarray:
     so keeps its share of the average, as in an exact DTW, which matches every sample to
     some row; reading single points there skipped samples and left the average about 0.5 %
     further from the gold. Elsewhere a point is what an exact DTW matches, and an identity
-    warp reads ``x`` itself.
+    warp reads ``x`` itself. ``area``: the compiled kernels' ``integral`` of ``x``, when the
+    caller keeps it for the next reading of the same series.
     """
     x = np.ascontiguousarray(x, dtype=float)
     pos = np.asarray(pos, dtype=float)
     if _JIT is not None:
-        return _JIT.read_along(x, pos)
+        return _JIT.read_along(x, pos, np.empty((0, x.shape[1])) if area is None else area)
     m, d = x.shape
     out = _read_at(x, pos)
     edges = _stretches(pos, m)
@@ -286,19 +287,26 @@ def _align(
     radius: float | None,
     guide: tuple[_Match, float] | None = None,
     band: int = 0,
+    area: np.ndarray | None = None,
 ) -> tuple[_Match, int]:
     """DTW of ``x`` (m, d) to ``bary`` (n, d), and the number of cells it computed.
 
     Without ``guide``: exact DTW in the Sakoe-Chiba band ``radius``. With ``guide`` (a
     previous alignment and its rate ratio): ``x`` is read along it at one position per
-    barycenter row, then aligned in a band of ``band`` samples around that warp.
+    barycenter row (``area``: see :func:`_read_along`), then aligned in a band of ``band``
+    samples around that warp. ``x`` equal to ``bary`` (the medoid's first alignment to
+    itself) is matched along the diagonal, the path any DTW finds there (every diagonal
+    cell costs 0, and the diagonal step is preferred on ties), without computing the band.
     """
     n, m = bary.shape[0], x.shape[0]
     if guide is None:
+        if x.shape == bary.shape and np.array_equal(x, bary):
+            diagonal = np.arange(n)
+            return _Match(diagonal, diagonal, x, 0.0), band_cells(n, m, radius)
         rows, cols, cost = _path(bary, x, band_samples(n, m, radius))
         return _Match(rows, cols, x, cost), band_cells(n, m, radius)
     along = _follow(guide[0], guide[1], n, m)
-    warped = _read_along(x, along)
+    warped = _read_along(x, along, area)
     rows, cols, cost = _path(bary, warped, band)
     b = min(band, n - 1)
     cells = n * (2 * b + 1) - b * (b + 1)
@@ -421,7 +429,13 @@ class DBA:
     ) -> list[_Match]:
         out = []
         for k, x in enumerate(X):
-            match, cells = _align(bary, x, self.radius, None if guides is None else guides[k], band)
+            area = None
+            if guides is not None and _JIT is not None:  # one integral per series and fit
+                area = self._areas.get(id(x))
+                if area is None:
+                    area = self._areas[id(x)] = _JIT.integral(x)
+            guide = None if guides is None else guides[k]
+            match, cells = _align(bary, x, self.radius, guide, band, area)
             self.cells_ += cells
             out.append(match)
         return out
@@ -520,6 +534,7 @@ class DBA:
             if not np.all(np.isfinite(x)):
                 raise ValueError(f"series {k} has non-finite values")
         self.cells_ = 0
+        self._areas: dict[int, np.ndarray] = {}
         low_hz = sample_hz if self.downsample_hz is None else float(self.downsample_hz)
         if _JIT is None:  # the exact alignments are about 40 % of a fit's cells
             rows = [x.shape[0] * min(low_hz / sample_hz, 1.0) for x in series]
@@ -566,6 +581,7 @@ class DBA:
         spread, dists, cost = self._final_alignment(
             work if low else series, bary, distance_dims or d, final_guides, final_band
         )
+        del self._areas  # the fit's working memory, not fitted state
         if low:
             bary = _upsample(bary, low_hz, sample_hz, full_len)
             spread = _upsample(spread, low_hz, sample_hz, full_len)
