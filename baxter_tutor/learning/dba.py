@@ -21,7 +21,13 @@ and ``benchmarks/bench_scaling.py``, figures in docs/performance.md):
   the mean over the stretch of samples it stands for (:func:`_read_along`). The first
   iteration stays exact in the Sakoe-Chiba band ``radius``;
 * initialisation from the medoid demonstration (Petitjean's recommendation), so the result is
-  deterministic and keeps the medoid's time base.
+  deterministic and keeps the medoid's time base;
+* two implementations of one computation: until :func:`warm_up` loads the compiled kernels
+  (``learning/_dtw_jit.py``), dtaidistance's C and numpy, which a fresh process loads at
+  once; then the kernels, which do the same floating-point operations in the same order
+  without the Python between them (same paths, tie for tie, same bits: tested). Loading
+  them costs a fresh process some tenths of a second, more than they save on a first
+  learning, so only a fit large enough loads them by itself.
 
 * each demonstration has one vote per sample of the average (``weighting="series"``): where
   DTW matches many samples of one demonstration to a single sample of the average (it lingers
