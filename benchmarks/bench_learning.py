@@ -14,7 +14,7 @@ the quality tables in docs/learning.md).
 (b) demonstrations -> L + segments (``learn_motion``: averaging, segmentation, projection) for 4 x
     30 s and 10 x 30 s simulated demonstrations of the gold standard and 10 x 60 s of a random task
     of the second generator, against tslearn's ``dtw_barycenter_averaging`` with default settings,
-    each in its own subprocess, RMSE against the gold in the same run, ours the median of 5 warm
+    each in its own subprocess, RMSE against the gold in the same run, ours the median of 9 warm
     calls (after ``dba.warm_up()``; once also without it); the targets of issue 16 (4 x 30 s in at
     most 50 ms and at least 300x tslearn, 10 x 60 s in at most 200 ms); peak memory = the peak
     resident size during the call above the resident size before it (Linux ``VmHWM``, reset through
@@ -159,6 +159,8 @@ DATASETS = {"4x30": (4, "gold"), "10x30": (10, "gold"), "10x60": (10, "joystick"
 #: Targets (s) of issue 16 for learn + segment + project, warm.
 TARGETS = {"4x30": 0.050, "10x60": 0.200}
 TSLEARN_RATIO = 300
+#: Warm calls of ours per case (the median is reported).
+REPEATS = 9
 
 
 def speed_demos(n: int, source: str = "gold"):
@@ -523,7 +525,8 @@ def speed_text(sp: dict, fc: dict, ref: dict[int, float]) -> str:
         f"Data: 4 x 30 s and 10 x 30 s are a simulated expert (skill {SPEED_SKILL}, seed "
         f"{SPEED_SEED}) demonstrating the gold standard, RMSE against the gold; 10 x 60 s is a "
         "random 60 s task of the second generator (`study/joystick_gen.py`), RMSE against its "
-        "intended motion. All methods in the same run; ours is the median of 5 warm calls, "
+        f"intended motion. All methods in the same run; ours is the median of {REPEATS} warm calls "
+        "(the machine is shared: a median over more calls is steadier), "
         "tslearn one call. *ours (default)* aligns on positions and velocities "
         "(`velocity_weight=3`) and projects the average onto its primitives "
         '(docs/learning.md, "Projection onto the primitives"); *DBA average* is the same '
@@ -568,7 +571,7 @@ def main(write: bool, skip_quality: bool) -> None:
             whichs += ["tslearn", "tslearn_medoid"]
         sp[case] = {}
         for w in whichs:
-            sp[case][w] = _worker(w, case, 5 if w.startswith("ours") else 1)
+            sp[case][w] = _worker(w, case, REPEATS if w.startswith("ours") else 1)
             print(case, w, json.dumps(sp[case][w]), flush=True)
     ref = dtw_reference()
     first_call(runs=1)  # the byte-code cache after an edit, as an installed package has it
