@@ -80,8 +80,6 @@ END_FRACTION = 0.5
 MAX_START_SHIFT = 0.3
 #: The window (s) over which an input's last peak speed is taken.
 END_PEAK_WINDOW = 0.8
-#: ``1.4826 * MAD`` of second differences / sqrt(6): the sd of white position noise.
-_D2_TO_SD = 1.4826 / np.sqrt(6.0)
 
 
 @dataclass(frozen=True)
@@ -178,21 +176,38 @@ def position_noise(traj: Trajectory) -> tuple[np.ndarray, float]:
     """Robust standard deviation (rad) of each joint's sensor noise, shape ``(J,)``, and the
     sample rate (Hz) it refers to.
 
-    From the second differences (white noise of sd s gives 6 s^2; smooth motion next to
-    nothing at these rates), ``1.4826 * MAD / sqrt(6)``. Recordings slower than 90 Hz are
-    read at their own rate (interpolated samples would hide their noise); faster ones on
-    the 100 Hz grid the velocity uses.
+    A sample's residual from the line through its two neighbours, scaled to the sd of white
+    noise, ``1.4826 * MAD`` (smooth motion leaves next to nothing at these rates). Read twice,
+    and the larger taken: each reading can only miss noise, never invent it. On the
+    recording's own samples at their own times, a recorder that writes each value twice
+    (ysl208, 200 Hz) gives zero residuals; on the 100 Hz grid, interpolating between
+    unevenly timed samples averages neighbours (0.6 of the true noise of a time-warped
+    copy, while the velocity's slope over 0.1-0.25 s still sees all of it; docs/learning.md,
+    "Stability"). Recordings slower than 90 Hz are read on their own samples only, at their
+    own rate (interpolated samples add no noise of their own).
     """
     dt = np.diff(traj.times)
     rate = 1.0 / float(np.median(dt)) if dt.size else CONTROL_HZ
-    src = traj if rate < 90.0 else uniform(traj)
-    rate = min(rate, CONTROL_HZ)
-    q = src.positions
-    if q.shape[0] < 5:
-        return np.zeros(q.shape[1]), rate
-    d2 = q[2:] - 2.0 * q[1:-1] + q[:-2]
-    mad = np.median(np.abs(d2 - np.median(d2, axis=0)), axis=0)
-    return _D2_TO_SD * mad, rate
+    if traj.n_steps < 5:
+        return np.zeros(traj.n_joints), min(rate, CONTROL_HZ)
+    sd = _line_residual_sd(traj.times, traj.positions)
+    if rate >= 90.0:
+        u = uniform(traj)
+        sd = np.maximum(sd, _line_residual_sd(u.times, u.positions))
+    return sd, min(rate, CONTROL_HZ)
+
+
+def _line_residual_sd(t: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``1.4826 * MAD`` of each sample's residual from the line through its neighbours
+    (times ``t`` (n,), positions ``q`` (n, J)), scaled so white noise of sd s gives s."""
+    span = t[2:] - t[:-2]
+    ok = span > 0
+    a = ((t[2:] - t[1:-1])[ok] / span[ok])[:, None]
+    mid = q[1:-1][ok]
+    resid = (mid - (a * q[:-2][ok] + (1.0 - a) * q[2:][ok])) / np.sqrt(1.0 + a**2 + (1.0 - a) ** 2)
+    if resid.shape[0] == 0:
+        return np.zeros(q.shape[1])
+    return 1.4826 * np.median(np.abs(resid - np.median(resid, axis=0)), axis=0)
 
 
 def velocity_windows(traj: Trajectory, target: float = VELOCITY_NOISE) -> np.ndarray:
