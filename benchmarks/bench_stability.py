@@ -2,14 +2,16 @@
 
 Run: ``.venv/bin/python benchmarks/bench_stability.py [--write] [--copies 10]``
 
-For each of the nine real recordings, ``--copies`` jittered copies
+For each of the nine real recordings, ``--copies`` jittered copies at seeds 100+k (the
+test's) and 200+k (validation)
 (``learning.synthetic.perturb``: white noise of 0.002 rad on every angle, a smooth time warp
 whose rate stays within +-5 %), each segmented like the original. Reported per recording:
 
 * **same moving joints**: the copies in which exactly the same joints move (in some
   segment) as in the original (target 100 %);
 * **same moving joints per segment**: of the original's segments longer than 0.3 s, the
-  share whose copy (the copy's segment at the warped midpoint) moves the same joints;
+  share whose copy (the copy's segment at the warped midpoint) moves the same joints
+  (``learning.synthetic.stability``, which the test uses too);
 * **segment count +-1**: the copies with the original's number of segments, give or take
   one (target >= 90 %);
 * the **margin** of the joint-level decision: over the original and its copies, the largest
@@ -75,78 +77,80 @@ def main() -> None:
     args = ap.parse_args()
     load = os.getloadavg()[0]
     from baxter_tutor.learning.segmentation import MIN_EXCURSION, segment_trajectory
-    from baxter_tutor.learning.synthetic import perturb
+    from baxter_tutor.learning.synthetic import perturb, stability
 
+    def seg(t):
+        return segment_trajectory(t, velocity_window=args.velocity_window)
+
+    n = args.copies
     rows = []
-    totals = np.zeros(3)
+    check: dict[int, list] = {s: [] for s in SEED_SETS}
     still_max, moving_min = 0.0, np.inf
-    agree_all: list[bool] = []
     for case in real_cases():
         tr = case.traj
-        base = segment_trajectory(tr, velocity_window=args.velocity_window)
-        moving = {j for s in base for j in s.moving}
-        joints_ok = count_ok = 0
-        agree: list[bool] = []
-        ex = [largest_runs(tr)]
-        for k in range(args.copies):
-            copy, fwd = perturb(tr, 100 + k)
-            segs = segment_trajectory(copy, velocity_window=args.velocity_window)
-            joints_ok += {j for s in segs for j in s.moving} == moving
-            count_ok += abs(len(segs) - len(base)) <= 1
-            for b in base:
-                if b.duration <= 0.3:
-                    continue
-                mid = float(fwd(np.array([0.5 * (b.start + b.end)]))[0])
-                other = next(s for s in segs if s.start <= mid <= s.end + 1e-9)
-                agree.append(other.moving == b.moving)
-            ex.append(largest_runs(copy))
+        per = {s0: stability(tr, range(s0, s0 + n), seg) for s0 in SEED_SETS}
+        for s0, res in per.items():
+            check[s0] += res
+        main_set = per[SEED_SETS[0]]
+        base_n = len(seg(tr))
+        ex = [largest_runs(tr)] + [largest_runs(perturb(tr, r.seed)[0]) for r in main_set]
         ex_a = np.asarray(ex)
-        moves = np.array([n in moving for n in tr.joint_names])
+        moving = {j for s in seg(tr) for j in s.moving}
+        moves = np.array([name in moving for name in tr.joint_names])
         if np.any(~moves):
             still_max = max(still_max, float(ex_a[:, ~moves].max()))
         if np.any(moves):
             moving_min = min(moving_min, float(ex_a[:, moves].min()))
-        agree_all += agree
-        n = args.copies
-        totals += [joints_ok, count_ok, n]
         rows.append(
-            [
-                case.key.removesuffix(".csv"),
-                str(len(base)),
-                f"{joints_ok}/{n}",
-                f"{np.mean(agree):.0%}",
-                f"{count_ok}/{n}",
-            ]
+            [case.key.removesuffix(".csv"), str(base_n)]
+            + [cell for s0 in SEED_SETS for cell in cells(per[s0], n)]
         )
         print(rows[-1], flush=True)
+    total = [cell for s0 in SEED_SETS for cell in cells(check[s0], len(check[s0]))]
     env = (
         f"Python {platform.python_version()}, {os.cpu_count()} cores, 1-min load average "
         f"{load:.1f} at the start"
     )
+    head = ["recording", "segments"]
+    for s0 in SEED_SETS:
+        tag = f"seeds {s0}-{s0 + n - 1}"
+        head += [
+            f"same moving joints ({tag})",
+            f"same moving joints per segment > 0.3 s ({tag})",
+            f"segment count +-1 ({tag})",
+        ]
     text = (
         f"Measured with `.venv/bin/python benchmarks/bench_stability.py --write` ({env}).\n\n"
-        f"{args.copies} copies per recording: noise 0.002 rad, smooth time warp within +-5 %.\n\n"
-        + table(
-            [
-                "recording",
-                "segments",
-                "same moving joints",
-                "same moving joints per segment (> 0.3 s)",
-                "segment count +-1",
-            ],
-            rows,
-        )
-        + (
-            f"| **all** | | **{totals[0]:.0f}/{totals[2]:.0f}** | **{np.mean(agree_all):.0%}** | "
-            f"**{totals[1]:.0f}/{totals[2]:.0f}** |\n\n"
-            f"Margin of the joint-level decision (`MIN_EXCURSION` = {MIN_EXCURSION} rad), over the "
-            f"originals and their copies: the joints that stay still have runs of at most "
-            f"{still_max:.4f} rad, those that move one of at least {moving_min:.4f} rad.\n"
-        )
+        f"{n} copies per recording (`synthetic.perturb`: noise 0.002 rad, smooth time warp "
+        f"within +-5 %), compared with the original by `synthetic.stability`; seeds "
+        f"{SEED_SETS[0]}+k are the copies the test uses, {SEED_SETS[1]}+k a second set for "
+        "validation.\n\n"
+        + table(head, rows)
+        + "| **all** | | "
+        + " | ".join(f"**{c}**" for c in total)
+        + " |\n\n"
+        f"Margin of the joint-level decision (`MIN_EXCURSION` = {MIN_EXCURSION} rad), over the "
+        f"originals and their copies (seeds {SEED_SETS[0]}+k): the joints that stay still have "
+        f"runs of at most {still_max:.4f} rad, those that move one of at least "
+        f"{moving_min:.4f} rad.\n"
     )
     print(text)
     if args.write and args.velocity_window is None:
         replace_block(REPO / "docs" / "learning.md", "stability", text)
+
+
+#: The first seeds of the two sets of copies: the test's, and one for validation.
+SEED_SETS = (100, 200)
+
+
+def cells(res: list, n: int) -> list[str]:
+    """Same moving joints, agreement per segment and count within one, for copies ``res``."""
+    agree = [a for r in res for a in r.agree]
+    return [
+        f"{sum(r.same_joints for r in res)}/{n}",
+        f"{np.mean(agree):.0%}" if agree else "-",
+        f"{sum(abs(r.count_delta) <= 1 for r in res)}/{n}",
+    ]
 
 
 if __name__ == "__main__":

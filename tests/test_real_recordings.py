@@ -16,7 +16,7 @@ import real_recordings as real
 from baxter_tutor.learning.evaluation import change_point_f1, interior
 from baxter_tutor.learning.pipeline import learn_motion
 from baxter_tutor.learning.segmentation import change_points, segment_trajectory
-from baxter_tutor.learning.synthetic import mirrored, perturb
+from baxter_tutor.learning.synthetic import mirrored, perturb, stability
 from baxter_tutor.robot.trajectory import Trajectory
 
 
@@ -77,25 +77,19 @@ def test_real_recordings_against_their_hand_labels():
 @pytest.mark.xfail(
     strict=True,
     reason="issue 12's stability targets are not met on the dense hand-guided recordings "
-    "(same moving joints per segment 81 %, segment count +-1 69 %; docs/learning.md)",
+    "(same moving joints per segment 84 %, segment count +-1 70/90; docs/learning.md)",
 )
 def test_stability_targets_over_all_real_recordings():
-    """Issue 12's stability measure: 10 jittered copies of each real recording; the same
-    moving joints in each segment (segments over 0.3 s matched by time) in every copy, and
-    the segment count within one in at least 90 % of the copies."""
-    same_count = []
+    """Issue 12's stability measure (``synthetic.stability``, the benchmark's): 10 jittered
+    copies of each real recording; the same moving joints in each segment over 0.3 s (found
+    in the copy at the warped midpoint) in every copy, and the segment count within one in
+    at least 90 % of the copies."""
+    agree, same_count = [], []
     for name in real.names():
-        traj = real.moving_arm(name)
-        base = segment_trajectory(traj)
-        for seed in range(10):
-            segs = segment_trajectory(perturb(traj, 100 + seed)[0])
-            same_count.append(abs(len(segs) - len(base)) <= 1)
-            for b in base:
-                if b.duration <= 0.3:
-                    continue
-                mid = (b.start + b.end) / 2
-                hit = next(s for s in segs if s.start <= mid <= s.end or s is segs[-1])
-                assert set(hit.moving) == set(b.moving), (name, seed, b.start)
+        for r in stability(real.moving_arm(name), range(100, 110), segment_trajectory):
+            agree += [(name, r.seed, ok) for ok in r.agree]
+            same_count.append(abs(r.count_delta) <= 1)
+    assert [a for a in agree if not a[2]] == []
     assert np.mean(same_count) >= 0.9
 
 

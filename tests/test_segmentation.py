@@ -263,3 +263,52 @@ def test_a_staggered_end_joins_its_input_but_a_turn_back_stays_apart():
     back = _two_joint_input("back")
     segs = segment_trajectory(back)
     assert len(merge_pieces(segs, back)) == len(segs) == 4
+
+
+def test_position_noise_is_read_where_interpolation_does_not_hide_it():
+    """A time-warped copy (samples 1/100 s +-5 % apart, as ``perturb`` makes) and a recorder
+    that writes each value twice at 200 Hz both read the noise they carry: on the 100 Hz grid
+    alone the warped copy read 0.6 of it (interpolation averages neighbours), on the raw
+    samples alone the doubled recorder read about half."""
+    from baxter_tutor.learning.synthetic import perturb
+
+    rng = np.random.default_rng(3)
+    t = np.arange(1500) / 100
+    still = Trajectory(t, np.zeros((t.size, 1)), ("left_s0",))
+    warped, _ = perturb(still, 7)
+    assert position_noise(warped)[0][0] == pytest.approx(0.002, rel=0.1)
+    t2 = np.arange(3000) / 200
+    held = np.repeat(rng.normal(0, 0.001, 1500), 2).reshape(-1, 1)
+    est, rate = position_noise(Trajectory(t2, held, ("left_s0",)))
+    assert rate == 100 and est[0] == pytest.approx(0.001, rel=0.15)
+
+
+def test_stability_looks_a_segment_up_at_its_warped_midpoint():
+    """``synthetic.stability`` finds the copy's segment at the original's midpoint carried
+    through the copy's warp, and compares only the segments over 0.3 s: segments cut at the
+    warped times of fixed cuts agree; one whose joints differ in the copy does not."""
+    from baxter_tutor.learning.synthetic import perturb, stability
+
+    t = np.arange(1000) / 100
+    traj = Trajectory(t, np.zeros((t.size, 1)), ("left_s0",))
+
+    class Piece:
+        def __init__(self, start: float, end: float, moving: tuple[str, ...]) -> None:
+            self.start, self.end, self.moving = start, end, moving
+
+    cuts = np.array([0.0, 3.0, 3.2, 7.0, 9.99])
+    moves = [(), ("left_s0",), (), ("left_s0",)]
+    warps = {}
+
+    def seg(tr: Trajectory) -> list[Piece]:
+        c = cuts if tr is traj else warps[tr.n_steps, float(tr.end)](cuts)
+        m = list(moves) if tr is traj else [(), ("left_s0",), (), ()]
+        return [Piece(x, y, k) for x, y, k in zip(c[:-1], c[1:], m, strict=True)]
+
+    for seed in range(3):
+        copy, forward = perturb(traj, seed)
+        warps[copy.n_steps, float(copy.end)] = forward
+    res = stability(traj, range(3), seg)
+    assert [r.count_delta for r in res] == [0] * 3
+    # the 0.2 s piece is not compared; the last differs in every copy
+    assert all(r.agree == (True, True, False) for r in res)

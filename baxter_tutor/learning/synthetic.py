@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -152,3 +153,68 @@ def mirrored(traj: Trajectory) -> Trajectory:
         cols.append(MIRROR[SHORT_NAMES.index(short)] * traj.positions[:, k])
     grippers = {("left" if s == "right" else "right"): g for s, g in traj.grippers.items()}
     return Trajectory(traj.times, np.column_stack(cols), tuple(names), grippers)
+
+
+class Piece(Protocol):
+    """What :func:`stability` reads of a segment (``segmentation.Segment`` has it)."""
+
+    @property
+    def start(self) -> float: ...
+    @property
+    def end(self) -> float: ...
+    @property
+    def moving(self) -> tuple[str, ...]: ...
+
+
+@dataclass(frozen=True)
+class CopyStability:
+    """How one jittered copy's segmentation compares with the original's (issue 12's
+    stability measure, docs/learning.md "Stability").
+
+    ``same_joints``: exactly the same joints move (in some segment); ``agree``: for each of
+    the original's segments longer than the compared duration, whether the copy's segment
+    at the warped midpoint moves the same joints; ``count_delta``: the copy's segment count
+    minus the original's.
+    """
+
+    seed: int
+    same_joints: bool
+    agree: tuple[bool, ...]
+    count_delta: int
+
+
+def stability(
+    traj: Trajectory,
+    seeds: Sequence[int],
+    segment: Callable[[Trajectory], Sequence[Piece]],
+    *,
+    longer_than: float = 0.3,
+) -> list[CopyStability]:
+    """Segment ``traj`` and one :func:`perturb` copy per seed with ``segment`` (e.g.
+    ``segmentation.segment_trajectory``) and compare each copy with the original.
+
+    A segment of the original is looked up in the copy at its midpoint carried through the
+    copy's time warp, not at the same clock time: a +-5 % warp moves a time 10 s into the
+    recording by up to half a second, more than a segment of a dense recording lasts."""
+    base = list(segment(traj))
+    moving = {j for s in base for j in s.moving}
+    out = []
+    for seed in seeds:
+        copy, forward = perturb(traj, seed)
+        segs = list(segment(copy))
+        agree = []
+        for b in base:
+            if b.end - b.start <= longer_than:
+                continue
+            mid = float(forward(np.array([0.5 * (b.start + b.end)]))[0])
+            hit = next((s for s in segs if s.start <= mid <= s.end + 1e-9), segs[-1])
+            agree.append(set(hit.moving) == set(b.moving))
+        out.append(
+            CopyStability(
+                seed=int(seed),
+                same_joints={j for s in segs for j in s.moving} == moving,
+                agree=tuple(agree),
+                count_delta=len(segs) - len(base),
+            )
+        )
+    return out
