@@ -259,11 +259,16 @@ def test_the_compiled_kernels_give_the_same_bits(params, monkeypatch):
     medoid = medoid_index(X)
     dba.warm_up()
     assert dba._JIT is not None
-    compiled = [_fitted(DBA(**params).fit(X)), _fitted(DBA(**params).fit(X, init_barycenter=init))]
-    for a, b in zip(plain, compiled, strict=True):
-        for u, v in zip(a, b, strict=True):
-            np.testing.assert_array_equal(u, v)
-    assert medoid_index(X) == medoid
+    for workers in (1, 2):  # one at a time, and the independent alignments on two threads
+        monkeypatch.setattr(dba, "_WORKERS", workers)
+        compiled = [
+            _fitted(DBA(**params).fit(X)),
+            _fitted(DBA(**params).fit(X, init_barycenter=init)),
+        ]
+        for a, b in zip(plain, compiled, strict=True):
+            for u, v in zip(a, b, strict=True):
+                np.testing.assert_array_equal(u, v)
+        assert medoid_index(X) == medoid
 
 
 def test_a_fit_large_enough_to_pay_for_them_loads_the_kernels(monkeypatch):

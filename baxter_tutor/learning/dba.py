@@ -27,7 +27,9 @@ and ``benchmarks/bench_scaling.py``, figures in docs/performance.md):
   once; then the kernels, which do the same floating-point operations in the same order
   without the Python between them (same paths, tie for tie, same bits: tested). Loading
   them costs a fresh process some tenths of a second, more than they save on a first
-  learning, so only a fit large enough loads them by itself.
+  learning, so only a fit large enough loads them by itself. The kernels release the GIL,
+  so the independent alignments of one iteration (and the medoid's pairs) then run on
+  every core, combined in their order (:func:`_in_order`: the same bits again);
 
 * each demonstration has one vote per sample of the average (``weighting="series"``): where
   DTW matches many samples of one demonstration to a single sample of the average (it lingers
@@ -42,8 +44,11 @@ an exact DTW in the Sakoe-Chiba band ``radius``) and agrees with tslearn's
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import NamedTuple, Self
+import functools
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple, Self, TypeVar
 
 import numpy as np
 
@@ -88,6 +93,9 @@ _JIT = None
 #: Loading the kernels in a fresh process costs about 0.65 s (numba, and the scipy.linalg
 #: it loads); a fit this many DTW cells large saves more than that with them.
 _JIT_CELLS = 20_000_000
+#: Threads for the independent alignments once the kernels are loaded (:func:`_in_order`).
+_WORKERS = min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1, 4)
+_T = TypeVar("_T")
 
 
 def warm_up() -> None:
@@ -319,17 +327,35 @@ def _align(
     return _Match(rows, cols, warped, cost, along), cells
 
 
+def _in_order(fn: Callable[[int], _T], n: int) -> list[_T]:
+    """``[fn(0), ..., fn(n - 1)]``; on the compiled kernels, which release the GIL, computed
+    on every core (the alignments of one iteration, the medoid's pairs: each independent of
+    the others). The results come back in order and are combined in that order, so the sums
+    are the same bits as one at a time."""
+    if _JIT is None or n < 2 or _WORKERS < 2:
+        return [fn(i) for i in range(n)]
+    return list(_pool().map(fn, range(n)))
+
+
+@functools.cache
+def _pool() -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(max_workers=_WORKERS, thread_name_prefix="dba")
+
+
 def medoid_index(X: Sequence[np.ndarray], radius: float | None = 0.1) -> int:
     """Index of the series with the least sum of DTW costs to the others (ties: lowest index)."""
     series = [np.ascontiguousarray(np.asarray(x, dtype=float).reshape(len(x), -1)) for x in X]
     n = len(series)
+    pairs = [(a, b) for a in range(n) for b in range(a + 1, n)]
+
+    def cost(i: int) -> float:
+        a, b = pairs[i]
+        return _path(series[a], series[b], band_samples(len(series[a]), len(series[b]), radius))[2]
+
     totals = np.zeros(n)
-    for a in range(n):
-        for b in range(a + 1, n):
-            r = band_samples(series[a].shape[0], series[b].shape[0], radius)
-            c = _path(series[a], series[b], r)[2]
-            totals[a] += c
-            totals[b] += c
+    for (a, b), c in zip(pairs, _in_order(cost, len(pairs)), strict=True):
+        totals[a] += c
+        totals[b] += c
     return int(np.argmin(totals))
 
 
@@ -433,15 +459,19 @@ class DBA:
         guides: list[tuple[_Match, float]] | None,
         band: int,
     ) -> list[_Match]:
-        out = []
-        for k, x in enumerate(X):
-            area = None
-            if guides is not None and _JIT is not None:  # one integral per series and fit
-                area = self._areas.get(id(x))
-                if area is None:
-                    area = self._areas[id(x)] = _JIT.integral(x)
+        areas: list[np.ndarray | None] = [None] * len(X)
+        if guides is not None and _JIT is not None:  # one integral per series and fit
+            for k, x in enumerate(X):
+                if id(x) not in self._areas:
+                    self._areas[id(x)] = _JIT.integral(x)
+                areas[k] = self._areas[id(x)]
+
+        def align(k: int) -> tuple[_Match, int]:
             guide = None if guides is None else guides[k]
-            match, cells = _align(bary, x, self.radius, guide, band, area)
+            return _align(bary, X[k], self.radius, guide, band, areas[k])
+
+        out = []
+        for match, cells in _in_order(align, len(X)):
             self.cells_ += cells
             out.append(match)
         return out

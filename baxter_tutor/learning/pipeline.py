@@ -350,8 +350,9 @@ def learn_motion(
     used = list(range(len(prepared)))
     n_j = prepared[0].n_joints
     c = float(velocity_weight)
+    speeds = [estimate_velocity(p.positions) for p in prepared]  # (T_k, J) each
     if c > 0:
-        series = [np.hstack([p.positions, c * estimate_velocity(p.positions)]) for p in prepared]
+        series = [np.hstack([p.positions, c * v]) for p, v in zip(prepared, speeds, strict=True)]
     else:
         series = [p.positions for p in prepared]
 
@@ -401,9 +402,7 @@ def learn_motion(
     segments = merge_pieces(
         segments, average, min_duration=min_duration, noise=PIECE_NOISE * spread
     )
-    peak = np.max(
-        [np.abs(estimate_velocity(prepared[i].positions)).max(axis=0) for i in used], axis=0
-    )
+    peak = np.max([np.abs(speeds[i]).max(axis=0) for i in used], axis=0)
     limit = np.minimum(peak, velocity_for(list(jn)))
     medoid = used[model.medoid_index_] if model.medoid_index_ >= 0 else used[0]
     other_pose, grippers = _robot_extras(demos, used, arm, medoid, average.n_steps)

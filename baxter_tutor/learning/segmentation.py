@@ -248,11 +248,15 @@ def run_excursion(
     the run's flanks, which sensor noise moves."""
     n = q_smooth.size
     lo = max(0, start - half)
-    while lo > 0 and start - lo < reach and sign * v[lo - 1] > 0:
-        lo -= 1
+    lo_min = max(0, start - reach)  # widened one sample at a time while the sign holds
+    if lo > lo_min:
+        keeps = sign * v[lo_min:lo][::-1] > 0
+        lo = lo_min if keeps.all() else lo - int(np.argmin(keeps))
     hi = min(stop - 1 + half, n - 1)
-    while hi < n - 1 and hi - stop < reach and sign * v[hi + 1] > 0:
-        hi += 1
+    hi_max = min(n - 1, stop + reach)
+    if hi < hi_max:
+        keeps = sign * v[hi + 1 : hi_max + 1] > 0
+        hi = hi_max if keeps.all() else hi + int(np.argmin(keeps))
     return float(abs(q_smooth[hi] - q_smooth[lo]))
 
 

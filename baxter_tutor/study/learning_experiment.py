@@ -312,8 +312,10 @@ def run_learning_experiment(
     :data:`~baxter_tutor.study.experts.WHOLE_SEQUENCE`, the bundled cohort's), recorded in
     the assumptions. ``progress(i, n)`` is called after each expert.
     """
+    from baxter_tutor.learning.dba import warm_up
     from baxter_tutor.robot.control_script import run_control_script
 
+    warm_up()  # many fits: the compiled kernels pay for their loading (the same results)
     if gold_script is None:
         from baxter_tutor.data import load_gold_script
 
