@@ -96,6 +96,8 @@ _JIT_CELLS = 20_000_000
 #: Threads for the independent alignments once the kernels are loaded (:func:`_in_order`).
 _WORKERS = min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1, 4)
 _T = TypeVar("_T")
+#: Below this many DTW cells per alignment, handing them to threads costs more than it saves.
+_PARALLEL_CELLS = 20_000
 
 
 def warm_up() -> None:
@@ -327,12 +329,12 @@ def _align(
     return _Match(rows, cols, warped, cost, along), cells
 
 
-def _in_order(fn: Callable[[int], _T], n: int) -> list[_T]:
+def _in_order(fn: Callable[[int], _T], n: int, cells: float = np.inf) -> list[_T]:
     """``[fn(0), ..., fn(n - 1)]``; on the compiled kernels, which release the GIL, computed
     on every core (the alignments of one iteration, the medoid's pairs: each independent of
     the others). The results come back in order and are combined in that order, so the sums
     are the same bits as one at a time."""
-    if _JIT is None or n < 2 or _WORKERS < 2:
+    if _JIT is None or n < 2 or _WORKERS < 2 or cells < _PARALLEL_CELLS:
         return [fn(i) for i in range(n)]
     return list(_pool().map(fn, range(n)))
 
@@ -353,7 +355,9 @@ def medoid_index(X: Sequence[np.ndarray], radius: float | None = 0.1) -> int:
         return _path(series[a], series[b], band_samples(len(series[a]), len(series[b]), radius))[2]
 
     totals = np.zeros(n)
-    for (a, b), c in zip(pairs, _in_order(cost, len(pairs)), strict=True):
+    rows = max((len(x) for x in series), default=0)
+    each = rows * rows * 2 * (radius if radius is not None else 0.5)
+    for (a, b), c in zip(pairs, _in_order(cost, len(pairs), each), strict=True):
         totals[a] += c
         totals[b] += c
     return int(np.argmin(totals))
@@ -471,7 +475,11 @@ class DBA:
             return _align(bary, X[k], self.radius, guide, band, areas[k])
 
         out = []
-        for match, cells in _in_order(align, len(X)):
+        rows = bary.shape[0]
+        each = (
+            rows * (2 * band + 1) if guides is not None else rows * rows * 2 * (self.radius or 0.5)
+        )
+        for match, cells in _in_order(align, len(X), each):
             self.cells_ += cells
             out.append(match)
         return out
