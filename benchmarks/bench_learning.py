@@ -159,6 +159,15 @@ DATASETS = {"4x30": (4, "gold"), "10x30": (10, "gold"), "10x60": (10, "joystick"
 #: Targets (s) of issue 16 for learn + segment + project, warm.
 TARGETS = {"4x30": 0.050, "10x60": 0.200}
 TSLEARN_RATIO = 300
+
+
+def _threads() -> tuple[int, int]:
+    from baxter_tutor.learning import dba
+
+    return dba._WORKERS, dba._PARALLEL_CELLS
+
+
+WORKERS, PARALLEL_CELLS = _threads()
 #: Warm calls of ours per case (the median is reported).
 REPEATS = 9
 
@@ -487,7 +496,7 @@ def speed_text(sp: dict, fc: dict, ref: dict[int, float]) -> str:
             "time-norm. RMSE, ours / tslearn (rad)",
             "peak memory, ours / tslearn",
             "segments of L",
-            "our DTW cells/s (1 core, 14 columns)",
+            "our DTW cells/s (14 columns)",
         ],
         srows,
     )
@@ -535,7 +544,11 @@ def speed_text(sp: dict, fc: dict, ref: dict[int, float]) -> str:
         'DTW"). Peak memory: the peak resident size during the first timed call above the '
         "resident size before it (Linux VmHWM), so the C code's DTW tables count. Cells/s: "
         "DTW cells of the averaging alone per second, overheads included; each cell is a "
-        "14-column (7 positions, 7 weighted velocities) squared distance. Reference, one "
+        "14-column (7 positions, 7 weighted velocities) squared distance. Once the kernels are "
+        f"loaded, alignments of {PARALLEL_CELLS:,} cells or more run on {WORKERS} threads "
+        "(`dba._in_order`: the exact first iteration, the alignments at the input rate, the "
+        "medoid's pairs of long demonstrations), so these rows and their ratios are ours on "
+        f"{WORKERS} cores against tslearn on one. Reference, one "
         "exact DTW of 3000 x 3000 samples in a 10 % band in the same run (dtaidistance's C): "
         + ", ".join(f"{ref[d]:.2e} cells/s on {d} column{'s' * (d > 1)}" for d in sorted(ref))
         + ".\n\n"

@@ -259,8 +259,13 @@ def test_the_compiled_kernels_give_the_same_bits(params, monkeypatch):
     medoid = medoid_index(X)
     dba.warm_up()
     assert dba._JIT is not None
+    handed = []
+    real_pool = dba._pool
+    monkeypatch.setattr(dba, "_pool", lambda: handed.append(1) or real_pool())
+    monkeypatch.setattr(dba, "_PARALLEL_CELLS", 0)  # every alignment goes to the threads
     for workers in (1, 2):  # one at a time, and the independent alignments on two threads
         monkeypatch.setattr(dba, "_WORKERS", workers)
+        handed.clear()
         compiled = [
             _fitted(DBA(**params).fit(X)),
             _fitted(DBA(**params).fit(X, init_barycenter=init)),
@@ -269,6 +274,7 @@ def test_the_compiled_kernels_give_the_same_bits(params, monkeypatch):
             for u, v in zip(a, b, strict=True):
                 np.testing.assert_array_equal(u, v)
         assert medoid_index(X) == medoid
+        assert bool(handed) == (workers == 2)  # the threads were used, or not
 
 
 def test_a_fit_large_enough_to_pay_for_them_loads_the_kernels(monkeypatch):

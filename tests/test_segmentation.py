@@ -312,3 +312,36 @@ def test_stability_looks_a_segment_up_at_its_warped_midpoint():
     assert [r.count_delta for r in res] == [0] * 3
     # the 0.2 s piece is not compared; the last differs in every copy
     assert all(r.agree == (True, True, False) for r in res)
+
+
+def _excursion_by_steps(q, v, start, stop, sign, reach, half):
+    """run_excursion's rule written out one sample at a time (the reference)."""
+    n = q.size
+    lo = max(0, start - half)
+    while lo > 0 and start - lo < reach and sign * v[lo - 1] > 0:
+        lo -= 1
+    hi = min(stop - 1 + half, n - 1)
+    while hi < n - 1 and hi - stop < reach and sign * v[hi + 1] > 0:
+        hi += 1
+    return abs(q[hi] - q[lo])
+
+
+def test_run_excursion_widens_one_sample_at_a_time_while_the_sign_holds():
+    from baxter_tutor.learning.segmentation import run_excursion
+
+    rng = np.random.default_rng(11)
+    for _ in range(3000):
+        n = int(rng.integers(2, 40))
+        q = rng.normal(size=n).cumsum()
+        v = rng.normal(size=n) + rng.normal() * 2
+        v[rng.random(n) < 0.2] = 0.0
+        start = int(rng.integers(0, n))
+        stop = int(rng.integers(start + 1, n + 1))
+        sign, reach, half = (
+            float(rng.choice([-1.0, 1.0])),
+            int(rng.integers(0, 12)),
+            int(rng.integers(0, 7)),
+        )
+        assert run_excursion(q, v, start, stop, sign, reach, half) == _excursion_by_steps(
+            q, v, start, stop, sign, reach, half
+        )

@@ -1485,3 +1485,22 @@ def test_no_terminal_runs_transcript_mode_and_says_so(tmp_path):
     assert "Baxter: Is the motion correct?" in result.stdout
     assert result.exit_code == 3, result.stderr
     assert "baxter-tutor resume" in result.stderr
+
+
+@sync
+async def test_the_app_loads_the_learning_kernels_once_its_first_question_is_shown(
+    fresh_sessions, monkeypatch
+):
+    """After the first question is drawn the app loads DBA's compiled kernels in a thread,
+    so that a second session in the same app learns at warm speed (docs/performance.md)."""
+    from baxter_tutor.learning import dba
+
+    monkeypatch.setattr(dba, "_JIT", None)
+    app = make_app(fresh_sessions, start=("resume", "fresh"))
+    async with app.run_test(size=SIZE) as pilot:
+        await open_fresh(app, pilot)
+        for _ in range(600):  # a thread: wait for it (at most 30 s)
+            if dba._JIT is not None:
+                break
+            await asyncio.sleep(0.05)
+        assert dba._JIT is not None

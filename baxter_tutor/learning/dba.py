@@ -25,7 +25,11 @@ and ``benchmarks/bench_scaling.py``, figures in docs/performance.md):
 * two implementations of one computation: until :func:`warm_up` loads the compiled kernels
   (``learning/_dtw_jit.py``), dtaidistance's C and numpy, which a fresh process loads at
   once; then the kernels, which do the same floating-point operations in the same order
-  without the Python between them (same paths, tie for tie, same bits: tested). Loading
+  without the Python between them: the same paths, tie for tie, and the same barycenter,
+  spread and distances bit for bit on every test and benchmark set. One sum differs in
+  order: a path's cost is added along the path in the kernel, by ``einsum`` in numpy, so
+  the two costs can differ in the last bit; a cost only decides the stopping rule and the
+  medoid, where such a difference matters only at an exact tie. Loading
   them costs a fresh process some tenths of a second, more than they save on a first
   learning, so only a fit large enough loads them by itself. The kernels release the GIL,
   so the independent alignments of one iteration (and the medoid's pairs) then run on
@@ -90,8 +94,9 @@ class _Match(NamedTuple):
 
 #: The compiled kernels (:mod:`baxter_tutor.learning._dtw_jit`) once loaded, else ``None``.
 _JIT = None
-#: Loading the kernels in a fresh process costs about 0.65 s (numba, and the scipy.linalg
-#: it loads); a fit this many DTW cells large saves more than that with them.
+#: Loading the kernels in a fresh process (numba, and the scipy.linalg it loads) costs more
+#: than they save on a first learning (docs/performance.md, "Learning"); a fit this many DTW
+#: cells large saves more than that with them.
 _JIT_CELLS = 20_000_000
 #: Threads for the independent alignments once the kernels are loaded (:func:`_in_order`).
 _WORKERS = min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1, 4)
@@ -101,12 +106,12 @@ _PARALLEL_CELLS = 20_000
 
 
 def warm_up() -> None:
-    """Load DBA's compiled kernels (a few tenths of a second in a fresh process; the first
-    run on a machine compiles and caches them, some seconds). Until then, and for fits too
-    small to pay for the loading, DBA runs on dtaidistance's C and numpy with the same
-    results, bit for bit (``tests/test_dba.py``); a process that learns more than once (a
-    session, the app, a study run) calls this in a worker thread to learn several times
-    faster from then on."""
+    """Load DBA's compiled kernels (the first run on a machine compiles and caches them;
+    what loading costs a fresh process is measured in docs/performance.md, "Learning").
+    Until then, and for fits too small to pay for the loading, DBA runs on dtaidistance's C
+    and numpy: the same paths and barycenters (``tests/test_dba.py``). A process that learns
+    more than once calls this, in a worker thread where it has a UI: the learning experiment
+    does, and so does the app once its first session has learned."""
     global _JIT
     if _JIT is not None:
         return

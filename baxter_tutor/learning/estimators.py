@@ -7,9 +7,9 @@ so ``sklearn.base.clone``, pipelines and grid searches (an eta or a band radius 
 ``GridSearchCV``, say).
 
 Why two homes: importing ``sklearn.base`` loads scipy.stats, scipy.sparse and, when it is
-installed, pandas (``sklearn/utils/fixes.py``): more than a second in a fresh process on
-the development machine, which is more than everything else ``segment`` or ``learn`` does
-(docs/performance.md, "First call: imports and BaseEstimator"). The commands, the sessions
+installed, pandas (``sklearn/utils/fixes.py``): more than everything else ``segment`` or
+``learn`` does in a fresh process (measured in docs/performance.md, "First call: imports and
+BaseEstimator"). The commands, the sessions
 and the app therefore use the classes without this base, and only this module imports
 scikit-learn (``tests/test_layers.py``, ``LIBRARY_HOMES``).
 """

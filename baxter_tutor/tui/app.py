@@ -95,6 +95,7 @@ class BaxterTutorApp(App[None]):
         #: what was said on exit (printed after the app has given the terminal back)
         self.said_on_exit = ""
         self._prepared: Future[Any] | None = None
+        self._learning_warmed = False
 
     def run(self, *args: Any, **kwargs: Any) -> Any:
         """Run in the terminal. The simulator is loaded first, while the terminal is still
@@ -135,6 +136,17 @@ class BaxterTutorApp(App[None]):
 
         threading.Thread(target=create, name=f"learn {name}", daemon=True).start()
         return future
+
+    def warm_learning(self) -> None:
+        """Once per app, after its first session has opened: load the learning's compiled
+        kernels in a thread (``learning.dba.warm_up``), so that the next session learns at
+        warm speed. Called after the first question is drawn, so it never delays it."""
+        if self._learning_warmed:
+            return
+        self._learning_warmed = True
+        from baxter_tutor.learning.dba import warm_up
+
+        threading.Thread(target=warm_up, name="warm learning", daemon=True).start()
 
     def on_mount(self) -> None:
         from baxter_tutor.tui.home import HomeScreen

@@ -259,6 +259,7 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
         if not self.driver.persisted:
             chat.note("the session layer is not available: this session is not saved")
         self.apply(self.driver.start())
+        self.call_after_refresh(self.app.warm_learning)  # type: ignore[attr-defined]
 
     # ------------------------------------------------------------------ effects
     def ask_line(self, ask: Any) -> bool:
