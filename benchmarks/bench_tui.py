@@ -5,8 +5,10 @@ All of it runs the real app headless under Textual's Pilot:
 
 * **launch to the first question** (issue 16: under 0.8 s warm): from constructing
   :class:`BaxterTutorApp` on a new expert session to "Is the motion correct?" in the question
-  panel, on the 4 bundled demonstrations. The first run pays the imports (scikit-learn among
-  them); the warm runs are the next ones in the same process. Baseline: creating the same
+  panel, on the 4 bundled demonstrations. The first run pays the imports, and once its first
+  question is drawn the app loads the learning's compiled kernels in a thread
+  (``warm_learning``); the warm runs are the next ones in the same process, after that thread
+  has finished. Baseline: creating the same
   session without the app (``ExpertDriver.create``: learning and the session's files) in the
   same process, so the ratio is what the app adds on top of the session layer.
 * **robot view frames per second** (issue 16: at least 25 fps with a 118 x 66 pixel view):
@@ -34,6 +36,7 @@ import re
 import statistics
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -206,6 +209,9 @@ async def main_async(args: argparse.Namespace) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "sessions"
         first = await launch_to_question(root, "bench-0")
+        for thread in threading.enumerate():  # the app's one-time loading, then warm runs
+            if thread.name == "warm learning":
+                thread.join()
         launches, alone = [], []
         for i in range(1, max(2, args.launches)):  # interleaved: the same load for both
             launches.append(await launch_to_question(root, f"bench-{i}"))

@@ -243,33 +243,85 @@ def run_excursion(
     """How far (rad) a run of samples ``start .. stop - 1`` moving in direction ``sign``
     moves its joint: the net change of the smoothed positions ``q_smooth`` (a moving average
     over ``2 half + 1`` samples) over the run widened by ``half`` samples on each side (the
-    average's own blur), then for as long as the velocity ``v`` keeps the run's sign (at most
-    ``reach`` samples). Measured this way it does not depend on where the still band cuts
-    the run's flanks, which sensor noise moves."""
+    average's own blur), then one sample at a time for as long as the velocity ``v`` keeps
+    the run's sign (at most ``reach`` samples from the run). Measured this way it does not
+    depend on where the still band cuts the run's flanks, which sensor noise moves."""
+    return float(
+        run_excursions(
+            q_smooth, v, np.array([start]), np.array([stop]), np.array([sign]), reach, half
+        )[0]
+    )
+
+
+def run_excursions(
+    q_smooth: np.ndarray,
+    v: np.ndarray,
+    starts: np.ndarray,
+    stops: np.ndarray,
+    signs: np.ndarray,
+    reach: int,
+    half: int = 5,
+    breaks: dict[float, tuple[np.ndarray, np.ndarray]] | None = None,
+) -> np.ndarray:
+    """:func:`run_excursion` of many runs of one joint at once: ``starts``, ``stops`` and
+    ``signs`` shape ``(r,)``; returns shape ``(r,)``. Where a run's widening stops is the
+    nearest sample beyond it whose velocity does not keep the sign, read from running
+    extrema of those samples' indices (:func:`sign_breaks` of ``v``; pass them as
+    ``breaks`` when ``v`` is the same for many calls) instead of a walk per run."""
+    breaks = sign_breaks(v) if breaks is None else breaks
     n = q_smooth.size
-    lo = max(0, start - half)
-    lo_min = max(0, start - reach)  # widened one sample at a time while the sign holds
-    if lo > lo_min:
-        keeps = sign * v[lo_min:lo][::-1] > 0
-        lo = lo_min if keeps.all() else lo - int(np.argmin(keeps))
-    hi = min(stop - 1 + half, n - 1)
-    hi_max = min(n - 1, stop + reach)
-    if hi < hi_max:
-        keeps = sign * v[hi + 1 : hi_max + 1] > 0
-        hi = hi_max if keeps.all() else hi + int(np.argmin(keeps))
-    return float(abs(q_smooth[hi] - q_smooth[lo]))
+    starts = np.asarray(starts, dtype=np.int64)
+    stops = np.asarray(stops, dtype=np.int64)
+    signs = np.asarray(signs, dtype=float)
+    lo = np.maximum(0, starts - half)
+    hi = np.minimum(stops - 1 + half, n - 1)
+    lo_min = np.maximum(0, starts - reach)
+    hi_max = np.minimum(n - 1, stops + reach)
+    for sign in np.unique(signs):
+        m = signs == sign
+        last, first = breaks[float(sign)]
+        lo0, hi0 = lo[m], hi[m]
+        wider = lo0 > lo_min[m]
+        lo[m] = np.where(wider, np.maximum(lo_min[m], last[np.maximum(lo0 - 1, 0)] + 1), lo0)
+        wider = hi0 < hi_max[m]
+        hi[m] = np.where(wider, np.minimum(hi_max[m], first[np.minimum(hi0 + 1, n - 1)] - 1), hi0)
+    return np.abs(q_smooth[hi] - q_smooth[lo])
+
+
+def sign_breaks(v: np.ndarray) -> dict[float, tuple[np.ndarray, np.ndarray]]:
+    """For each direction (+1.0, -1.0), the samples of ``v`` (n,) that do not keep it, as
+    running extrema of their indices: ``last[i]``, the last such sample at or before ``i``
+    (-1 if none), and ``first[i]``, the first at or after ``i`` (n if none); shapes ``(n,)``."""
+    n = v.size
+    idx = np.arange(n)
+    out = {}
+    for sign in (1.0, -1.0):
+        brk = ~(sign * v > 0)
+        last = np.maximum.accumulate(np.where(brk, idx, -1))
+        first = np.minimum.accumulate(np.where(brk, idx, n)[::-1])[::-1]
+        out[sign] = (last, first)
+    return out
 
 
 def _drop_small(
-    c: np.ndarray, q_smooth: np.ndarray, v: np.ndarray, min_excursion: float, reach: int
+    c: np.ndarray,
+    q_smooth: np.ndarray,
+    v: np.ndarray,
+    min_excursion: float,
+    reach: int,
+    breaks: dict[float, tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> None:
     """Runs of moving samples that move their joint less than ``min_excursion``
     (:func:`run_excursion`) become still (in place)."""
-    for s, e, k in zip(*_runs_1d(c), strict=True):
-        if k == STATIONARY:
-            continue
-        if run_excursion(q_smooth, v, s, e, 1.0 if k == 1 else -1.0, reach) < min_excursion:
-            c[s:e] = STATIONARY
+    starts, ends, vals = _runs_1d(c)
+    moving = vals != STATIONARY
+    if not np.any(moving):
+        return
+    s, e = starts[moving], ends[moving]
+    sg = np.where(vals[moving] == 1, 1.0, -1.0)
+    exc = run_excursions(q_smooth, v, s, e, sg, reach, breaks=breaks)
+    for a, b in zip(s[exc < min_excursion], e[exc < min_excursion], strict=True):
+        c[a:b] = STATIONARY
 
 
 def _bridge(c: np.ndarray, v: np.ndarray, min_len: int) -> bool:
@@ -354,21 +406,28 @@ def joint_runs(
     k = min(11, positions.size)
     q_smooth = smooth_positions(positions, k)
     reach = int(round(MAX_START_SHIFT * hz))
-    _drop_small(c, q_smooth, velocity, min_excursion, reach)
+    breaks = sign_breaks(velocity)  # the same velocity for every excursion below
+    _drop_small(c, q_smooth, velocity, min_excursion, reach, breaks)
     _refine_edges(c, velocity, noise, end_fraction, hz)
     for _ in range(c.size):
         changed = _bridge(c, velocity, min_len)
         before = c.copy()
-        _drop_small(c, q_smooth, velocity, min_excursion, reach)
+        _drop_small(c, q_smooth, velocity, min_excursion, reach, breaks)
         if not changed and np.array_equal(before, c):
             break
     if joint_excursion > min_excursion:
-        big = [
-            run_excursion(q_smooth, velocity, a, b, 1.0 if k == 1 else -1.0, reach)
-            for a, b, k in zip(*_runs_1d(c), strict=True)
-            if k != STATIONARY
-        ]
-        if not big or max(big) < joint_excursion:
+        starts, ends, vals = _runs_1d(c)
+        moving = vals != STATIONARY
+        big = run_excursions(
+            q_smooth,
+            velocity,
+            starts[moving],
+            ends[moving],
+            np.where(vals[moving] == 1, 1.0, -1.0),
+            reach,
+            breaks=breaks,
+        )
+        if big.size == 0 or big.max() < joint_excursion:
             c[:] = STATIONARY
     return c
 
