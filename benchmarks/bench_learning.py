@@ -560,7 +560,7 @@ def speed_text(sp: dict, fc: dict, ref: dict[int, float]) -> str:
         'scikit-learn\'s BaseEstimator would add: "First call: imports and BaseEstimator" '
         "(`benchmarks/bench_imports.py`). That first call runs on dtaidistance's C and "
         "numpy; the compiled kernels of the averaging (`learning/_dtw_jit.py`, numba, cached "
-        "on disk), the same computation bit for bit, take "
+        "on disk), the same paths and barycenters bit for bit, take "
         f"**{float(np.median(fc['warm_up'])):.2f} s** to load in a fresh process "
         f"(`dba.warm_up()`: importing numba and the scipy.linalg it loads, then the cached "
         f"machine code; median of {len(fc['warm_up'])}: {fmt(fc['warm_up'])}), which a "
