@@ -37,7 +37,7 @@ from baxter_tutor.tui.driver import ExpertDriver
 from baxter_tutor.tui.feeding import Fed, Feeder
 from baxter_tutor.tui.help import joint_key_help
 from baxter_tutor.tui.joint_readout import JointReadout
-from baxter_tutor.tui.layout import AnswerBox, KeyBar, SidePanels, side_panels
+from baxter_tutor.tui.layout import SESSION_KEYS, AnswerBox, KeyBar, SidePanels, side_panels
 from baxter_tutor.tui.motion import Line, Motion, MotionDone, MotionRunner
 from baxter_tutor.tui.recorder import Recorder, Trimmed, trim_still
 from baxter_tutor.tui.tree_view import SemanticTree
@@ -151,10 +151,7 @@ class ExpertScreen(SidePanels, Feeder, MotionRunner, Screen):
         Binding("enter", "review_enter", "keep", priority=True),
         Binding("ctrl+r", "redo", "record again"),
         Binding("escape", "cancel_review", "cancel"),
-        Binding("ctrl+t", "next_panel", "panel"),
-        Binding("pageup", "scroll_chat(-1)", "scroll up", show=False),
-        Binding("pagedown", "scroll_chat(1)", "scroll down", show=False),
-        Binding("ctrl+w", "go_home", "home", priority=True),
+        *SESSION_KEYS,
     ]
 
     def __init__(

@@ -17,6 +17,7 @@ from typing import Any
 
 from textual import events
 from textual.app import ComposeResult
+from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widget import Widget
@@ -25,6 +26,15 @@ from textual.widgets import Footer, Input, Tab, Tabs
 from baxter_tutor.common.text import control_characters
 from baxter_tutor.tui.joint_readout import JointReadout
 from baxter_tutor.tui.robot_view import RobotPanel
+
+#: The keys every session screen ends its bindings with: the side panels, the chat's
+#: scrolling and going home.
+SESSION_KEYS = [
+    Binding("ctrl+t", "next_panel", "panel"),
+    Binding("pageup", "scroll_chat(-1)", "scroll up", show=False),
+    Binding("pagedown", "scroll_chat(1)", "scroll down", show=False),
+    Binding("ctrl+w", "go_home", "home", priority=True),
+]
 
 #: Below this many columns the side panels become tabs.
 NARROW = 120

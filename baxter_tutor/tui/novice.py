@@ -38,7 +38,7 @@ from baxter_tutor.tui.expert import RecordingTick, effect_lines
 from baxter_tutor.tui.feeding import Fed, Feeder
 from baxter_tutor.tui.help import joint_key_help
 from baxter_tutor.tui.joint_readout import JointReadout
-from baxter_tutor.tui.layout import AnswerBox, KeyBar, SidePanels, side_panels
+from baxter_tutor.tui.layout import SESSION_KEYS, AnswerBox, KeyBar, SidePanels, side_panels
 from baxter_tutor.tui.motion import Motion, MotionDone, MotionRunner
 from baxter_tutor.tui.recorder import Recorder
 from baxter_tutor.tui.robot_view import RobotPanel
@@ -134,10 +134,7 @@ class NoviceScreen(SidePanels, Feeder, MotionRunner, Screen):
         Binding("escape", "stop", "stop playback"),
         Binding("enter", "end_attempt", "end attempt"),
         Binding("escape", "cancel_attempt", "cancel attempt"),
-        Binding("ctrl+t", "next_panel", "panel"),
-        Binding("pageup", "scroll_chat(-1)", "scroll up", show=False),
-        Binding("pagedown", "scroll_chat(1)", "scroll down", show=False),
-        Binding("ctrl+w", "go_home", "home", priority=True),
+        *SESSION_KEYS,
     ]
 
     def __init__(
